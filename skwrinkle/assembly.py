@@ -1,0 +1,60 @@
+"""Fast vectorised assembly of element arrays into sparse matrices and vectors.
+
+scikit-fem's ``BilinearForm`` calls the form once per pair of local basis functions.
+For the hot Newton loops skwrinkle builds the element matrices ``Ke (nelems, nloc,
+nloc)`` itself with numpy and scatters them with a precomputed pattern: the CSR
+structure and the position of every element entry in it are found once per mesh, so
+each later assembly is a single ``np.bincount``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+
+@dataclass(frozen=True)
+class Scatter:
+    """Scatter element arrays to global ones for a fixed element-to-dof map.
+
+    ``element_dofs`` has shape (nloc, nelems) like ``basis.element_dofs``; ``ndofs``
+    is the size of the global vector (may exceed the basis' own dofs when extra
+    unknowns are appended)."""
+
+    element_dofs: np.ndarray
+    ndofs: int
+    _pattern: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        dofs = np.asarray(self.element_dofs)
+        nloc, nel = dofs.shape
+        rows = np.broadcast_to(dofs.T[:, :, None], (nel, nloc, nloc)).ravel()
+        cols = np.broadcast_to(dofs.T[:, None, :], (nel, nloc, nloc)).ravel()
+        key = rows.astype(np.int64) * self.ndofs + cols
+        unique, position = np.unique(key, return_inverse=True)
+        indptr = np.searchsorted(unique // self.ndofs, np.arange(self.ndofs + 1))
+        indices = (unique % self.ndofs).astype(np.int32 if self.ndofs < 2**31 else np.int64)
+        object.__setattr__(self, "_pattern", (position.ravel(), indptr, indices, unique.size))
+
+    def matrix(self, Ke: np.ndarray) -> sp.csr_matrix:
+        """Global CSR matrix from element matrices Ke of shape (nelems, nloc, nloc)."""
+        position, indptr, indices, nnz = self._pattern
+        data = np.bincount(position, weights=Ke.ravel(), minlength=nnz)
+        return sp.csr_matrix((data, indices, indptr), shape=(self.ndofs, self.ndofs))
+
+    def vector(self, fe: np.ndarray) -> np.ndarray:
+        """Global vector from element vectors fe of shape (nelems, nloc)."""
+        return np.bincount(np.asarray(self.element_dofs).T.ravel(), weights=fe.ravel(),
+                           minlength=self.ndofs)
+
+
+def basis_gradients(basis) -> np.ndarray:
+    """Gradients of the local basis functions of a vector basis at the quadrature
+    points: G[i, c, j, e, q] = d(phi_i)_c / dx_j, shape (nloc, ncomp, dim, nelems, nqp)."""
+    return np.array([basis.basis[i][0].grad for i in range(basis.Nbfun)])
+
+
+def basis_values(basis) -> np.ndarray:
+    """Values of the local basis functions: shape (nloc, ncomp, nelems, nqp)."""
+    return np.array([basis.basis[i][0].value for i in range(basis.Nbfun)])

@@ -1,0 +1,207 @@
+r"""Geometrically nonlinear in-plane membrane with the wrinkling material (total Lagrangian).
+
+With the displacement :math:`u`, the deformation gradient and Green strain are
+
+.. math::  F = I + \nabla u, \qquad E = \tfrac12 (F^T F - I),
+
+the 2nd Piola-Kirchhoff stress :math:`S = S(E)` comes from :mod:`skwrinkle.materials`,
+and the virtual work and its linearisation are
+
+.. math::  \delta W = \int_\Omega t\, S : \delta E \, dA, \qquad
+           \Delta\delta W = \int_\Omega t\, \delta E : \mathbb{D} : \Delta E \, dA
+           + \int_\Omega t\, S : (\nabla\delta u^T \nabla\Delta u) \, dA .
+
+The material is evaluated once per Newton iteration at the quadrature points
+(:func:`membrane_fields`) and handed to the forms. Two implementations of the same
+forms exist: the readable scikit-fem forms :data:`membrane_residual` and
+:data:`membrane_tangent`, and the vectorised kernel used by :class:`MembraneModel`,
+which assembles several times faster; the tests check that they agree.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import (Basis, BilinearForm, ElementQuad1, ElementTriP1, ElementTriP2,
+                   ElementVector, LinearForm, MeshQuad1)
+from skfem.helpers import ddot, grad, mul, transpose
+
+from . import materials
+from .assembly import Scatter, basis_gradients
+from .materials import SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkling
+
+ELEMENTS = {"P1": ElementTriP1, "P2": ElementTriP2, "Q1": ElementQuad1}
+#: default quadrature orders: exact for the (linear part of the) stiffness
+INTORDER = {"P1": 2, "P2": 4, "Q1": 2}
+
+# element classes of the wrinkle map (paper Fig. 1a)
+ELEMENT_TAUT, ELEMENT_PARTLY_WRINKLED, ELEMENT_WRINKLED, ELEMENT_SLACK = 0, 1, 2, 3
+ELEMENT_CLASS_NAMES = ("taut", "partly wrinkled", "wrinkled", "slack")
+
+
+def membrane_basis(mesh, element: str = "P1", intorder: int | None = None) -> Basis:
+    """Vector basis (u, v) for the membrane on ``mesh``: element 'P1', 'P2' or 'Q1'."""
+    if element not in ELEMENTS:
+        raise ValueError(f"element = {element!r} is not allowed: choose one of {sorted(ELEMENTS)}")
+    wants_quad = element == "Q1"
+    if wants_quad != isinstance(mesh, MeshQuad1):
+        kind = "a quadrilateral" if wants_quad else "a triangular"
+        raise ValueError(f"element = {element!r} needs {kind} mesh, got {type(mesh).__name__}")
+    return Basis(mesh, ElementVector(ELEMENTS[element]()),
+                 intorder=INTORDER[element] if intorder is None else intorder)
+
+
+def green_strain(grad_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """F = I + grad u (2, 2, ...) and the Green strain in Voigt form (3, ...)."""
+    F = grad_u + np.eye(2).reshape(2, 2, *([1] * (grad_u.ndim - 2)))
+    C = np.einsum("ki...,kj...->ij...", F, F)
+    return F, np.array([0.5 * (C[0, 0] - 1.0), 0.5 * (C[1, 1] - 1.0), C[0, 1]])
+
+
+def voigt_to_tensor(s: np.ndarray) -> np.ndarray:
+    """Voigt stress (3, ...) to a symmetric tensor (2, 2, ...)."""
+    return np.array([[s[0], s[2]], [s[2], s[1]]])
+
+
+def respond(material: Elastic, strain: np.ndarray) -> MaterialResponse:
+    """The material law at quadrature points: the wrinkling model for a
+    :class:`~skwrinkle.materials.Wrinkling` material, plain elasticity otherwise."""
+    if isinstance(material, Wrinkling):
+        return materials.wrinkle_state(material, strain)
+    return materials.elastic_response(material, strain)
+
+
+def membrane_fields(basis: Basis, material: Elastic, x: np.ndarray) -> dict:
+    """Everything the forms need at the quadrature points, computed once:
+    F, the Green strain, the stress tensor S, the Voigt tangent D and the response."""
+    grad_u = basis.interpolate(x).grad
+    F, strain = green_strain(np.asarray(grad_u))
+    response = respond(material, strain)
+    return {"F": F, "strain": strain, "S": voigt_to_tensor(response.stress),
+            "D": response.tangent, "t": material.t, "response": response}
+
+
+def _delta_green(F, dF):
+    """Voigt variation of the Green strain, sym(F^T dF)."""
+    A = mul(transpose(F), dF)
+    return np.array([A[0, 0], A[1, 1], A[0, 1] + A[1, 0]])
+
+
+@LinearForm
+def membrane_residual(v, w):
+    r"""Internal virtual work :math:`t\, S : \delta E = t\,(FS) : \nabla\delta u`."""
+    return w.t * ddot(mul(w.F, w.S), grad(v))
+
+
+@BilinearForm
+def membrane_tangent(du, v, w):
+    r"""Material part :math:`t\,\delta E : \mathbb{D} : \Delta E` plus geometric part
+    :math:`t\, S : (\nabla\delta u^T \nabla \Delta u)`."""
+    dE_u, dE_v = _delta_green(w.F, grad(du)), _delta_green(w.F, grad(v))
+    material = np.einsum("ij...,i...,j...->...", w.D, dE_v, dE_u)
+    geometric = ddot(mul(grad(du), w.S), grad(v))
+    return w.t * (material + geometric)
+
+
+@dataclass(frozen=True)
+class MembraneResult:
+    """Converged membrane state at the quadrature points of ``basis``."""
+
+    basis: Basis
+    x: np.ndarray                 # dof vector of the displacement (u, v)
+    strain: np.ndarray            # (3, nelems, nqp) Green strain, engineering shear
+    stress: np.ndarray            # (3, nelems, nqp) 2nd Piola-Kirchhoff stress
+    state: np.ndarray             # (nelems, nqp) TAUT / WRINKLED / SLACK
+    direction: np.ndarray         # (2, nelems, nqp) tension direction (reference axes)
+
+    @property
+    def mesh(self):
+        return self.basis.mesh
+
+    @property
+    def displacement(self) -> np.ndarray:
+        """Nodal displacements at the mesh vertices, shape (2, nvertices)."""
+        return self.x[self.basis.nodal_dofs]
+
+    @property
+    def principal_stress(self) -> tuple[np.ndarray, np.ndarray]:
+        """Major and minor principal stresses (nelems, nqp)."""
+        s1, s2, _ = materials.principal(*self.stress)
+        return s1, s2
+
+    @property
+    def element_class(self) -> np.ndarray:
+        """Per element: taut, partly wrinkled, wrinkled or slack (Fig. 1a colours)."""
+        return element_classes(self.state)
+
+    def area_by_class(self) -> dict:
+        """Area [mm^2] of the elements of each class."""
+        area = self.basis.dx.sum(axis=1)
+        cls = self.element_class
+        return {name: float(area[cls == k].sum()) for k, name in enumerate(ELEMENT_CLASS_NAMES)}
+
+
+def element_classes(state: np.ndarray) -> np.ndarray:
+    """Classify elements from the states of their quadrature points (nelems, nqp)."""
+    cls = np.full(state.shape[0], ELEMENT_PARTLY_WRINKLED, dtype=np.int8)
+    cls[np.all(state == TAUT, axis=1)] = ELEMENT_TAUT
+    cls[np.all(state == WRINKLED, axis=1)] = ELEMENT_WRINKLED
+    cls[np.all(state == SLACK, axis=1)] = ELEMENT_SLACK
+    return cls
+
+
+@dataclass(frozen=True)
+class MembraneModel:
+    """The in-plane wrinkling membrane on a basis: internal forces and tangent by the
+    vectorised kernel, and the result object after a solve.
+
+    Build with :func:`membrane_model`. ``internal(x)`` returns the internal force vector
+    and the tangent matrix, as the solvers expect."""
+
+    basis: Basis
+    material: Elastic
+    _G: np.ndarray = field(init=False, repr=False, compare=False)
+    _scatter: Scatter = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_G", basis_gradients(self.basis))
+        object.__setattr__(self, "_scatter", Scatter(self.basis.element_dofs, self.basis.N))
+
+    @property
+    def ndofs(self) -> int:
+        return self.basis.N
+
+    def internal(self, x: np.ndarray):
+        """Internal force f_int(x) and tangent K(x), with the material evaluated once."""
+        q = membrane_fields(self.basis, self.material, x)
+        return self.kernel(q)
+
+    def kernel(self, q: dict):
+        """Assemble f_int and K from the quadrature-point fields ``q`` (vectorised)."""
+        G, F, S, D = self._G, q["F"], q["S"], q["D"]
+        dx = self.basis.dx * q["t"]
+        A = np.einsum("kjeq,ikleq->ijleq", F, G)                    # F^T G_i
+        B = np.stack([A[:, 0, 0], A[:, 1, 1], A[:, 0, 1] + A[:, 1, 0]], axis=1)
+        FS = np.einsum("ikeq,kjeq->ijeq", F, S)
+        fe = np.einsum("icjeq,cjeq,eq->ei", G, FS, dx)
+        DB = np.einsum("abeq,jbeq->jaeq", D, B)
+        GS = np.einsum("jckeq,kleq->jcleq", G, S)
+        Ke = (np.einsum("iaeq,jaeq,eq->eij", B, DB, dx)
+              + np.einsum("icleq,jcleq,eq->eij", G, GS, dx))
+        return self._scatter.vector(fe), self._scatter.matrix(Ke)
+
+    def result(self, x: np.ndarray) -> MembraneResult:
+        """Strain, stress, state and tension direction of the displacement x."""
+        q = membrane_fields(self.basis, self.material, x)
+        r = q["response"]
+        return MembraneResult(self.basis, x.copy(), q["strain"], r.stress, r.state, r.direction)
+
+
+def membrane_model(mesh, material: Elastic, element: str = "P1",
+                   intorder: int | None = None) -> MembraneModel:
+    """The membrane model of ``material`` on ``mesh`` with 'P1', 'P2' or 'Q1' elements."""
+    if not isinstance(material, Elastic):
+        raise TypeError(f"material must be a skwrinkle.materials.Elastic or Wrinkling, "
+                        f"got {type(material).__name__}")
+    return MembraneModel(membrane_basis(mesh, element, intorder), material)
