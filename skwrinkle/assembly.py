@@ -58,3 +58,28 @@ def basis_gradients(basis) -> np.ndarray:
 def basis_values(basis) -> np.ndarray:
     """Values of the local basis functions: shape (nloc, ncomp, nelems, nqp)."""
     return np.array([basis.basis[i][0].value for i in range(basis.Nbfun)])
+
+
+@dataclass(frozen=True)
+class Coupled:
+    """Parts that share one global dof vector, e.g. a membrane plus pins and cables.
+
+    Each part has ``ndofs`` and ``internal(x) -> (f_int, K)`` on ``x[:part.ndofs]``: the
+    2-D field's dofs come first, the extra unknowns of lines (beam rotations, cable tips)
+    are appended after them, so a part that needs them declares the full size."""
+
+    ndofs: int
+    parts: tuple
+
+    def internal(self, x: np.ndarray):
+        f = np.zeros(self.ndofs)
+        K = sp.csr_matrix((self.ndofs, self.ndofs))
+        for part in self.parts:
+            n = part.ndofs
+            fp, Kp = part.internal(x[:n])
+            f[:n] += fp
+            if n < self.ndofs:
+                Kp = sp.block_diag((Kp, sp.csr_matrix((self.ndofs - n, self.ndofs - n))),
+                                   format="csr")
+            K = K + Kp
+        return f, K.tocsr()
