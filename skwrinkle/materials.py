@@ -173,8 +173,8 @@ def wrinkle_state(material: Wrinkling, strain) -> MaterialResponse:
     eps1, eps2, _ = principal(strain[0], strain[1], 0.5 * strain[2])
 
     state = np.full(strain.shape[1:], WRINKLED, dtype=np.int8)
-    state[sig2 > 0.0] = TAUT
-    virgin = (eps1 == 0.0) & (eps2 == 0.0)
+    virgin = (eps1 == 0.0) & (eps2 == 0.0)           # unstrained: taut stiffness
+    state[(sig2 > 0.0) | virgin] = TAUT
     state[(eps1 <= 0.0) & ~virgin] = SLACK
 
     # stiffness in the principal frame, per state

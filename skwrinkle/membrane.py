@@ -205,3 +205,34 @@ def membrane_model(mesh, material: Elastic, element: str = "P1",
         raise TypeError(f"material must be a skwrinkle.materials.Elastic or Wrinkling, "
                         f"got {type(material).__name__}")
     return MembraneModel(membrane_basis(mesh, element, intorder), material)
+
+
+COMPONENTS = {"u": "u^1", "v": "u^2"}
+
+
+def boundary_dofs(basis: Basis, boundary: str, components=("u", "v")) -> np.ndarray:
+    """Dof indices of the displacement ``components`` ('u', 'v') on a named boundary."""
+    if boundary not in (basis.mesh.boundaries or {}):
+        known = sorted(basis.mesh.boundaries or {})
+        raise ValueError(f"boundary {boundary!r} is not a named boundary of the mesh; "
+                         f"known: {known}")
+    unknown = [c for c in components if c not in COMPONENTS]
+    if unknown:
+        raise ValueError(f"components {unknown} are not allowed: choose from 'u', 'v'")
+    return basis.get_dofs(boundary).all([COMPONENTS[c] for c in components])
+
+
+def edge_load(basis: Basis, boundary: str, traction) -> np.ndarray:
+    r"""Load vector of a dead edge load on a named boundary, :math:`\int_\Gamma T\cdot\delta u\,ds`.
+
+    ``traction`` is a force per unit length [N/mm]: a constant 2-vector or a callable
+    ``traction(x) -> (2, ...)`` of the reference coordinates."""
+    boundary_dofs(basis, boundary, ())
+    fb = basis.boundary(boundary)
+
+    @LinearForm
+    def load(v, w):
+        T = traction(w.x) if callable(traction) else np.asarray(traction, float)[:, None, None]
+        return T[0] * v[0] + T[1] * v[1]
+
+    return load.assemble(fb)
