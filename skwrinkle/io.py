@@ -1,0 +1,120 @@
+"""Files: atomic writes, JSON summaries, VTU export for ParaView, results with metadata.
+
+Every file skwrinkle writes goes through :func:`atomic_write`: the content is written to
+a temporary file in the target folder and renamed over the target, so an interrupted
+run never leaves a half-written result behind.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import platform
+import tempfile
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from . import __version__
+
+
+@contextlib.contextmanager
+def atomic_write(path, suffix: str | None = None):
+    """Yield a temporary path next to ``path``; on success rename it over ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                               suffix=suffix if suffix is not None else path.suffix)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def provenance() -> dict:
+    """Version and platform facts recorded with every result."""
+    import scipy
+    import skfem
+    return {"skwrinkle": __version__, "scikit-fem": skfem.__version__,
+            "numpy": np.__version__, "scipy": scipy.__version__,
+            "python": platform.python_version(), "machine": platform.machine()}
+
+
+def save_json(path, data: dict) -> Path:
+    """Write ``data`` (numpy values allowed) as indented JSON, atomically."""
+    with atomic_write(path) as tmp:
+        tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n")
+    return Path(path)
+
+
+def _cell_type(mesh):
+    nverts = mesh.t.shape[0]
+    if nverts in (3, 6):
+        return "triangle", mesh.t[:3]
+    if nverts in (4, 9):
+        return "quad", mesh.t[:4]
+    raise ValueError(f"cannot export cells with {nverts} nodes to VTU")
+
+
+def element_means(basis, field: np.ndarray) -> np.ndarray:
+    """Area-weighted mean over each element of a quadrature-point field (..., nelems, nqp)."""
+    dx = basis.dx
+    return (field * dx).sum(axis=-1) / dx.sum(axis=-1)
+
+
+def membrane_cell_data(result) -> dict:
+    """Per-element data of a membrane result: class, state fractions, stresses."""
+    from .materials import SLACK, WRINKLED
+    b = result.basis
+    s1, s2 = result.principal_stress
+    d = result.direction
+    return {
+        "element_class": result.element_class.astype(np.int32),
+        "wrinkled_fraction": element_means(b, (result.state == WRINKLED).astype(float)),
+        "slack_fraction": element_means(b, (result.state == SLACK).astype(float)),
+        "S_xx": element_means(b, result.stress[0]),
+        "S_yy": element_means(b, result.stress[1]),
+        "S_xy": element_means(b, result.stress[2]),
+        "sigma_1": element_means(b, s1),
+        "sigma_2": element_means(b, s2),
+        "tension_direction": np.column_stack([d[0, :, 0], d[1, :, 0], np.zeros(d.shape[1])]),
+    }
+
+
+def write_vtu(path, mesh, point_data: dict | None = None, cell_data: dict | None = None) -> Path:
+    """Write ``mesh`` with nodal (npoints, ...) and per-element (nelems, ...) arrays to VTU."""
+    kind, cells = _cell_type(mesh)
+    points = np.column_stack([mesh.p.T, np.zeros(mesh.p.shape[1])])
+    out = meshio.Mesh(points, [(kind, cells.T)],
+                      point_data={k: np.asarray(v) for k, v in (point_data or {}).items()},
+                      cell_data={k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
+    with atomic_write(path, suffix=".vtu") as tmp:
+        meshio.write(tmp, out, file_format="vtu")
+    return Path(path)
+
+
+def write_membrane_vtu(path, result) -> Path:
+    """A membrane result as VTU: displacement at the vertices, states and stresses per cell."""
+    u = result.displacement
+    disp = np.column_stack([u[0], u[1], np.zeros(u.shape[1])])
+    return write_vtu(path, result.mesh, {"displacement": disp}, membrane_cell_data(result))

@@ -1,0 +1,99 @@
+"""Pictures: the wrinkle-state map (paper Fig. 1a), principal stresses, tension rays.
+
+Each function draws on a matplotlib Axes (a new one if none is given) and returns it;
+:func:`save_figure` writes a figure atomically.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch
+
+from .io import atomic_write, element_means
+from .membrane import ELEMENT_CLASS_NAMES, ELEMENT_SLACK
+
+#: colours of taut, partly wrinkled, wrinkled and slack elements
+CLASS_COLOURS = ("#e0e0e0", "#fdae61", "#d7191c", "#2c7bb6")
+
+
+def _axes(ax):
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 6), constrained_layout=True)
+    ax.set_aspect("equal")
+    return ax
+
+
+def element_polygons(mesh) -> np.ndarray:
+    """Vertex coordinates of each element, shape (nelems, nverts, 2)."""
+    nverts = 3 if mesh.t.shape[0] in (3, 6) else 4
+    return mesh.p[:, mesh.t[:nverts]].transpose(2, 1, 0)
+
+
+def element_field(mesh, values, ax=None, cmap="viridis", label=None, **kwargs):
+    """Colour each element by a value (nelems,)."""
+    ax = _axes(ax)
+    coll = PolyCollection(element_polygons(mesh), array=np.asarray(values), cmap=cmap,
+                          edgecolors="none", **kwargs)
+    ax.add_collection(coll)
+    ax.autoscale_view()
+    if label is not None:
+        ax.figure.colorbar(coll, ax=ax, label=label, shrink=0.8)
+    return ax
+
+
+def wrinkle_map(result, ax=None, legend=True, edges=False):
+    """Elements coloured taut / partly wrinkled / wrinkled / slack (paper Fig. 1a)."""
+    ax = _axes(ax)
+    coll = PolyCollection(element_polygons(result.mesh), array=result.element_class,
+                          cmap=ListedColormap(CLASS_COLOURS), clim=(-0.5, 3.5),
+                          edgecolors="k" if edges else "face", linewidths=0.1 if edges else 0.2)
+    ax.add_collection(coll)
+    ax.autoscale_view()
+    if legend:
+        ax.legend(handles=[Patch(color=c, label=n) for c, n in zip(CLASS_COLOURS, ELEMENT_CLASS_NAMES)],
+                  loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4, frameon=False)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    return ax
+
+
+def principal_stress_map(result, ax=None, which="major"):
+    """Element means of the major (or minor) principal stress [MPa]."""
+    if which not in ("major", "minor"):
+        raise ValueError(f"which = {which!r} is not allowed: choose 'major' or 'minor'")
+    s1, s2 = result.principal_stress
+    values = element_means(result.basis, s1 if which == "major" else s2)
+    ax = element_field(result.mesh, values, ax=ax, cmap="magma",
+                       label=f"{which} principal stress [MPa]")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    return ax
+
+
+def tension_rays(result, ax=None, length=None, every=1, color="k"):
+    """Short segments along the tension direction at element centres of taut and
+    wrinkled elements (slack ones carry no tension)."""
+    ax = _axes(ax)
+    poly = element_polygons(result.mesh)
+    centre = poly.mean(axis=1)
+    if length is None:
+        length = 0.8 * np.sqrt(np.abs(result.basis.dx.sum(axis=1))).mean()
+    d = result.direction[:, :, 0].T
+    keep = np.flatnonzero(result.element_class != ELEMENT_SLACK)[::every]
+    seg = np.stack([centre[keep] - 0.5 * length * d[keep], centre[keep] + 0.5 * length * d[keep]], axis=1)
+    ax.add_collection(LineCollection(seg, colors=color, linewidths=0.5))
+    ax.autoscale_view()
+    return ax
+
+
+def save_figure(fig, path, dpi=150) -> str:
+    """Save ``fig`` to ``path`` atomically and close it."""
+    path = Path(path)
+    with atomic_write(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
+    plt.close(fig)
+    return str(path)
