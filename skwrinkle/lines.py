@@ -22,6 +22,19 @@ motion exactly and leaves the small-strain beam in the frame, so a rigid rotatio
 no energy at any angle (a linear beam would resist it with a force growing like the
 angle).
 
+Wiring a pin along the boundary ``"pin"`` of a membrane model and a cable from the
+pin's midpoint along the diagonal, loaded by T at its tip::
+
+    nodes = membrane_line_nodes(membrane.basis, boundary_chain(mesh, "pin"))
+    n, N = nodes.u.size, membrane.ndofs
+    theta, tip = extra_dofs(N, n), extra_dofs(N + n, 2)
+    ndofs, mid = N + n + 2, midpoint_node(nodes.points)
+    pin = Beam2D(ndofs, nodes.points, nodes.u, nodes.v, theta, STEEL_PIN)
+    cable = Rod(ndofs, cable_points(nodes.points[:, mid], (1.0, 1.0)),
+                [[nodes.u[mid], tip[0]], [nodes.v[mid], tip[1]]], KEVLAR_CABLE)
+    model = Coupled(ndofs, (membrane, pin, cable))
+    load = tip_load(ndofs, tip, T * np.array([1.0, 1.0]) / np.sqrt(2.0))
+
 Units: mm, N, MPa.
 """
 from __future__ import annotations
@@ -249,6 +262,12 @@ def tip_load(ndofs: int, tip_dofs, force) -> np.ndarray:
     return f
 
 
+def _check_ndofs(ndofs):
+    if int(ndofs) != ndofs or ndofs < 1:
+        raise ValueError(f"ndofs = {ndofs!r} is not allowed: ndofs must be a positive integer "
+                         "(the size of the global vector, extra dofs included)")
+
+
 def _dof_indices(name, dofs, ndofs, length=None):
     dofs = np.asarray(dofs)
     if dofs.ndim != 1 or not np.issubdtype(dofs.dtype, np.integer):
@@ -308,17 +327,21 @@ def _corotational_strains(D, delta, theta, L0):
     lp = np.linalg.norm(d[:, :2], axis=1)
     s = d[:, :2] / lp[:, None]
     m = np.stack([-s[:, 1], s[:, 0]], axis=1)
-    alpha = np.arctan2(S0[:, 0] * s[:, 1] - S0[:, 1] * s[:, 0], S0[:, 0] * s[:, 0] + S0[:, 1] * s[:, 1])
+    alpha = np.arctan2(S0[:, 0] * s[:, 1] - S0[:, 1] * s[:, 0],
+                       S0[:, 0] * s[:, 0] + S0[:, 1] * s[:, 1])
     local = np.angle(np.exp(1j * (theta - alpha[:, None])))
 
-    stretch = (2.0 * np.einsum("ei,ei->e", D, delta) + np.einsum("ei,ei->e", delta, delta)) / (l + L0)
+    stretch = (2.0 * np.einsum("ei,ei->e", D, delta)
+               + np.einsum("ei,ei->e", delta, delta)) / (l + L0)
     e = np.stack([stretch, local[:, 0], local[:, 1]], axis=1)
     g = np.zeros((nel, 3, nq))
     H = np.zeros((nel, 3, nq, nq))
     g[:, 0, :k] = d / l[:, None]
-    H[:, 0, :k, :k] = (np.eye(k) - np.einsum("ei,ej->eij", d, d) / (l**2)[:, None, None]) / l[:, None, None]
+    dd = np.einsum("ei,ej->eij", d, d)
+    H[:, 0, :k, :k] = (np.eye(k) - dd / (l**2)[:, None, None]) / l[:, None, None]
     grad_alpha = m / lp[:, None]
-    hess_alpha = -(np.einsum("ei,ej->eij", s, m) + np.einsum("ei,ej->eij", m, s)) / (lp**2)[:, None, None]
+    sm = np.einsum("ei,ej->eij", s, m)
+    hess_alpha = -(sm + np.swapaxes(sm, 1, 2)) / (lp**2)[:, None, None]
     for a in (1, 2):
         g[:, a, :2] = -grad_alpha
         g[:, a, k + a - 1] = 1.0
@@ -347,8 +370,7 @@ class _CorotationalBeam:
     def _setup(self):
         if not isinstance(self.section, CircularSection):
             raise TypeError(f"section must be a CircularSection, got {type(self.section).__name__}")
-        if int(self.ndofs) != self.ndofs or self.ndofs < 1:
-            raise ValueError(f"ndofs = {self.ndofs!r} is not allowed: ndofs must be a positive integer")
+        _check_ndofs(self.ndofs)
         points = _chain_points("points", self.points, self.require_straight)
         n, k, per_node = points.shape[1], self.translations, len(self.dof_names)
         dofs = np.stack([_dof_indices(name, getattr(self, name), self.ndofs, n)
@@ -566,8 +588,7 @@ class Rod:
     def __post_init__(self):
         if not isinstance(self.section, CircularSection):
             raise TypeError(f"section must be a CircularSection, got {type(self.section).__name__}")
-        if int(self.ndofs) != self.ndofs or self.ndofs < 1:
-            raise ValueError(f"ndofs = {self.ndofs!r} is not allowed: ndofs must be a positive integer")
+        _check_ndofs(self.ndofs)
         _check_range("slack_stiffness", self.slack_stiffness, 0.0, 1.0, high_open=False,
                      hint=" (fraction of EA left to a slack rod)")
         points = _chain_points("points", self.points, require_straight=False)

@@ -5,14 +5,19 @@ import scipy.sparse as sp
 from skfem import Basis, ElementTriP1, MeshQuad, MeshTri
 
 from skwrinkle.assembly import Coupled
-from skwrinkle.lines import (CABLE_LENGTH, KEVLAR_CABLE, STEEL_PIN, Beam2D, Beam3D, CircularSection, Rod,
-                             boundary_chain, cable_points, extra_dofs, membrane_line_nodes,
-                             midpoint_node, tip_load)
+from skwrinkle.lines import (CABLE_LENGTH, KEVLAR_CABLE, STEEL_PIN, Beam2D, Beam3D,
+                             CircularSection, Rod, boundary_chain, cable_points, extra_dofs,
+                             membrane_line_nodes, midpoint_node, tip_load)
 from skwrinkle.materials import Elastic
 from skwrinkle.membrane import membrane_basis, membrane_model
 from skwrinkle.solvers import System, load_stepping, newton
 
-EI, EA, GJ = STEEL_PIN.EI, STEEL_PIN.EA, STEEL_PIN.GJ
+# the paper's steel pin, r = 0.75 mm, E = 200 GPa, nu = 0.3, from the textbook formulas
+R_PIN, E_STEEL, NU_STEEL = 0.75, 200e3, 0.3
+EA = E_STEEL * np.pi * R_PIN**2
+EI = E_STEEL * np.pi * R_PIN**4 / 4
+GJ = E_STEEL / (2 * (1 + NU_STEEL)) * np.pi * R_PIN**4 / 2
+EA_CABLE = 70.3e3 * np.pi * 0.5**2
 PIN_LENGTH = 14.0
 
 
@@ -55,7 +60,8 @@ def beam_on_membrane_edge(element, nseg, length=PIN_LENGTH):
     """A Beam2D along the bottom edge of a one-element-high membrane strip, with every
     membrane dof off the edge to be fixed (the beam alone carries the load)."""
     mesh_type = MeshQuad if element == "Q1" else MeshTri
-    mesh = mesh_type.init_tensor(np.linspace(0, length, nseg + 1), np.array([0.0, 1.0])).with_defaults()
+    mesh = mesh_type.init_tensor(np.linspace(0, length, nseg + 1), np.array([0.0, 1.0]))
+    mesh = mesh.with_defaults()
     basis = membrane_basis(mesh, element)
     nodes = membrane_line_nodes(basis, boundary_chain(mesh, "bottom"))
     n = nodes.u.size
@@ -94,8 +100,9 @@ def test_simply_supported_beam_on_membrane_nodes_uniform_load(element, nseg):
     exact = 5 * q * L**4 / (384 * EI)
     x, _ = solve(beam.ndofs, beam.internal, consistent, fixed)
     assert x[nodes.v[mid]] == pytest.approx(exact, rel=1e-9)
-    x_exact_curve = q / (24 * EI) * nodes.points[0] * (L**3 - 2 * L * nodes.points[0]**2 + nodes.points[0]**3)
-    assert np.abs(x[nodes.v] - x_exact_curve).max() < 1e-9 * exact
+    X = nodes.points[0]
+    exact_curve = q / (24 * EI) * X * (L**3 - 2 * L * X**2 + X**3)
+    assert np.abs(x[nodes.v] - exact_curve).max() < 1e-9 * exact
     assert x[theta[0]] == pytest.approx(q * L**3 / (24 * EI), rel=1e-9)
 
     x, _ = solve(beam.ndofs, beam.internal, forces, fixed)
@@ -128,7 +135,7 @@ def test_cantilever_tip_load(angle):
     assert draw_in == pytest.approx(-0.6 * (P * L**3 / (3 * EI))**2 / L, rel=0.02)
 
 
-def test_axial_load_and_end_moment_at_finite_rotation():
+def test_end_moment_bends_the_cantilever_into_a_circle():
     """A cantilever under a dead end moment M bends through M L / EI = 90 degrees. Under
     pure bending every corotational element keeps its length and turns by phi = M h/EI,
     so the nodes lie on a circle of radius R' = h/(2 sin(phi/2)) instead of the
@@ -150,7 +157,7 @@ def test_axial_load_and_end_moment_at_finite_rotation():
     assert np.linalg.norm(tip - elastica_tip) / np.linalg.norm(elastica_tip) == pytest.approx(
         phi**2 / 24, rel=1e-2)
     assert x[d["theta"][-1]] == pytest.approx(np.pi / 2, rel=1e-10)
-    assert np.abs(beam.axial_force(x)).max() < 1e-9 * M / L * L
+    assert np.abs(beam.axial_force(x)).max() < 1e-9 * M / h
 
 
 def test_tangent_at_rest_is_the_linear_beam():
@@ -199,7 +206,7 @@ def test_beam2d_rigid_motion_gives_no_force(angle):
     f, _ = beam.internal(x)
     assert np.abs(f).max() < 1e-12 * EA
     x[d["theta"][2]] += 1e-6  # and it does resist a deformation
-    assert np.abs(beam.internal(x)[0]).max() > 1e-3 * EI / PIN_LENGTH * 1e-6
+    assert np.abs(beam.internal(x)[0]).max() > EI / PIN_LENGTH * 1e-6
 
 
 # ---------------------------------------------------------------------------- beam, 3-D
@@ -312,7 +319,7 @@ def rod_along_x(k, L=CABLE_LENGTH, **kwargs):
 
 def test_rod_end_displacement_linear_limit():
     """A small axial force F: u = FL/(EA), up to the Green-strain correction -3/2 F/EA."""
-    rod, L, EAc = rod_along_x(2), 49.5, KEVLAR_CABLE.EA
+    rod, L, EAc = rod_along_x(2), 49.5, EA_CABLE
     F = 1e-6 * EAc
     x, _ = solve(4, rod.internal, tip_load(4, [2], [F]), [0, 1, 3])
     ratio = x[2] / (F * L / EAc)
@@ -325,7 +332,7 @@ def test_rod_exact_large_stretch(stretch):
     """Green strain rod at a large stretch lambda (tension and compression): the end
     force is F = EA lambda (lambda^2 - 1)/2 exactly (the 2nd Piola-Kirchhoff force EA E_G
     pushed forward by lambda)."""
-    rod, L, EAc = rod_along_x(2), 49.5, KEVLAR_CABLE.EA
+    rod, L, EAc = rod_along_x(2), 49.5, EA_CABLE
     F = EAc * stretch * (stretch**2 - 1) / 2
     x, _ = solve(4, rod.internal, tip_load(4, [2], [F]), [0, 1, 3], stepping=stretch > 1)
     assert x[2] == pytest.approx((stretch - 1) * L, rel=1e-10)
@@ -336,7 +343,7 @@ def test_tension_only_rod_goes_slack():
     """A tension-only rod pushed together keeps only slack_stiffness of its EA: a small
     compressive force F gives u = -FL/(slack EA) (linear limit); pulled, it is the
     full rod."""
-    slack, L, EAc = 1e-4, 49.5, KEVLAR_CABLE.EA
+    slack, L, EAc = 1e-4, 49.5, EA_CABLE
     rod = rod_along_x(2, tension_only=True, slack_stiffness=slack)
     F = 1e-9 * EAc
     x, _ = solve(4, rod.internal, tip_load(4, [2], [-F]), [0, 1, 3])
@@ -349,7 +356,7 @@ def test_pretensioned_rod_transverse_stiffness():
     """3-D rod stretched to lambda: the tangent's w-w entry is N/L0 = T/l (N the 2nd
     Piola-Kirchhoff force, T = N lambda the true tension, l = lambda L0), and a small
     transverse tip force Fz deflects the tip by Fz l / T."""
-    rod, L, EAc = rod_along_x(3), 49.5, KEVLAR_CABLE.EA
+    rod, L, EAc = rod_along_x(3), 49.5, EA_CABLE
     lam = 1.01
     N = EAc * (lam**2 - 1) / 2
     x = np.zeros(6)
@@ -398,7 +405,7 @@ def test_rod_rigid_motion_gives_no_force(k):
     for c in range(k):
         x[dofs[c]] = U[c]
     f, _ = rod.internal(x)
-    assert np.abs(f).max() < 1e-12 * KEVLAR_CABLE.EA
+    assert np.abs(f).max() < 1e-12 * EA_CABLE
 
 
 # ---------------------------------------------------------------------------- coupling
@@ -426,7 +433,8 @@ def pinned_strip(mesh_type, section=STEEL_PIN, nx=10, ny=8, width=20.0, F=1.0):
     else:  # no pin: keep the unused rotations out of the system
         parts.append(_Spring(ndofs, theta))
     left_u, left_v = basis.nodal_dofs[:, mesh.nodes_satisfying(lambda p: p[0] == 0.0)]
-    return Coupled(ndofs, tuple(parts)), nodes, tip, (left_u, left_v), tip_load(ndofs, tip, (F, 0.0))
+    load = tip_load(ndofs, tip, (F, 0.0))
+    return Coupled(ndofs, tuple(parts)), nodes, tip, (left_u, left_v), load
 
 
 class _Spring:
@@ -503,7 +511,8 @@ def test_pin_and_cable_in_3d_on_named_slots():
     (exact at the nodes), and the reactions balance the load."""
     n, L, F, Fz = 9, PIN_LENGTH, 2.0, 0.1
     per_node = 5
-    nodal = {name: np.arange(n) * per_node + k for k, name in enumerate(("u", "v", "w", "w_x", "w_y"))}
+    nodal = {name: np.arange(n) * per_node + k
+             for k, name in enumerate(("u", "v", "w", "w_x", "w_y"))}
     theta = extra_dofs(per_node * n, n)
     tip = extra_dofs(per_node * n + n, 3)
     ndofs = per_node * n + n + 3
@@ -523,7 +532,7 @@ def test_pin_and_cable_in_3d_on_named_slots():
     x, system = solve(ndofs, coupled.internal, load, fixed, x0=x0)
 
     T = np.hypot(F, Fz)
-    lam = np.roots([KEVLAR_CABLE.EA / 2, 0.0, -KEVLAR_CABLE.EA / 2, -T])
+    lam = np.roots([EA_CABLE / 2, 0.0, -EA_CABLE / 2, -T])
     lam = lam[np.abs(lam.imag) < 1e-12].real.max()
     assert cable.tension(x)[0] == pytest.approx(T, rel=1e-10)
     chord = np.array([49.5 + x[tip[0]] - x[nodal["u"][mid]], x[tip[1]] - x[nodal["v"][mid]],
@@ -576,6 +585,11 @@ def test_p2_line_nodes_interleave_facet_midpoints():
     assert np.all(nodes.v == nodes.u + 1)   # (u, v) pairs of the vector basis
 
 
+def test_paper_sections():
+    assert (STEEL_PIN.EA, STEEL_PIN.EI, STEEL_PIN.GJ) == pytest.approx((EA, EI, GJ), rel=1e-15)
+    assert KEVLAR_CABLE.EA == pytest.approx(EA_CABLE, rel=1e-15)
+
+
 def test_extra_dofs_and_tip_load():
     assert np.array_equal(extra_dofs(10, 3), [10, 11, 12])
     f = tip_load(6, [4, 5], [2.0, -1.0])
@@ -585,8 +599,10 @@ def test_extra_dofs_and_tip_load():
 # ---------------------------------------------------------------------------- bad input
 
 def test_bad_sections():
-    for kwargs, name in (({"radius": 0.0, "E": 1.0}, "radius"), ({"radius": -1.0, "E": 1.0}, "radius"),
-                         ({"radius": 1.0, "E": 0.0}, "E"), ({"radius": 1.0, "E": 1.0, "nu": 0.7}, "nu")):
+    for kwargs, name in (({"radius": 0.0, "E": 1.0}, "radius"),
+                         ({"radius": -1.0, "E": 1.0}, "radius"),
+                         ({"radius": 1.0, "E": 0.0}, "E"),
+                         ({"radius": 1.0, "E": 1.0, "nu": 0.7}, "nu")):
         with pytest.raises(ValueError, match=name):
             CircularSection(**kwargs)
     with pytest.raises(ValueError, match="nu"):
@@ -614,6 +630,8 @@ def test_bad_chains_and_dofs():
                require_straight=False)
     with pytest.raises(ValueError, match="theta"):
         Beam2D(9, line(3), d["u"], d["v"], d["theta"][:2], STEEL_PIN)
+    with pytest.raises(ValueError, match="ndofs"):
+        Beam2D(0, line(3), d["u"], d["v"], d["theta"], STEEL_PIN)
     with pytest.raises(ValueError, match="v must lie in"):
         Beam2D(5, line(3), d["u"], d["v"], d["theta"], STEEL_PIN)
     with pytest.raises(ValueError, match="dofs"):
