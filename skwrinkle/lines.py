@@ -35,6 +35,11 @@ pin's midpoint along the diagonal, loaded by T at its tip::
     model = Coupled(ndofs, (membrane, pin, cable))
     load = tip_load(ndofs, tip, T * np.array([1.0, 1.0]) / np.sqrt(2.0))
 
+At zero tension the cable tip has no stiffness across the cable, so the tangent of the
+unloaded state is singular there: start Newton from a slightly taut cable (e.g.
+``x0[tip] = 1e-3 * direction``), hold the tip's transverse dof, or use the stabilised
+solver.
+
 Units: mm, N, MPa.
 """
 from __future__ import annotations
@@ -42,7 +47,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
 from .assembly import Scatter
 from .materials import _check_range
