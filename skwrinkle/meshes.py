@@ -579,23 +579,37 @@ def edge_aspect_ratios(mesh) -> np.ndarray:
 def save_mesh(mesh, path) -> Path:
     """Write ``mesh`` with its named boundaries and subdomains through meshio.
 
-    ``.msh`` is written as ASCII Gmsh 2.2; ``.vtk``, ``.vtu`` and ``.xdmf`` keep
-    the tags too (skfem's cell-data encoding)."""
+    Tags are stored in skfem's cell-data encoding, read back by
+    :func:`load_mesh` (and skfem's ``Mesh.load``), in any meshio format with
+    cell data: ``.vtk``, ``.vtu``, ``.msh`` (binary Gmsh 2.2: meshio 5.3 writes
+    unreadable ASCII cell data under NumPy 2, and cannot read back extra cell
+    data next to physical line groups, so names are not written as groups).
+    """
+    import meshio
+    from skfem.io.meshio import to_meshio
+
     _check_mesh_type(mesh)
     path = Path(path)
+    mio = to_meshio(mesh)
+    points = np.hstack((mesh.p.T, np.zeros((mesh.nvertices, 1))))
+    cell_data = dict(mio.cell_data)
     if path.suffix == ".msh":
-        mesh.save(path, file_format="gmsh22", binary=True)
+        zeros = [np.zeros(mesh.nelements, dtype=np.int32)]
+        cell_data.update({"gmsh:physical": zeros, "gmsh:geometrical": zeros})
+        meshio.write(path, meshio.Mesh(points, mio.cells, cell_data=cell_data),
+                     file_format="gmsh22", binary=True)
     else:
-        mesh.save(path)
+        meshio.write(path, meshio.Mesh(points, mio.cells, cell_data=cell_data))
     return path
 
 
 def load_mesh(path):
-    """Read a mesh through meshio, with its named boundaries.
+    """Read a quadrilateral or triangle mesh through meshio, with its named boundaries.
 
-    Tags written by :func:`save_mesh` are decoded; Gmsh physical groups become
-    named boundaries (dimension 1) and subdomains (dimension 2), facets matched
-    by their nodes."""
+    Tags written by :func:`save_mesh` are decoded. Gmsh physical groups become
+    named boundaries (dimension 1, matched to facets by their nodes; a group
+    without a name is called ``physical<tag>``) and subdomains (dimension 2).
+    Nodes used by no element are dropped."""
     import meshio
     from skfem.io.meshio import from_meshio
 
@@ -609,30 +623,37 @@ def load_mesh(path):
     if not cell_types & {"quad", "triangle"}:
         raise ValueError(f"{path}: no quad or triangle cells (found {sorted(cell_types)})")
     cell_type = "quad" if "quad" in cell_types else "triangle"
-    skfem_data = {k: v for k, v in mio.cell_data.items() if k.startswith("skfem:")}
-    plain = meshio.Mesh(mio.points, [(cell_type, mio.cells_dict[cell_type])],
-                        cell_data={k: [np.concatenate([np.asarray(b) for b, block in
-                                                       zip(v, mio.cells)
-                                                       if block.type == cell_type])]
-                                   for k, v in skfem_data.items()})
-    mesh = from_meshio(plain)
+    cells = mio.cells_dict[cell_type]
+    used = np.unique(cells)
+    renumber = -np.ones(len(mio.points), dtype=np.int64)
+    renumber[used] = np.arange(len(used))
+    skfem_data = {key: [np.concatenate([np.asarray(data) for data, block in zip(value, mio.cells)
+                                        if block.type == cell_type])]
+                  for key, value in mio.cell_data.items() if key.startswith("skfem:")}
+    mesh = from_meshio(meshio.Mesh(mio.points[used], [(cell_type, renumber[cells])],
+                                   cell_data=skfem_data))
+
     physical = mio.cell_data_dict.get("gmsh:physical", {})
-    names = {(int(tag), int(dim)): name for name, (tag, dim) in
-             ((n, v[:2]) for n, v in mio.field_data.items())}
+    names = {(int(v[0]), int(v[1])): name for name, v in mio.field_data.items() if len(v) >= 2}
     boundaries = dict(mesh.boundaries or {})
     subdomains = dict(mesh.subdomains or {})
     if "line" in physical:
-        lines = mio.cells_dict["line"]
-        for tag in np.unique(physical["line"]):
+        lines = renumber[mio.cells_dict["line"]]
+        for tag in np.unique(physical["line"][physical["line"] > 0]):
             name = names.get((int(tag), 1), f"physical{int(tag)}")
             chosen = lines[physical["line"] == tag]
-            boundaries[name] = np.unique(
-                facets_of_node_pairs(mesh, chosen[:, 0], chosen[:, 1])).astype(np.int32)
+            if np.any(chosen < 0):
+                raise ValueError(f"{path}: physical line group {name!r} uses nodes "
+                                 f"of no {cell_type} element")
+            try:
+                facets = facets_of_node_pairs(mesh, chosen[:, 0], chosen[:, 1])
+            except ValueError as error:
+                raise ValueError(f"{path}: physical line group {name!r}: {error}") from None
+            boundaries[name] = np.unique(facets).astype(np.int32)
     if cell_type in physical:
-        for tag in np.unique(physical[cell_type]):
-            name = names.get((int(tag), 2))
-            if name is not None:
-                subdomains[name] = np.nonzero(physical[cell_type] == tag)[0].astype(np.int32)
+        for tag in np.unique(physical[cell_type][physical[cell_type] > 0]):
+            name = names.get((int(tag), 2), f"physical{int(tag)}")
+            subdomains[name] = np.nonzero(physical[cell_type] == tag)[0].astype(np.int32)
     return type(mesh)(mesh.p, mesh.t, _boundaries=boundaries or None,
                       _subdomains=subdomains or None)
 
@@ -665,7 +686,8 @@ def mesh_table(element_types=("quad", "tri")) -> list:
             row[f"{el}_elements"] = int(mesh.nelements)
             row[f"{el}_nodes"] = int(mesh.nvertices)
             if el == "quad":
-                row["quad_rel_diff"] = (mesh.nelements - row["paper_elements"]) / row["paper_elements"]
+                paper = row["paper_elements"]
+                row["quad_rel_diff"] = (mesh.nelements - paper) / paper
                 row["pin_facets"] = int(sum(len(mesh.boundaries[n]) for n in mesh.boundaries
                                             if n.startswith("cut")))
     return rows

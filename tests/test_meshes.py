@@ -2,8 +2,8 @@
 geometry, tags, element quality, subdivision, local meshes and file I/O."""
 import numpy as np
 import pytest
-from skfem import (Basis, ElementQuad1, ElementTriP1, FacetBasis, Functional, MeshQuad1,
-                   MeshTet1, MeshTri1)
+from skfem import (Basis, ElementQuad1, ElementTriP1, FacetBasis, Functional, Mesh,
+                   MeshQuad1, MeshTet1, MeshTri1)
 
 from skwrinkle import meshes
 
@@ -68,7 +68,8 @@ def test_built_meshes_have_the_tabulated_counts(base):
     assert base["quad"].nelements == 5180 and base["tri"].nelements == 2 * 5180
     lm2 = meshes.paper_local_mesh(2)
     assert lm2.nelements == 4 * 624
-    assert meshes.local_density(9) == 12 and meshes.LOCAL_DENSITIES == (1, 2, 3, 4, 5, 6, 8, 10, 12)
+    assert meshes.local_density(9) == 12
+    assert meshes.LOCAL_DENSITIES == (1, 2, 3, 4, 5, 6, 8, 10, 12)
 
 
 def test_default_patch_reproduces_lm1(base):
@@ -324,6 +325,7 @@ def test_round_trip_keeps_named_boundaries(tmp_path, element, suffix):
     for name in mesh.boundaries:
         assert set(loaded.boundaries[name]) == set(mesh.boundaries[name]), name
     assert set(loaded.subdomains["near_pin"]) == set(mesh.subdomains["near_pin"])
+    assert set(Mesh.load(path).boundaries) == set(mesh.boundaries)     # skfem reads them too
 
 
 GMSH_22 = """$MeshFormat
@@ -383,18 +385,26 @@ def test_gmsh_physical_groups_become_named_boundaries(tmp_path):
     assert abs(Functional(lambda w: 1.0 + 0.0 * w.x[0]).assemble(fb) - 4.0) < 1e-12
 
 
-def test_gmsh_triangles_with_physical_lines(tmp_path):
+def test_gmsh_triangles_with_physical_lines_and_an_unused_node(tmp_path):
     path = tmp_path / "tri.msh"
     path.write_text("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
                     "$PhysicalNames\n1\n1 7 \"pin\"\n$EndPhysicalNames\n"
-                    "$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n$EndNodes\n"
-                    "$Elements\n4\n1 1 2 7 1 1 3\n2 1 2 8 2 3 4\n"
-                    "3 2 2 0 1 1 2 3\n4 2 2 0 1 1 3 4\n$EndElements\n")
+                    "$Nodes\n5\n1 0 0 0\n2 1 0 0\n3 9 9 0\n4 1 1 0\n5 0 1 0\n$EndNodes\n"
+                    "$Elements\n4\n1 1 2 7 1 1 4\n2 1 2 8 2 4 5\n"
+                    "3 2 2 0 1 1 2 4\n4 2 2 0 1 1 4 5\n$EndElements\n")
     mesh = meshes.load_mesh(path)
-    assert isinstance(mesh, MeshTri1) and mesh.nelements == 2
+    assert isinstance(mesh, MeshTri1) and mesh.nelements == 2 and mesh.p.shape == (2, 4)
+    assert mesh.is_valid()
     assert set(mesh.boundaries) == {"pin", "physical8"}     # interior facet, unnamed group
     assert np.allclose(midpoints(mesh, mesh.boundaries["pin"]), [[0.5], [0.5]])
     assert np.allclose(midpoints(mesh, mesh.boundaries["physical8"]), [[0.5], [1.0]])
+
+
+def test_gmsh_line_group_off_the_mesh_is_an_error(tmp_path):
+    path = tmp_path / "bad.msh"
+    path.write_text(GMSH_22.replace("1 1 2 1 1 1 2\n", "1 1 2 1 1 1 3\n"))
+    with pytest.raises(ValueError, match="physical line group 'clamped'"):
+        meshes.load_mesh(path)
 
 
 # ------------------------------------------------------------------ bad input
