@@ -586,12 +586,14 @@ class ShellModel:
         parallel to x or y where it is the only edge at a vertex) or ``'free'``; or a
         dict of prescribed dofs ``{'u': value, 'v': ..., 'w': ..., 'w_x': ..., 'w_y': ...}``
         with numbers or callables ``f(x) -> values`` of the coordinates x (2, npoints),
-        optionally with ``'support': kind``. Conflicting values at a shared vertex raise."""
+        optionally with ``'support': kind``. A key ``(x, y)`` instead of a name addresses
+        the mesh vertex at that point (e.g. to hold a rigid-body motion). Conflicting
+        values at a shared vertex raise."""
         if not isinstance(conditions, dict):
             raise TypeError("conditions must be a dict {boundary name: support kind or dict of dofs}")
         values: dict[int, float] = {}
         for name, spec in conditions.items():
-            facets = _boundary_facets(self.mesh, name)
+            facets, nodes = _condition_location(self.mesh, name)
             if isinstance(spec, str):
                 spec = {"support": spec}
             if not isinstance(spec, dict):
@@ -605,7 +607,9 @@ class ShellModel:
             if kind not in SUPPORTS:
                 raise ValueError(f"support {kind!r} on boundary {name!r} is not known: "
                                  f"choose one of {SUPPORTS}")
-            nodes = np.unique(self.mesh.facets[:, facets])
+            if kind == "simply_supported" and facets.size == 0:
+                raise ValueError(f"simply_supported needs an edge, not the point {name!r}: "
+                                 "prescribe {'w': 0.0} there")
             prescribed = []
             if kind == "clamped":
                 prescribed += [(self.dofs.w[nodes], 0.0), (self.dofs.w_x[nodes], 0.0),
@@ -732,12 +736,26 @@ def uniform_stress(model: ShellModel, Nxx: float = 0.0, Nyy: float = 0.0,
 def _boundary_facets(mesh, name):
     boundaries = mesh.boundaries or {}
     if not isinstance(name, str):
-        raise TypeError(f"boundary must be given by name (a str), got {name!r}")
+        raise TypeError(f"boundary must be given by name (a str) or, in conditions, as a "
+                        f"vertex position (x, y); got {name!r}")
     if name not in boundaries:
         raise ValueError(f"boundary {name!r} is not known: the mesh has "
                          f"{sorted(boundaries) if boundaries else 'no named boundaries'}"
                          " (tag them with mesh.with_boundaries)")
     return np.asarray(boundaries[name])
+
+
+def _condition_location(mesh, name):
+    """(facets, vertices) addressed by a boundary name or an (x, y) vertex position."""
+    if isinstance(name, tuple) and len(name) == 2 and all(np.isscalar(c) for c in name):
+        distance = np.hypot(mesh.p[0] - name[0], mesh.p[1] - name[1])
+        vertex = int(np.argmin(distance))
+        if distance[vertex] > 1e-10 * np.ptp(mesh.p, axis=1).max():
+            raise ValueError(f"no mesh vertex at the point {name}: the nearest is "
+                             f"{mesh.p[:, vertex].tolist()}")
+        return np.zeros(0, dtype=np.int64), np.array([vertex])
+    facets = _boundary_facets(mesh, name)
+    return facets, np.unique(mesh.facets[:, facets])
 
 
 def _tangential_slopes(model, name, facets):
