@@ -15,7 +15,7 @@ state      condition                              stiffness
 taut       :math:`\sigma_2 > 0`                   :math:`D`
 wrinkled   :math:`\sigma_2 \le 0,\ \varepsilon_1 > 0`   compliance of the compressed
                                                   direction divided by P
-slack      :math:`\varepsilon_1 \le 0`            :math:`P D`
+slack      :math:`\varepsilon_1 \le 0`            :math:`P_s D`
 =========  =====================================  ==========================
 
 In the wrinkled state, in the principal frame (1 = tension direction),
@@ -24,7 +24,11 @@ In the wrinkled state, in the principal frame (1 = tension direction),
            \quad D^* = (S^*)^{-1},
 
 so that :math:`\sigma_1 \to E\varepsilon_1,\ \sigma_2 \to 0` as :math:`P \to 0`
-(tension-field theory with free lateral contraction).
+(tension-field theory with free lateral contraction). Slack points take
+:math:`P_s D` with :math:`P_s = P(1-\nu^2)/(1-P\nu^2)` (about 0.91 P), the one factor that
+makes the stress continuous where wrinkled meets slack (:math:`\varepsilon_1 = 0`); it is
+continuous where taut meets wrinkled (:math:`\sigma_2 = 0`) by construction. A jump
+there would leave Newton flipping points between the two states without converging.
 """
 from __future__ import annotations
 
@@ -95,6 +99,11 @@ class Wrinkling(Elastic):
         if self.tangent not in ("consistent", "frozen"):
             raise ValueError(f"tangent = {self.tangent!r} is not allowed: "
                              "choose 'consistent' or 'frozen'")
+
+    @property
+    def P_slack(self) -> float:
+        """Slack stiffness factor P (1 - nu^2) / (1 - P nu^2): continuous stress at eps_1 = 0."""
+        return self.P * (1.0 - self.nu**2) / (1.0 - self.P * self.nu**2)
 
     @property
     def D_wrinkled(self) -> np.ndarray:
@@ -180,7 +189,7 @@ def wrinkle_state(material: Wrinkling, strain) -> MaterialResponse:
     # stiffness in the principal frame, per state
     E, nu, P, G = material.E, material.nu, material.P, material.G
     Dp = np.zeros((3, 3) + state.shape)
-    for s, Ds in ((TAUT, D), (WRINKLED, material.D_wrinkled), (SLACK, P * D)):
+    for s, Ds in ((TAUT, D), (WRINKLED, material.D_wrinkled), (SLACK, material.P_slack * D)):
         Dp[..., state == s] = Ds[:, :, None]
     eps_p = np.array([eps1, eps2, np.zeros_like(eps1)])
     sig_p = np.einsum("ij...,j...->i...", Dp, eps_p)

@@ -191,6 +191,13 @@ class MembraneModel:
               + np.einsum("icleq,jcleq,eq->eij", G, GS, dx))
         return self._scatter.vector(fe), self._scatter.matrix(Ke)
 
+    def energy(self, x: np.ndarray) -> float:
+        r"""Strain energy :math:`\int \tfrac12\, t\, S : E \, dA` (exact for the secant
+        law of every state, whose stress derives from this potential)."""
+        q = membrane_fields(self.basis, self.material, x)
+        density = 0.5 * np.sum(q["response"].stress * q["strain"], axis=0)
+        return float(np.sum(density * self.basis.dx) * self.material.t)
+
     def result(self, x: np.ndarray) -> MembraneResult:
         """Strain, stress, state and tension direction of the displacement x."""
         q = membrane_fields(self.basis, self.material, x)

@@ -79,7 +79,8 @@ def test_slack_under_biaxial_compression():
     strain = point([-1e-3, -2e-3, 1e-4])
     r = wrinkle_state(m, strain)
     assert r.state[0] == SLACK
-    assert np.allclose(r.stress[:, 0], 1e-3 * plane_stress(E, NU) @ strain[:, 0], rtol=1e-12)
+    P_slack = 1e-3 * (1 - NU**2) / (1 - 1e-3 * NU**2)
+    assert np.allclose(r.stress[:, 0], P_slack * plane_stress(E, NU) @ strain[:, 0], rtol=1e-12)
 
 
 def random_strains(n, seed=0):
@@ -149,6 +150,17 @@ def test_elastic_state_continuity_at_the_taut_wrinkled_boundary():
                                       [0.0, 0.0]]))
     assert list(near.state) == [TAUT, WRINKLED]
     assert np.allclose(near.stress[:, 0], near.stress[:, 1], rtol=1e-6, atol=1e-6)
+
+
+def test_stress_continuity_at_the_wrinkled_slack_boundary():
+    """At eps_1 = 0 the wrinkled and slack stresses coincide (no jump for Newton to
+    chatter on)."""
+    m = Wrinkling(E, NU, T, 1e-2)
+    e2 = -1e-3
+    near = wrinkle_state(m, np.array([[1e-12, -1e-12], [e2, e2], [0.0, 0.0]]))
+    assert list(near.state) == [WRINKLED, SLACK]
+    assert np.allclose(near.stress[:, 0], near.stress[:, 1], rtol=1e-6, atol=1e-9 * E * abs(e2))
+    assert abs(near.stress[1, 0]) > 1e-3 * E * abs(e2)     # a real (penalty) stress
 
 
 @pytest.mark.parametrize("kwargs, name", [

@@ -1,0 +1,252 @@
+r"""The paper's corner-loaded square membrane (Woo & Jenkins 2006, §III; DESIGN.md §4.3-4.4).
+
+A 500 x 500 mm membrane (E = 3.5 GPa, nu = 0.3, t = 10 um) with its corners cut by 14 mm
+edges carries a steel pin along each cut edge and a Kevlar cable from each pin's middle
+outward along the diagonal. Dead loads at the cable tips, T2 at corners 1 and 3 and T1 at
+corners 2 and 4, are self-equilibrated. Three supports remove the rigid-body motion: the
+centre node is held (u = v = 0), and a node on the diagonal 1-3, which by symmetry stays
+on it, is held across the diagonal. Their reactions are reported and vanish to solver
+accuracy.
+
+:func:`solve_global` runs the global analysis: the wrinkling membrane with the pins as
+corotational beams and the cables as Green-strain rods, Newton with load stepping.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import lines, meshes
+from ..assembly import Coupled
+from ..materials import WRINKLED, Wrinkling
+from ..membrane import MembraneModel, MembraneResult, membrane_model
+from ..solvers import Path, System, load_stepping
+from ..supports import in_rotated_frame, rotation_matrix
+
+#: corners loaded by T2 (the others carry T1)
+T2_CORNERS = (1, 3)
+MEMBRANE_ELEMENT = {"quad": "Q1", "tri": "P1"}
+
+
+@dataclass(frozen=True)
+class CornerMembrane:
+    """Every parameter of the corner-loaded square, with the paper's defaults (mm, N, MPa).
+
+    ``CornerMembrane.thin()`` is the paper's 2 um variant with T1 = 4.5 N, T2 = 6 N."""
+
+    thickness: float = 0.01
+    T1: float = 22.5
+    T2: float = 30.0
+    E: float = 3500.0
+    nu: float = 0.3
+    penalty: float = 1e-3
+    side: float = meshes.SIDE
+    cut_edge: float = meshes.CUT_EDGE
+    pin_radius: float = 0.75
+    pin_E: float = 200e3
+    pin_nu: float = 0.3
+    cable_radius: float = 0.5
+    cable_E: float = 70.3e3
+    cable_length: float = lines.CABLE_LENGTH
+    density: int = 1
+    element: str = "quad"
+
+    def __post_init__(self):
+        for name in ("T1", "T2"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} = {value!r} is not allowed: a corner load in N, >= 0")
+        for name in ("side", "cut_edge", "cable_length"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r} is not allowed: a length in mm, > 0")
+        if self.element not in MEMBRANE_ELEMENT:
+            raise ValueError(f"element = {self.element!r} is not allowed: choose 'quad' or 'tri'")
+        if isinstance(self.density, bool) or not isinstance(self.density, (int, np.integer)) \
+                or self.density < 1:
+            raise ValueError(f"density = {self.density!r} is not allowed: a positive integer "
+                             "(element size about 7/density mm)")
+        self.material  # validates E, nu, thickness, penalty
+        lines.CircularSection(self.pin_radius, self.pin_E, self.pin_nu)
+        lines.CircularSection(self.cable_radius, self.cable_E)
+
+    @classmethod
+    def thin(cls, **changes) -> "CornerMembrane":
+        """The 2 um membrane with the loads scaled to T1 = 4.5 N, T2 = 6 N."""
+        return cls(**{"thickness": 0.002, "T1": 4.5, "T2": 6.0, **changes})
+
+    @property
+    def material(self) -> Wrinkling:
+        return Wrinkling(self.E, self.nu, self.thickness, self.penalty)
+
+    @property
+    def pin(self) -> lines.CircularSection:
+        return lines.CircularSection(self.pin_radius, self.pin_E, self.pin_nu)
+
+    @property
+    def cable(self) -> lines.CircularSection:
+        return lines.CircularSection(self.cable_radius, self.cable_E)
+
+    def load(self, corner: int) -> float:
+        """Tip load [N] of a corner: T2 at corners 1 and 3, T1 at 2 and 4."""
+        return self.T2 if corner in T2_CORNERS else self.T1
+
+    def mesh(self):
+        """GMk: the cut-corner square at this density."""
+        return meshes.global_mesh(self.density, self.element, side=self.side,
+                                  cut_edge=self.cut_edge)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Corner:
+    """The pin, cable and tip unknowns of one corner in the global dof vector."""
+
+    corner: int
+    pin: lines.Beam2D
+    cable: lines.Rod
+    tip: np.ndarray           # (2,) dofs of the cable tip
+    direction: np.ndarray     # outward unit vector of the cable
+
+
+@dataclass(frozen=True)
+class GlobalModel:
+    """The global model: membrane + four pins + four cables on one dof vector, its
+    loads and supports. ``system`` is expressed in the rotated frame of the skew
+    support (see :mod:`skwrinkle.supports`); ``T`` maps it back, x = T y."""
+
+    problem: CornerMembrane
+    membrane: MembraneModel
+    corners: tuple
+    coupled: Coupled
+    system: System
+    T: object
+    supports: dict           # name -> dof (in the rotated frame)
+
+    @property
+    def ndofs(self) -> int:
+        return self.coupled.ndofs
+
+    def counts(self) -> dict:
+        mesh = self.membrane.basis.mesh
+        return {"membrane_elements": int(mesh.nelements), "nodes": int(mesh.nvertices),
+                "beam_elements": int(sum(c.pin.points.shape[1] - 1 for c in self.corners)),
+                "rod_elements": len(self.corners), "dofs": int(self.ndofs)}
+
+
+def _nearest_node(mesh, point):
+    return int(np.argmin(np.sum((mesh.p - np.asarray(point, float)[:, None])**2, axis=0)))
+
+
+def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
+    """Assemble the global model of ``problem`` (on ``mesh``, default GMk)."""
+    mesh = problem.mesh() if mesh is None else mesh
+    membrane = membrane_model(mesh, problem.material, MEMBRANE_ELEMENT[problem.element])
+    basis = membrane.basis
+    chains = [lines.membrane_line_nodes(basis, lines.boundary_chain(mesh, f"cut{c}"))
+              for c in meshes.CORNERS]
+    n = basis.N
+    ndofs = n + sum(ch.u.size for ch in chains) + 2 * len(chains)
+    corners, offset, f_ext = [], n, np.zeros(ndofs)
+    for c, chain in zip(meshes.CORNERS, chains):
+        theta = lines.extra_dofs(offset, chain.u.size)
+        offset += chain.u.size
+        tip = lines.extra_dofs(offset, 2)
+        offset += 2
+        mid = lines.midpoint_node(chain.points)
+        direction = meshes.cut_edge_geometry(c, problem.side, problem.cut_edge).outward_normal
+        pin = lines.Beam2D(ndofs, chain.points, chain.u, chain.v, theta, problem.pin)
+        cable = lines.Rod(ndofs, lines.cable_points(chain.points[:, mid], direction,
+                                                    problem.cable_length),
+                          [[chain.u[mid], tip[0]], [chain.v[mid], tip[1]]], problem.cable)
+        f_ext += lines.tip_load(ndofs, tip, problem.load(c) * direction)
+        corners.append(Corner(c, pin, cable, tip, direction))
+    coupled = Coupled(ndofs, (membrane, *[c.pin for c in corners], *[c.cable for c in corners]))
+
+    centre = _nearest_node(mesh, (0.5 * problem.side, 0.5 * problem.side))
+    on_diagonal = _nearest_node(mesh, (0.75 * problem.side, 0.75 * problem.side))
+    if abs(mesh.p[0, on_diagonal] - mesh.p[1, on_diagonal]) > 1e-9 * problem.side:
+        raise ValueError("the mesh has no node on the diagonal x = y near (3L/4, 3L/4) "
+                         "for the skew support")
+    u, v = basis.nodal_dofs
+    T = rotation_matrix(ndofs, [u[on_diagonal]], [v[on_diagonal]], np.pi / 4)
+    supports = {"centre_u": int(u[centre]), "centre_v": int(v[centre]),
+                "diagonal_across": int(v[on_diagonal])}
+    system = in_rotated_frame(System(ndofs, coupled.internal, f_ext, list(supports.values())), T)
+    return GlobalModel(problem, membrane, tuple(corners), coupled, system, T, supports)
+
+
+@dataclass(frozen=True)
+class GlobalResult:
+    """The converged global analysis."""
+
+    model: GlobalModel
+    x: np.ndarray                    # dofs in x-y axes (membrane, pin rotations, cable tips)
+    membrane: MembraneResult
+    path: Path
+    reactions: dict                  # support name -> reaction [N]
+    seconds: dict                    # wall time per stage
+
+    @property
+    def problem(self) -> CornerMembrane:
+        return self.model.problem
+
+    def wrinkled_area_by_corner(self) -> dict:
+        """Area [mm^2] of wrinkled quadrature points in each corner's quadrant."""
+        return wrinkled_area_by_corner(self.membrane, self.problem.side)
+
+    def cable_tensions(self) -> dict:
+        return {f"corner{c.corner}": float(c.cable.tension(self.x)[0]) for c in self.model.corners}
+
+    def summary(self) -> dict:
+        """Numbers of the run for ``summary.json``."""
+        return {"parameters": self.problem.as_dict(), "counts": self.model.counts(),
+                "reactions_N": self.reactions,
+                "max_abs_reaction_N": float(max(abs(r) for r in self.reactions.values())),
+                "wrinkled_area_mm2": self.wrinkled_area_by_corner(),
+                "area_by_element_class_mm2": self.membrane.area_by_class(),
+                "cable_tension_N": self.cable_tensions(),
+                "newton": {"increments": len(self.path.table),
+                           "converged_increments": int(self.path.load_factors.size),
+                           "iterations": self.path.newton_iterations},
+                "wall_time_s": self.seconds}
+
+
+def quadrant_of(points, side: float) -> np.ndarray:
+    """Corner number 1..4 of the quadrant containing each point (2, ...)."""
+    right, upper = points[0] > 0.5 * side, points[1] > 0.5 * side
+    return np.select([~right & ~upper, right & ~upper, right & upper], [1, 2, 3], 4)
+
+
+def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
+    """Wrinkled area [mm^2] per corner quadrant, keyed ``corner1`` .. ``corner4``."""
+    quadrant = quadrant_of(np.asarray(result.basis.global_coordinates()), side)
+    dx = result.basis.dx
+    wrinkled = result.state == WRINKLED
+    return {f"corner{c}": float(dx[wrinkled & (quadrant == c)].sum()) for c in meshes.CORNERS}
+
+
+def solve_global(problem: CornerMembrane, mesh=None, progress=None, **stepping) -> GlobalResult:
+    """Global analysis: build, step the loads with Newton, collect the result."""
+    t0 = time.perf_counter()
+    model = global_model(problem, mesh)
+    t1 = time.perf_counter()
+    y0 = np.zeros(model.ndofs)
+    for c in model.corners:                      # slightly taut cables: see lines.Rod
+        y0[c.tip] = 1e-3 * c.direction
+    y0 = model.T.T @ y0
+    options = {"increment": 0.25, "rtol": 1e-8, **stepping}
+    path = load_stepping(model.system, y0, progress=progress, **options)
+    t2 = time.perf_counter()
+    x = model.T @ path.x
+    reactions = model.system.reactions(path.x)
+    names = sorted(model.supports, key=model.supports.get)
+    result = GlobalResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
+                          dict(zip(names, map(float, reactions))), {})
+    t3 = time.perf_counter()
+    object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1, "postprocess": t3 - t2})
+    return result

@@ -1,0 +1,39 @@
+"""Skew supports by a rotated frame give the same solution as the unrotated problem."""
+import numpy as np
+import pytest
+from skfem import MeshTri
+
+from skwrinkle.materials import Elastic
+from skwrinkle.membrane import boundary_dofs, edge_load, membrane_model
+from skwrinkle.solvers import System, newton
+from skwrinkle.supports import in_rotated_frame, rotation_matrix
+
+
+def test_rotated_frame_reproduces_the_solution_and_skew_reaction():
+    """A square pulled at its right edge, held along its left edge (u) and at a corner
+    node (v): writing the corner support in a frame rotated by 90 degrees (a = v) gives
+    the same solution and the same reaction."""
+    m = MeshTri().refined(3).scaled((10.0, 10.0)).with_defaults()
+    model = membrane_model(m, Elastic(100.0, 0.3, 1.0), "P1")
+    b = model.basis
+    f = edge_load(b, "right", [1.0, 0.3])
+    node = int(np.argmin(np.sum((m.p - np.array([[10.0], [0.0]]))**2, axis=0)))
+    u, v = b.nodal_dofs[:, node]
+    left = boundary_dofs(b, "left", ("u",))
+    reference = System(model.ndofs, model.internal, f, np.r_[left, v])
+    x_ref = newton(reference, np.zeros(model.ndofs), 1.0, rtol=1e-12).x
+    # the same support v = 0 written in a frame rotated by 90 degrees: a = v, b = -u
+    T = rotation_matrix(model.ndofs, [u], [v], np.pi / 2)
+    rotated = in_rotated_frame(System(model.ndofs, model.internal, f, np.r_[left, u]), T)
+    y = newton(rotated, np.zeros(model.ndofs), 1.0, rtol=1e-12).x
+    assert np.abs(T @ y - x_ref).max() < 1e-10 * np.abs(x_ref).max()
+    skew = rotated.reactions(y)[np.searchsorted(rotated.fixed, u)]
+    assert skew == pytest.approx(reference.reactions(x_ref)[np.searchsorted(reference.fixed, v)], abs=1e-12)
+    assert skew == pytest.approx(-0.3 * 10.0)           # balances the y load
+
+
+def test_rotation_matrix_is_orthogonal_and_checks_input():
+    T = rotation_matrix(6, [0, 2], [1, 3], [0.3, -1.1])
+    assert np.allclose((T.T @ T).toarray(), np.eye(6))
+    with pytest.raises(ValueError, match="once"):
+        rotation_matrix(4, [0], [0], 0.1)
