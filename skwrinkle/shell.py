@@ -157,7 +157,7 @@ def bending_energy_form(w):
 
 # ------------------------------------------------------------------ dof layout
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ShellDofs:
     """Where every unknown of the shell sits in the global dof vector.
 
@@ -219,7 +219,7 @@ def _layout(mesh, element) -> tuple[ShellDofs, Dofs]:
 
 # ------------------------------------------------------------------ fields
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ShellFields:
     """The shell state at the quadrature points (last axes (nelems, nqp)); Voigt
     vectors (xx, yy, 2xy) for strains and curvatures, (xx, yy, xy) for N and M."""
@@ -247,7 +247,7 @@ class ShellFields:
 
 # ------------------------------------------------------------------ model
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Geometry:
     """Everything of the discretisation that does not change between iterations."""
 
@@ -273,7 +273,7 @@ def _geometry(mesh, in_plane, intorder, element, dofs) -> _Geometry:
     return _Geometry(scalar, grad_phi, values, kappa, edofs, Scatter(edofs, int(dofs.N)))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ShellModel:
     """The shell on a triangle mesh: ``internal(x) -> (f_int, K)`` by the vectorised
     kernel, loads, boundary conditions by boundary name, energies, and evaluation.
@@ -870,7 +870,7 @@ def check_supports(model: ShellModel, fixed, part: str = "all") -> None:
 
 # ------------------------------------------------------------------ linear buckling
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BucklingModes:
     """Lowest buckling load factors lambda (the stress times lambda is critical) and the
     mode shapes as full dof vectors (zeros on fixed dofs), normalised to max |w| = 1."""
@@ -909,7 +909,12 @@ def linear_buckling(model: ShellModel, stress, fixed, k: int = 4, state=None,
         raise ValueError(f"k = {k} must be smaller than the number of free dofs ({active.size})")
     Ka = K[active][:, active].tocsc()
     Ga = G[active][:, active].tocsc()
-    lu = spla.splu(Ka)
+    try:
+        lu = spla.splu(Ka)
+    except RuntimeError as err:
+        raise SupportError(f"the stiffness on the free dofs is singular ({err}) although the "
+                           "supports hold every rigid-body motion: a mechanism (e.g. an "
+                           "unsupported slope dof or a zero-stiffness material)") from err
     Kinv = spla.LinearOperator(Ka.shape, matvec=lu.solve, dtype=float)
     mu, phi = spla.eigsh(Ga, k=int(k), M=Ka, Minv=Kinv, which="LA")
     order = np.argsort(-mu)
@@ -927,7 +932,7 @@ def linear_buckling(model: ShellModel, stress, fixed, k: int = 4, state=None,
 
 # ------------------------------------------------------------------ tied dofs
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Tied:
     """A model whose dofs in each group move together, x = T y (e.g. an edge held
     straight: all its normal displacements equal one master dof, the first of the

@@ -1,0 +1,116 @@
+"""Time per Newton iteration of the von Kármán DKT shell against the number of unknowns
+(10k to 500k), split into the quadrature-point fields plus vectorised assembly, the
+condensation to the free dofs and the sparse direct solve; with the model set-up time,
+the linear solver used and the peak memory.
+
+The problem is a local-model-like one: a 500 x 500 mm sheet (t = 10 um, E = 3500 MPa)
+sheared by its top edge (u, v prescribed, w = 0 on the boundary), with a seeded random
+imperfection of 1e-4 t; the second Newton iteration is timed. Each size runs in its own
+process, so the peak resident memory (``ru_maxrss``) belongs to that size alone.
+
+    python benchmarks/shell.py [--max-dofs 500000] [--in-plane P1 P2] [--solver auto]
+
+Prints a table and writes benchmarks/results/shell.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from skfem import MeshTri
+
+from skwrinkle.io import provenance, save_json
+from skwrinkle.materials import Elastic
+from skwrinkle.shell import shell_model
+from skwrinkle.solvers import linear_solver
+
+TARGET_DOFS = (10_000, 25_000, 50_000, 100_000, 200_000, 350_000, 500_000)
+SIDE = 500.0
+
+
+def cells_for(target: int, in_plane: str) -> int:
+    """Cells per side of the n x n x 2 triangle mesh with about ``target`` unknowns."""
+    # P1: 5 (n + 1)^2; P2: 5 (n + 1)^2 + 2 (3 n^2 + 2 n)
+    per_cell = 5.0 if in_plane == "P1" else 11.0
+    return max(4, int(round(np.sqrt(target / per_cell))))
+
+
+def one_size(target: int, in_plane: str, solver: str) -> dict:
+    n = cells_for(target, in_plane)
+    t0 = time.perf_counter()
+    grid = np.linspace(0.0, SIDE, n + 1)
+    mesh = MeshTri.init_tensor(grid, grid).with_defaults()
+    material = Elastic(3500.0, 0.3, 0.01)
+    rng = np.random.default_rng(2006)
+    w0 = np.zeros((3, mesh.nvertices))
+    w0[0, mesh.interior_nodes()] = 1e-4 * material.t * rng.uniform(-1, 1, mesh.interior_nodes().size)
+    model = shell_model(mesh, material, in_plane, w0=w0)
+    setup = time.perf_counter() - t0
+    fixed, values = model.constraints({"bottom": {"u": 0.0, "v": 0.0, "w": 0.0},
+                                       "top": {"u": 1.0, "v": 0.2, "w": 0.0},
+                                       "left": {"w": 0.0}, "right": {"w": 0.0}})
+    free = np.setdiff1d(np.arange(model.ndofs), fixed)
+    solve = linear_solver(solver)
+    x = model.zeros()
+    x[fixed] = 0.01 * values                # a small load factor: the wrinkling onset
+    for _ in range(2):                      # time the second iteration
+        t1 = time.perf_counter()
+        f, K = model.internal(x)
+        t2 = time.perf_counter()
+        A = K[free][:, free]
+        t3 = time.perf_counter()
+        x[free] += solve(A, -f[free])
+        t4 = time.perf_counter()
+    return {"in_plane": in_plane, "elements": int(mesh.nelements), "vertices": int(mesh.nvertices),
+            "dofs": int(model.ndofs), "free_dofs": int(free.size), "intorder": model.intorder,
+            "quadrature_points": int(model.dx.size), "nnz": int(K.nnz),
+            "setup_s": setup, "assembly_s": t2 - t1, "condense_s": t3 - t2, "solve_s": t4 - t3,
+            "elements_per_s": int(mesh.nelements) / (t2 - t1), "linear_solver": solve.name,
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--max-dofs", type=int, default=max(TARGET_DOFS),
+                        help="largest number of unknowns (default %(default)s)")
+    parser.add_argument("--in-plane", nargs="+", default=["P1", "P2"], choices=["P1", "P2"])
+    parser.add_argument("--solver", default="auto", choices=["auto", "scipy", "pardiso"])
+    parser.add_argument("--out", default=Path(__file__).parent / "results" / "shell.json")
+    parser.add_argument("--single", nargs=2, metavar=("TARGET", "IN_PLANE"), help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.single:
+        print(json.dumps(one_size(int(args.single[0]), args.single[1], args.solver)))
+        return
+    if args.max_dofs < min(TARGET_DOFS):
+        parser.error(f"--max-dofs must be at least {min(TARGET_DOFS)}")
+    print(f"linear solver: {linear_solver(args.solver).name}")
+    print(f"{'in-plane':>8} {'elements':>9} {'dofs':>8} {'setup':>7} {'assembly':>9} "
+          f"{'el/s':>8} {'solve':>8} {'RSS MB':>7}", flush=True)
+    rows = []
+    for in_plane in args.in_plane:
+        for target in (t for t in TARGET_DOFS if t <= args.max_dofs):
+            done = subprocess.run([sys.executable, __file__, "--single", str(target), in_plane,
+                                   "--solver", args.solver], capture_output=True, text=True)
+            if done.returncode != 0:
+                print(f"{in_plane:>8} {target:>9}: failed\n{done.stderr[-2000:]}", flush=True)
+                rows.append({"in_plane": in_plane, "target_dofs": target, "failed": done.stderr[-2000:]})
+                break
+            r = json.loads(done.stdout.strip().splitlines()[-1])
+            rows.append(r)
+            print(f"{in_plane:>8} {r['elements']:9d} {r['dofs']:8d} {r['setup_s']:7.2f} "
+                  f"{r['assembly_s']:9.3f} {r['elements_per_s']:8.0f} {r['solve_s']:8.2f} "
+                  f"{r['peak_rss_mb']:7.0f}", flush=True)
+    save_json(args.out, {"benchmark": "shell Newton iteration (DKT, sheared sheet)",
+                         "linear_solver": linear_solver(args.solver).name,
+                         "provenance": provenance(), "rows": rows})
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
