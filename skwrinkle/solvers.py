@@ -1,28 +1,57 @@
-r"""Nonlinear static solution: Newton's method with load stepping, and the one place
-that picks the sparse linear solver.
+r"""Nonlinear static solution: Newton's method with load stepping, viscous stabilisation
+of unstable problems, a stability check, checkpoints, and the one place that picks the
+sparse linear solver.
 
 A discretised problem is a :class:`System`: find x with
 
 .. math::  r(x, \lambda) = f_{int}(x) - \lambda f_{ext} = 0 \ \text{on the free dofs},
            \qquad x_D = \lambda\, \bar x_D \ \text{on the fixed dofs},
 
-for load factors :math:`\lambda` stepped from 0 to 1. Increments grow after easy steps
-and are cut back after failed ones; a run that cannot go on raises
-:class:`NonConvergenceError` carrying the last converged state.
+for load factors :math:`\lambda` stepped from 0 to 1 (:func:`load_stepping`). Increments
+grow after easy steps and are cut back after failed ones; a run that cannot go on
+raises :class:`NonConvergenceError` carrying the last converged state.
+
+**Stabilisation** (:class:`Stabilisation`, in the manner of ABAQUS ``*STATIC, STABILIZE``):
+the load factor doubles as a pseudo time :math:`\tau = \lambda`, and viscous forces with a
+lumped unit-density mass :math:`M^*` (``System.mass``, see :func:`lumped_mass`) are added,
+
+.. math::  r(x) = f_{int}(x) - \lambda_{n+1} f_{ext} + \frac{c}{\Delta\tau} M^*(x - x_n),
+           \qquad K = K_T + \frac{c}{\Delta\tau} M^* ,
+
+so an unstable state creeps (instead of jumping) towards a stable one; a final stage
+releases :math:`c \to 0` to a true static equilibrium whose stability is checked by the
+lowest eigenvalues of the tangent (:func:`stability`).
+
+**Linear solver** (:class:`LinearSolver`): PARDISO (``pip install 'skwrinkle[fast]'``)
+when installed, scipy's SuperLU otherwise; symmetric factorisations for symmetric
+matrices (with the count of negative pivots, the inertia), and PARDISO's symbolic
+analysis reused while the sparsity pattern stays the same.
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
+import json
+import os
 import time
+import warnings
 from dataclasses import dataclass, field
+from pathlib import Path as FilePath
 from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import __version__
 
-# ---------------------------------------------------------------------------- linear solver
+LINEAR_SOLVER_NAMES = ("auto", "pardiso", "scipy")
+CHECKPOINT_FORMAT = 1
+#: up to this many unknowns eigenvalues are counted densely (stability, inertia)
+DENSE_EIGENVALUE_LIMIT = 600
+
+# ============================================================================ linear solvers
+
 
 def available_linear_solvers() -> list[str]:
     """Names of the sparse direct solvers usable here, fastest first."""
@@ -32,43 +61,304 @@ def available_linear_solvers() -> list[str]:
     return names
 
 
-def linear_solver(name: str = "auto") -> Callable[[sp.spmatrix, np.ndarray], np.ndarray]:
-    """A function ``solve(A, b)`` for sparse A: 'pardiso' (Intel MKL, the ``fast``
-    extra), 'scipy' (SuperLU) or 'auto' (the fastest installed)."""
-    names = available_linear_solvers()
-    if name == "auto":
-        name = names[0]
-    if name not in ("pardiso", "scipy"):
-        raise ValueError(f"linear solver {name!r} is not known: choose 'auto', 'pardiso' or 'scipy'")
-    if name not in names:
-        raise ValueError(f"linear solver {name!r} is not installed here "
-                         f"(pip install 'skwrinkle[fast]'); available: {names}")
-    if name == "pardiso":
-        import pypardiso
+@dataclass(frozen=True)
+class SolverStats:
+    """What a :class:`LinearSolver` did: counts and wall-clock seconds of the symbolic
+    analyses (ordering), numerical factorisations and solves."""
 
-        def solve(A, b):
-            return pypardiso.spsolve(sp.csr_matrix(A), np.asarray(b, dtype=float))
-    else:
-        def solve(A, b):
-            return spla.spsolve(sp.csc_matrix(A), b)
-    solve.name = name
+    analyses: int = 0
+    factorizations: int = 0
+    symmetric_factorizations: int = 0
+    solves: int = 0
+    analysis_seconds: float = 0.0
+    factor_seconds: float = 0.0
+    solve_seconds: float = 0.0
+
+
+class Factorization:
+    """A factorised matrix: ``solve(b)`` for any number of right-hand sides.
+
+    ``negative_pivots`` is the number of negative pivots of a symmetric factorisation,
+    which by Sylvester's law of inertia equals the number of negative eigenvalues of the
+    matrix; None when not known (unsymmetric LU, or SuperLU had to pivot off the
+    diagonal of a matrix too large to count its eigenvalues densely)."""
+
+    def __init__(self, solver: "LinearSolver", n: int, symmetric: bool, solve, inertia):
+        self._solver, self.n, self.symmetric = solver, n, symmetric
+        self._solve, self._inertia, self._negative = solve, inertia, None
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        if b.shape[0] != self.n:
+            raise ValueError(f"b must have {self.n} rows, got shape {b.shape}")
+        t0 = time.perf_counter()
+        x = self._solve(b)
+        self._solver._count(solves=1, solve_seconds=time.perf_counter() - t0)
+        return x
+
+    @property
+    def negative_pivots(self) -> int | None:
+        if self._negative is None and self._inertia is not None:
+            self._negative = self._inertia()
+            self._inertia = None
+        return None if self._negative is None or self._negative < 0 else self._negative
+
+
+class LinearSolver:
+    r"""The sparse direct solver of skwrinkle: ``solve(A, b)`` (also callable as
+    ``solver(A, b)``), or ``factorize(A)`` to solve several right-hand sides.
+
+    ``name``: 'auto' (PARDISO when installed, else scipy), 'pardiso' or 'scipy'.
+    ``symmetric``: 'auto' detects :math:`\max|A - A^T| \le` ``symmetry_tolerance``
+    :math:`\max|A|` for each matrix, True trusts the caller, False always uses LU.
+
+    - scipy: SuperLU; symmetric matrices use its symmetric mode (minimum degree on
+      :math:`A + A^T`, diagonal pivots preferred), about 3.5x faster and half the fill
+      of the default LU on shell tangents.
+    - pardiso: unsymmetric LU (mtype 11), or for symmetric matrices the upper triangle
+      with Bunch-Kaufman :math:`LDL^T` (mtype -2, indefinite allowed) or Cholesky
+      (mtype 2, ``positive_definite=True``, which fails on indefinite matrices). The
+      symbolic analysis (phase 11) is redone only when the sparsity pattern changes
+      (``reuse_analysis``); Newton's tangents keep their pattern.
+
+    ``inertia`` is the number of negative pivots (negative eigenvalues) of the last
+    factorised matrix when the factorisation was symmetric, else None. ``stats`` counts
+    analyses, factorisations, solves and their seconds. Every instance has its own
+    state; none is shared.
+    """
+
+    def __init__(self, name: str = "auto", *, symmetric: bool | str = "auto",
+                 positive_definite: bool = False, reuse_analysis: bool = True,
+                 symmetry_tolerance: float = 1e-10):
+        if name not in LINEAR_SOLVER_NAMES:
+            raise ValueError(f"linear solver {name!r} is not known: choose one of "
+                             f"{LINEAR_SOLVER_NAMES}")
+        if symmetric not in ("auto", True, False):
+            raise ValueError(f"symmetric must be 'auto', True or False, got {symmetric!r}")
+        if not symmetry_tolerance >= 0:
+            raise ValueError(f"symmetry_tolerance must be >= 0, got {symmetry_tolerance}")
+        installed = available_linear_solvers()
+        if name == "pardiso" and "pardiso" not in installed:
+            raise ValueError("linear solver 'pardiso' is not installed here "
+                             f"(pip install 'skwrinkle[fast]'); available: {installed}")
+        backend = None
+        if name in ("auto", "pardiso") and "pardiso" in installed:
+            try:
+                backend = _PardisoBackend(positive_definite, reuse_analysis)
+            except (ImportError, OSError) as err:     # pypardiso present but MKL not found
+                if name == "pardiso":
+                    raise ValueError(f"linear solver 'pardiso' cannot start: {err}") from err
+        self._backend = backend or _ScipyBackend()
+        self.name = self._backend.name
+        self.symmetric = symmetric
+        self.positive_definite = positive_definite
+        self.reuse_analysis = reuse_analysis
+        self.symmetry_tolerance = symmetry_tolerance
+        self._stats = SolverStats()
+        self._last: Factorization | None = None
+
+    def __repr__(self):
+        return (f"LinearSolver({self.name!r}, symmetric={self.symmetric!r}, "
+                f"positive_definite={self.positive_definite}, "
+                f"reuse_analysis={self.reuse_analysis})")
+
+    def is_symmetric(self, A: sp.spmatrix) -> bool:
+        """Whether A is treated as symmetric (see ``symmetric``)."""
+        if self.symmetric != "auto":
+            return bool(self.symmetric)
+        scale = abs(A).max() if A.nnz else 0.0
+        return A.nnz == 0 or abs(A - A.T).max() <= self.symmetry_tolerance * scale
+
+    def factorize(self, A) -> Factorization:
+        """Factorise the square sparse matrix A (any scipy format)."""
+        A = sp.csr_matrix(A, dtype=float)
+        if A.shape[0] != A.shape[1]:
+            raise ValueError(f"A must be square, got shape {A.shape}")
+        A.sum_duplicates()
+        A.sort_indices()
+        symmetric = self.is_symmetric(A)
+        self._last = None                                 # free the previous factors first
+        self._last = self._backend.factorize(self, _with_full_diagonal(A), symmetric)
+        return self._last
+
+    def solve(self, A, b: np.ndarray) -> np.ndarray:
+        """x with A x = b."""
+        return self.factorize(A).solve(b)
+
+    __call__ = solve
+
+    @property
+    def inertia(self) -> int | None:
+        """Negative pivots of the last factorisation (None if unknown)."""
+        return None if self._last is None else self._last.negative_pivots
+
+    @property
+    def stats(self) -> SolverStats:
+        return self._stats
+
+    def _count(self, **increments):
+        s = self._stats
+        self._stats = dataclasses.replace(
+            s, **{k: getattr(s, k) + v for k, v in increments.items()})
+
+
+def linear_solver(name: str = "auto", **options) -> LinearSolver:
+    """A :class:`LinearSolver`, callable as ``solve(A, b)``: 'pardiso' (Intel MKL, the
+    ``fast`` extra), 'scipy' (SuperLU) or 'auto' (the fastest installed)."""
+    return LinearSolver(name, **options)
+
+
+def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
+    """A with every diagonal entry stored (explicit zeros where missing): PARDISO's
+    symmetric modes require them, and an empty row must not reach it."""
+    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    has = np.zeros(A.shape[0], dtype=bool)
+    has[rows[A.indices == rows]] = True
+    if has.all():
+        return A
+    missing = np.flatnonzero(~has)
+    coo = A.tocoo()
+    B = sp.csr_matrix((np.r_[coo.data, np.zeros(missing.size)],
+                       (np.r_[coo.row, missing], np.r_[coo.col, missing])), shape=A.shape)
+    B.sort_indices()
+    return B
+
+
+class _ScipyBackend:
+    name = "scipy"
+
+    def factorize(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool):
+        t0 = time.perf_counter()
+        try:
+            if symmetric:
+                lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.001,
+                               options={"SymmetricMode": True})
+            else:
+                lu = spla.splu(A.tocsc())
+        except RuntimeError as err:                         # "Factor is exactly singular"
+            raise np.linalg.LinAlgError(f"scipy SuperLU: {err}") from err
+        owner._count(analyses=1, factorizations=1, symmetric_factorizations=int(symmetric),
+                     factor_seconds=time.perf_counter() - t0)
+
+        def negative_pivots():
+            # P A P^T = L U with the same P on both sides: U = D L^T, inertia(A) = inertia(D)
+            if np.array_equal(lu.perm_r, lu.perm_c):
+                return int(np.count_nonzero(lu.U.diagonal() < 0))
+            if A.shape[0] <= DENSE_EIGENVALUE_LIMIT:     # pivoted off the diagonal: count
+                return int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
+            return -1
+
+        return Factorization(owner, A.shape[0], symmetric, lu.solve,
+                             negative_pivots if symmetric else None)
+
+
+class _PardisoBackend:
+    """pypardiso's PyPardisoSolver driven phase by phase: 11 analysis, 22 numerical
+    factorisation, 33 solve (iparm(23): number of negative pivots of LDL^T)."""
+
+    name = "pardiso"
+
+    def __init__(self, positive_definite: bool, reuse_analysis: bool):
+        import pypardiso
+        self._pypardiso = pypardiso
+        self.positive_definite, self.reuse_analysis = positive_definite, reuse_analysis
+        self._handles = {}          # mtype -> (PyPardisoSolver, pattern or None)
+        self.generation = 0
+        self._handle(11)                                       # fail early if MKL is missing
+
+    def _handle(self, mtype):
+        if mtype not in self._handles:
+            handle = self._pypardiso.PyPardisoSolver(mtype=mtype)
+            # pypardiso searches the whole environment for mkl_rt (~0.5 s) unless told
+            # where it is, through its documented variable: tell the next solvers
+            os.environ.setdefault("PYPARDISO_MKL_RT", handle.libmkl._name)
+            self._handles[mtype] = (handle, None)
+        return self._handles[mtype]
+
+    def __del__(self):
+        for handle, pattern in getattr(self, "_handles", {}).values():
+            if pattern is not None:
+                try:
+                    handle.set_phase(-1)
+                    handle._call_pardiso(sp.csr_matrix((0, 0)), np.zeros(0))
+                except Exception:                               # interpreter shutdown
+                    pass
+
+    def _call(self, handle, phase, M, b):
+        handle.set_phase(phase)
+        try:
+            return handle._call_pardiso(M, b)
+        except self._pypardiso.pardiso_wrapper.PyPardisoError as err:
+            hint = (" (error -4 with positive_definite=True: the matrix is not positive "
+                    "definite)" if err.value == -4 and handle.mtype == 2 else "")
+            raise np.linalg.LinAlgError(f"PARDISO mtype {handle.mtype} phase {phase}: "
+                                        f"error {err.value}{hint}") from err
+
+    def factorize(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool):
+        mtype = (2 if self.positive_definite else -2) if symmetric else 11
+        M = sp.triu(A, format="csr") if symmetric else A
+        M.sort_indices()
+        handle, pattern = self._handle(mtype)
+        dummy = np.zeros((A.shape[0], 1), order="F")
+        same = (pattern is not None and self.reuse_analysis
+                and np.array_equal(pattern[0], M.indptr) and np.array_equal(pattern[1], M.indices))
+        t0 = time.perf_counter()
+        if not same:
+            self._call(handle, 11, M, dummy)
+            self._handles[mtype] = (handle, (M.indptr.copy(), M.indices.copy()))
+        t1 = time.perf_counter()
+        self._call(handle, 22, M, dummy)
+        t2 = time.perf_counter()
+        owner._count(analyses=int(not same), factorizations=1,
+                     symmetric_factorizations=int(symmetric),
+                     analysis_seconds=t1 - t0, factor_seconds=t2 - t1)
+        negative = int(handle.get_iparm(23)) if symmetric else None
+        self.generation += 1
+        generation = self.generation
+
+        def solve(b):
+            if generation != self.generation:
+                raise RuntimeError("this PARDISO factorisation was replaced by a later "
+                                   "factorize(); factorise the matrix again")
+            x = self._call(handle, 33, M, np.asfortranarray(b.reshape(b.shape[0], -1)))
+            return x.reshape(b.shape)
+
+        return Factorization(owner, A.shape[0], symmetric, solve,
+                             (lambda: negative) if symmetric else None)
+
+
+def _as_solver(solve) -> Callable:
+    """None -> a new LinearSolver('auto'); a name -> LinearSolver(name); else as given."""
+    if solve is None:
+        return LinearSolver()
+    if isinstance(solve, str):
+        return LinearSolver(solve)
+    if not callable(solve):
+        raise TypeError(f"solve must be a LinearSolver, a solver name {LINEAR_SOLVER_NAMES} "
+                        f"or a function solve(A, b), got {type(solve).__name__}")
     return solve
 
 
-# ---------------------------------------------------------------------------- problems
+# ============================================================================ problems
 
 @dataclass
 class System:
-    """A nonlinear static problem f_int(x) = lam * external with x[fixed] = lam * prescribed.
+    r"""A nonlinear static problem f_int(x) = lam * external with x[fixed] = lam * prescribed.
 
     ``internal(x)`` returns (f_int, K_T). ``prescribed`` holds the values of the fixed
-    dofs at lam = 1 (zeros if omitted)."""
+    dofs at lam = 1 (zeros if omitted). Optional, for stabilised runs and energy reports:
+    ``mass``, the lumped unit-density mass :math:`M^*_{ii}` per dof (zero on rotations
+    and other non-translational unknowns; see :func:`lumped_mass`), and ``energy(x)``,
+    the strain energy (without it the strain energy is the trapezoidal work of the
+    internal forces along the path)."""
 
     ndofs: int
     internal: Callable[[np.ndarray], tuple[np.ndarray, sp.spmatrix]]
     external: np.ndarray
     fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     prescribed: np.ndarray | None = None
+    mass: np.ndarray | None = None
+    energy: Callable[[np.ndarray], float] | None = None
 
     def __post_init__(self):
         self.external = np.asarray(self.external, dtype=float)
@@ -83,6 +373,16 @@ class System:
                              f"({self.fixed.size}), got shape {self.prescribed.shape}")
         if self.fixed.size and (self.fixed[0] < 0 or self.fixed[-1] >= self.ndofs):
             raise ValueError(f"fixed dofs must lie in [0, {self.ndofs})")
+        if self.mass is not None:
+            self.mass = np.asarray(self.mass, dtype=float)
+            if self.mass.shape != (self.ndofs,):
+                raise ValueError(f"mass must be the lumped diagonal, shape ({self.ndofs},), "
+                                 f"got {self.mass.shape}")
+            if not np.all(np.isfinite(self.mass)) or np.any(self.mass < 0):
+                raise ValueError("mass must be finite and >= 0 at every dof")
+        if self.energy is not None and not callable(self.energy):
+            raise TypeError(f"energy must be a function energy(x) -> float, got "
+                            f"{type(self.energy).__name__}")
         self.free = np.setdiff1d(np.arange(self.ndofs), self.fixed)
 
     def reactions(self, x: np.ndarray, lam: float = 1.0) -> np.ndarray:
@@ -90,6 +390,79 @@ class System:
         f, _ = self.internal(x)
         return (f - lam * self.external)[self.fixed]
 
+    def residual_norm(self, x: np.ndarray, lam: float = 1.0) -> float:
+        """Norm of the out-of-balance force f_int - lam f_ext on the free dofs."""
+        f, _ = self.internal(x)
+        return float(np.linalg.norm((f - lam * self.external)[self.free]))
+
+
+def lumped_mass(basis, translations=None, *, thickness: float = 1.0,
+                ndofs: int | None = None) -> np.ndarray:
+    r"""Lumped unit-density mass :math:`M^*_{ii}` (density 1, times ``thickness``) for
+    the translational dofs, for :attr:`System.mass`.
+
+    Row-sum lumping fails for quadratic elements (vertex masses vanish), so the
+    diagonal is lumped element by element after Hinton, Rock and Zienkiewicz (HRZ):
+
+    .. math::  M^*_{ii} = \sum_e t\,|e|\, \frac{\int_e \phi_i^2}{\sum_{j \in e,\,
+               \mathrm{comp}(j)=\mathrm{comp}(i)} \int_e \phi_j^2},
+
+    which for P1 and Q1 is the usual share of the element area per vertex.
+
+    ``translations=None``: every dof of ``basis`` is a displacement component whose
+    scikit-fem value is the displacement (P1, P2, Q1 Lagrange, scalar or
+    ``ElementVector``). Otherwise ``translations`` is a list of global dof-index arrays,
+    one per displacement component (e.g. ``[dofs.u, dofs.v, dofs.w]`` of a P1 x DKT
+    shell), each ordered like a scalar Lagrange basis on ``basis.mesh``: the vertices
+    (P1/Q1), or the vertices then the facets (P2); the other dofs (slopes, rotations)
+    get no mass. ``ndofs`` (default ``basis.N``) leaves room for appended unknowns."""
+    from skfem import Basis, ElementQuad2, ElementTriP2, MeshTri1
+
+    if not thickness > 0:
+        raise ValueError(f"thickness must be > 0, got {thickness}")
+    ndofs = basis.N if ndofs is None else int(ndofs)
+    if ndofs < basis.N:
+        raise ValueError(f"ndofs must be >= basis.N = {basis.N}, got {ndofs}")
+    mass = np.zeros(ndofs)
+    if translations is None:
+        mass[:basis.N] = _hrz(basis) * thickness
+        return mass
+    mesh = basis.mesh
+    quadratic = ElementTriP2 if isinstance(mesh, MeshTri1) else ElementQuad2
+    scalar = {}
+    for k, dofs in enumerate(translations):
+        dofs = np.asarray(dofs, dtype=np.int64)
+        if dofs.size not in scalar:
+            for element in (type(mesh).elem, quadratic):
+                candidate = Basis(mesh, element(), intorder=4)
+                scalar[candidate.N] = candidate
+            if dofs.size not in scalar:
+                raise ValueError(
+                    f"translations[{k}] has {dofs.size} dofs: give one per vertex "
+                    f"({mesh.nvertices}) or per vertex and facet (P2: "
+                    f"{mesh.nvertices + mesh.nfacets})")
+        if dofs.size and (dofs.min() < 0 or dofs.max() >= ndofs):
+            raise ValueError(f"translations[{k}] holds dofs outside [0, {ndofs})")
+        mass[dofs] += _hrz(scalar[dofs.size]) * thickness
+    return mass
+
+
+def _hrz(basis) -> np.ndarray:
+    """HRZ-lumped mass (density 1, thickness 1) of a Lagrange basis, per dof."""
+    values = np.array([np.array(basis.basis[i][0]) for i in range(basis.Nbfun)])
+    if values.ndim == 3:                                        # scalar: (nloc, nel, nqp)
+        values = values[:, None]
+    squared = np.einsum("iceq,iceq,eq->ie", values, values, basis.dx)   # (nloc, nel)
+    component = np.abs(values).sum(axis=(2, 3)).argmax(axis=1)   # (nloc,)
+    area = basis.dx.sum(axis=1)                                  # (nel,)
+    lumped = np.zeros_like(squared)
+    for c in np.unique(component):
+        rows = component == c
+        lumped[rows] = squared[rows] * area / squared[rows].sum(axis=0)
+    return np.bincount(basis.element_dofs.ravel(), weights=lumped.ravel(), minlength=basis.N)
+
+
+# ============================================================================ Newton
 
 class NonConvergenceError(RuntimeError):
     """Newton or the load stepping could not go on. ``x`` and ``load_factor`` hold the
@@ -106,6 +479,8 @@ class NewtonResult:
     converged: bool
     residuals: list       # residual norm (free dofs) before each update
     reason: str = ""
+    internal_force: np.ndarray | None = None    # f_int(x) of the converged x
+    negative_pivots: int | None = None          # of the last tangent factorised
 
     @property
     def iterations(self) -> int:
@@ -113,14 +488,26 @@ class NewtonResult:
 
 
 def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-8,
-           atol: float = 1e-12, max_iter: int = 25, solve=None) -> NewtonResult:
+           atol: float = 1e-12, max_iter: int = 25, solve=None,
+           viscosity: np.ndarray | None = None,
+           reference: np.ndarray | None = None) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free dofs,
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
-    reactions) or below ``atol``. Does not raise: the result says whether it converged."""
-    solve = solve or linear_solver()
+    reactions) or below ``atol``. Does not raise: the result says whether it converged.
+
+    With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof) and the state
+    ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
+    x_n)` joins the residual and :math:`\mathrm{diag}(v)` the tangent.
+    ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``."""
+    solve = _as_solver(solve)
     x = np.array(x, dtype=float)
     x[system.fixed] = lam * system.prescribed
     free = system.free
+    if viscosity is not None:
+        if reference is None:
+            raise ValueError("viscosity needs the reference state x_n (reference=...)")
+        damped = np.asarray(viscosity, dtype=float)[free]
+        reference_free = np.asarray(reference, dtype=float)[free]
     residuals = []
     for _ in range(max_iter + 1):
         try:
@@ -128,29 +515,168 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         except FloatingPointError as err:
             return NewtonResult(x, False, residuals, str(err))
         r = f - lam * system.external
-        norm = float(np.linalg.norm(r[free]))
+        r_free = r[free] if viscosity is None else r[free] + damped * (x[free] - reference_free)
+        norm = float(np.linalg.norm(r_free))
         scale = max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]),
                     np.linalg.norm(f[free]) if norm == 0 else 0.0)
         residuals.append(norm)
         if not np.isfinite(norm):
             return NewtonResult(x, False, residuals, "residual is not finite")
         if norm <= max(rtol * scale, atol):
-            return NewtonResult(x, True, residuals)
+            negative = getattr(solve, "inertia", None) if len(residuals) > 1 else None
+            return NewtonResult(x, True, residuals, internal_force=f, negative_pivots=negative)
         if len(residuals) > max_iter:
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0]:
             return NewtonResult(x, False, residuals, "diverging")
         K = sp.csr_matrix(K)
-        dx = solve(K[free][:, free], -r[free])
+        A = K[free][:, free]
+        if viscosity is not None:
+            A = A + sp.diags(damped)
+        try:
+            dx = solve(A, -r_free)
+        except np.linalg.LinAlgError as err:
+            return NewtonResult(x, False, residuals, f"singular tangent ({err})")
         if not np.all(np.isfinite(dx)):
             return NewtonResult(x, False, residuals, "singular tangent")
         x[free] += dx
     return NewtonResult(x, False, residuals, f"no convergence in {max_iter} iterations")
 
 
+# ============================================================================ stability
+
+@dataclass(frozen=True)
+class Stability:
+    r"""Stability of an equilibrium from the tangent :math:`K` on the free dofs:
+    stable when its lowest eigenvalue exceeds ``tolerance`` times ``scale``
+    (:math:`\max_i |K_{ii}|`) and no eigenvalue is negative.
+
+    ``eigenvalues`` (ascending): the lowest ones (dense method), or those nearest to
+    zero (shift-invert), which are the lowest when the state is stable and the
+    critical ones otherwise. ``negative_eigenvalues``: how many eigenvalues lie below
+    :math:`-` ``tolerance`` ``scale`` (exact by the dense method, the inertia of a
+    symmetric factorisation otherwise; None if unknown)."""
+
+    eigenvalues: np.ndarray
+    negative_eigenvalues: int | None
+    stable: bool
+    scale: float
+    tolerance: float
+    method: str
+
+    def __str__(self):
+        low = ", ".join(f"{v:.4g}" for v in self.eigenvalues[:3])
+        count = "?" if self.negative_eigenvalues is None else self.negative_eigenvalues
+        return (f"{'stable' if self.stable else 'UNSTABLE'}: tangent eigenvalues "
+                f"[{low}, ...], {count} negative ({self.method})")
+
+
+class UnstableEquilibriumWarning(UserWarning):
+    """The final state of a run is an equilibrium, but not a stable one."""
+
+
+def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float = 1e-12,
+              solve=None) -> Stability:
+    r"""The lowest eigenvalues of the tangent at ``x`` on the free dofs (its symmetric
+    part :math:`\tfrac12(K + K^T)`, the Hessian of the energy).
+
+    Small problems (at most :data:`DENSE_EIGENVALUE_LIMIT` free dofs): all eigenvalues,
+    the lowest ``count`` reported. Large ones: the ``count`` eigenvalues nearest to the
+    shift :math:`\sigma = -` ``tolerance`` :math:`\max|K_{ii}|` by ARPACK in
+    shift-invert mode, with :math:`K - \sigma I` factorised once by ``solve`` (a
+    :class:`LinearSolver`), whose negative pivots count the eigenvalues below
+    :math:`\sigma` even when they are far from it."""
+    if not (isinstance(count, (int, np.integer)) and count >= 1):
+        raise ValueError(f"count must be an integer >= 1, got {count!r}")
+    if not tolerance >= 0:
+        raise ValueError(f"tolerance must be >= 0, got {tolerance}")
+    _, K = system.internal(np.asarray(x, dtype=float))
+    K = sp.csr_matrix(K)[system.free][:, system.free]
+    K = ((K + K.T) * 0.5).tocsr()
+    n = K.shape[0]
+    if n == 0:
+        raise ValueError("stability needs at least one free dof")
+    scale = float(abs(K.diagonal()).max())
+    threshold = tolerance * scale
+    if n <= DENSE_EIGENVALUE_LIMIT:
+        all_eigenvalues = np.linalg.eigvalsh(K.toarray())
+        eigenvalues = all_eigenvalues[:count]
+        negative, method = int(np.count_nonzero(all_eigenvalues < -threshold)), "dense"
+    else:
+        solver = solve if isinstance(solve, LinearSolver) else LinearSolver(
+            solve if isinstance(solve, str) else "auto")
+        sigma = -threshold if threshold > 0 else -1e-12 * scale
+        shifted = solver.factorize(K - sigma * sp.identity(n, format="csr"))
+        inverse = spla.LinearOperator((n, n), matvec=shifted.solve, dtype=float)
+        start = np.random.default_rng(0).standard_normal(n)
+        eigenvalues = np.sort(spla.eigsh(K, k=min(count, n - 1), sigma=sigma, which="LM",
+                                         OPinv=inverse, v0=start, return_eigenvectors=False))
+        negative, method = shifted.negative_pivots, f"shift-invert ({solver.name})"
+    stable = bool(eigenvalues[0] > threshold and (negative is None or negative == 0))
+    return Stability(np.asarray(eigenvalues), negative, stable, scale, tolerance, method)
+
+
+# ============================================================================ load stepping
+
+@dataclass(frozen=True)
+class Stabilisation:
+    r"""Viscous stabilisation in the manner of ABAQUS ``*STATIC, STABILIZE``.
+
+    - Damping factor :math:`c`: ``damping_factor`` if given (applied from the first
+      increment), else chosen after a first undamped increment so that, with that
+      increment's motion, the dissipated energy is ``dissipated_energy_fraction``
+      :math:`\eta` of its strain energy:
+      :math:`c = \eta\,\Delta E_1\,\Delta\tau_1 / (\Delta x_1^T M^* \Delta x_1)`.
+    - Stabilisation energy :math:`E_s = \sum (c/\Delta\tau)\,\Delta x^T M^* \Delta x`.
+      ``adaptive``: when :math:`E_s / E` exceeds ``energy_tolerance`` (ABAQUS ALLSDTOL)
+      because of the last increment, the increment is redone with a smaller c (at most
+      ``max_damping_reductions`` times; then it is accepted and flagged). When Newton
+      fails, c is first raised tenfold (at most ``max_damping_increases`` times), then
+      the increment is cut back. A snap-through dissipates the energy it releases
+      whatever c is: there the ratio can exceed the tolerance, and the table says so.
+    - Instabilities: an increment whose damped tangent :math:`K + (c/\Delta\tau)M^*` has
+      negative pivots is cut back (it would converge onto the unstable branch).
+    - Settle: at the final load, stabilised steps in pseudo time (at most
+      ``max_settle_steps``) while the undamped tangent has negative pivots and the
+      state still moves, so a state that lags behind an instability reaches the
+      stable branch; an exact unstable equilibrium (a perfect structure) does not move
+      and is left to the stability check.
+    - Release: then ``release_steps`` steps with :math:`c \cdot`
+      ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium.
+    """
+
+    dissipated_energy_fraction: float = 2e-4
+    energy_tolerance: float = 0.05
+    damping_factor: float | None = None
+    adaptive: bool = True
+    max_damping_reductions: int = 5
+    max_damping_increases: int = 2
+    max_settle_steps: int = 100
+    release_steps: int = 3
+    release_factor: float = 0.1
+
+    def __post_init__(self):
+        for name in ("dissipated_energy_fraction", "energy_tolerance"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a number > 0, got {value}")
+        if self.damping_factor is not None and not (np.isfinite(self.damping_factor)
+                                                    and self.damping_factor > 0):
+            raise ValueError(f"damping_factor must be None (automatic) or > 0, "
+                             f"got {self.damping_factor}")
+        for name in ("max_damping_reductions", "max_damping_increases", "max_settle_steps",
+                     "release_steps"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, np.integer)) and value >= 0):
+                raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        if not 0 < self.release_factor < 1:
+            raise ValueError(f"release_factor must lie in (0, 1), got {self.release_factor}")
+
+
 @dataclass(frozen=True)
 class Increment:
-    """One row of the load-stepping table."""
+    """One row of the load-stepping table: one Newton attempt. ``accepted`` rows are
+    the converged states of the path; energies are the totals after the row."""
 
     step: int
     load_factor: float
@@ -159,78 +685,85 @@ class Increment:
     residual: float
     converged: bool
     seconds: float
+    damping: float = 0.0
+    strain_energy: float = float("nan")
+    external_work: float = float("nan")
+    stabilisation_energy: float = float("nan")
+    negative_pivots: int | None = None
+    accepted: bool | None = None
+    note: str = ""
+
+    @property
+    def energy_ratio(self) -> float:
+        """Stabilisation energy over strain energy."""
+        if not self.strain_energy > 0:
+            return float("nan")
+        return self.stabilisation_energy / self.strain_energy
 
     def __str__(self):
-        flag = "" if self.converged else "  cut back"
-        return (f"{self.step:5d} {self.load_factor:11.5f} {self.increment:10.5f} "
-                f"{self.iterations:5d} {self.residual:11.3e} {self.seconds:8.2f}{flag}")
+        neg = "" if self.negative_pivots is None else str(self.negative_pivots)
+        note = self.note or ("" if self.converged else "cut back")
+        return (f"{self.step:5d} {self.load_factor:11.5f} {self.increment:10.3e} "
+                f"{self.iterations:5d} {self.residual:11.3e} {self.damping:10.3e} "
+                f"{self.strain_energy:11.4e} {self.stabilisation_energy:11.4e} "
+                f"{self.energy_ratio:9.2e} {neg:>4} {self.seconds:8.2f}  {note}").rstrip()
 
 
-TABLE_HEADER = " step load factor  increment iters    residual     time"
+TABLE_HEADER = (" step load factor  increment iters    residual    damping c"
+                "    E_strain      E_stab     ratio  neg     time  note")
+
+
+def _empty():
+    return np.zeros(0)
 
 
 @dataclass(frozen=True)
 class Path:
-    """The converged states of a load-stepping run."""
+    """The converged states of a load-stepping run.
+
+    ``load_factors``, ``strain_energy``, ``external_work``, ``stabilisation_energy``
+    and ``damping`` have one entry per accepted row of ``table`` (release steps
+    included, at the final load factor). ``stability`` is the check of the final
+    state (None if not asked for)."""
 
     x: np.ndarray                       # final state
     load_factors: np.ndarray            # converged load factors
     table: list                         # every attempted increment (Increment)
     states: list                        # converged dof vectors (if kept)
+    strain_energy: np.ndarray = field(default_factory=_empty)
+    external_work: np.ndarray = field(default_factory=_empty)
+    stabilisation_energy: np.ndarray = field(default_factory=_empty)
+    damping: np.ndarray = field(default_factory=_empty)
+    stability: Stability | None = None
+    solver_stats: SolverStats | None = None
+    seconds: float = 0.0
+    metadata: dict = field(default_factory=dict)
 
     @property
     def newton_iterations(self) -> int:
         return int(sum(row.iterations for row in self.table))
 
+    @property
+    def energy_ratio(self) -> np.ndarray:
+        """Stabilisation over strain energy after each accepted row."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.strain_energy > 0, self.stabilisation_energy / self.strain_energy,
+                            np.nan)
+
+    @property
+    def stable(self) -> bool | None:
+        return None if self.stability is None else self.stability.stable
+
+    @property
+    def residual(self) -> float:
+        """Residual norm of the final state (last accepted row)."""
+        return [row for row in self.table if row.accepted is not False][-1].residual
+
     def format_table(self) -> str:
-        return "\n".join([TABLE_HEADER] + [str(row) for row in self.table])
-
-
-def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: float = 0.25,
-                  min_increment: float = 1e-4, max_increment: float = 1.0,
-                  target: float = 1.0, rtol: float = 1e-8, max_iter: int = 20,
-                  easy_iterations: int = 5, solve=None, keep_states: bool = False,
-                  progress: Callable[[Increment], None] | None = None) -> Path:
-    """Step the load factor from 0 to ``target`` with Newton at each step.
-
-    The increment grows by 1.5 after a step that needed at most ``easy_iterations``
-    iterations and is quartered after a failure; below ``min_increment`` the run stops
-    with :class:`NonConvergenceError` carrying the last converged state."""
-    for name, value in (("increment", increment), ("min_increment", min_increment),
-                        ("max_increment", max_increment)):
-        if not value > 0:
-            raise ValueError(f"{name} must be > 0, got {value}")
-    solve = solve or linear_solver()
-    x = np.zeros(system.ndofs) if x0 is None else np.array(x0, dtype=float)
-    lam, dlam, step = 0.0, min(increment, max_increment), 0
-    table, lams, states = [], [], []
-    while lam < target * (1 - 1e-12):
-        dlam = min(dlam, target - lam)
-        t0 = time.perf_counter()
-        res = newton(system, x, lam + dlam, rtol=rtol, max_iter=max_iter, solve=solve)
-        step += 1
-        row = Increment(step, lam + dlam, dlam, len(res.residuals) - 1,
-                        res.residuals[-1] if res.residuals else np.nan, res.converged,
-                        time.perf_counter() - t0)
-        table.append(row)
-        if progress:
-            progress(row)
-        if res.converged:
-            lam += dlam
-            x = res.x
-            lams.append(lam)
-            if keep_states:
-                states.append(x.copy())
-            if res.iterations <= easy_iterations:
-                dlam = min(1.5 * dlam, max_increment)
-        else:
-            dlam *= 0.25
-            if dlam < min_increment:
-                raise NonConvergenceError(
-                    f"load stepping stopped at load factor {lam:.6g}: Newton failed "
-                    f"({res.reason}) even with an increment below min_increment = "
-                    f"{min_increment:g}", x, lam, table)
-    return Path(x, np.array(lams), table, states)
+        lines = [TABLE_HEADER] + [str(row) for row in self.table]
+        if self.stability is not None:
+            lines.append(f"final state: {self.stability}")
+        return "\n".join(lines)
 
 
 def print_progress(row: Increment) -> None:
@@ -238,3 +771,423 @@ def print_progress(row: Increment) -> None:
     if row.step == 1:
         print(TABLE_HEADER)
     print(row, flush=True)
+
+
+@dataclass
+class _State:
+    """Everything a run needs to go on: what a checkpoint stores."""
+
+    x: np.ndarray
+    f: np.ndarray                       # f_int(x)
+    lam: float
+    dlam: float                         # next increment
+    step: int = 0
+    damping: float = 0.0                # current c
+    damping_chosen: bool = False        # c set (given, or from the first increment)
+    strain_energy: float = 0.0
+    external_work: float = 0.0
+    stabilisation_energy: float = 0.0
+    last_dtau: float = 0.0
+    accepted: int = 0                   # accepted loading increments
+    stage: str = "loading"              # loading -> done
+    seconds: float = 0.0
+    rows: list = field(default_factory=list)
+    history: dict = field(default_factory=lambda: {k: [] for k in _HISTORY})
+    states: list = field(default_factory=list)
+    stability: Stability | None = None
+
+
+_HISTORY = ("load_factors", "strain_energy", "external_work", "stabilisation_energy", "damping")
+_SCALARS = ("lam", "dlam", "step", "damping", "damping_chosen", "strain_energy", "external_work",
+            "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds")
+
+
+def _external_forces(system: System, f: np.ndarray, lam: float) -> np.ndarray:
+    """Forces the surroundings exert: loads on the free dofs, f_int at the supports."""
+    p = lam * system.external
+    p[system.fixed] = f[system.fixed]
+    return p
+
+
+def _energies(system, state: _State, x, f, lam, viscosity) -> tuple[float, float, float]:
+    r"""Totals after a step from the state: strain energy (``system.energy`` or
+    :math:`E_n + \tfrac12(f_n + f)\cdot\Delta x`), external work :math:`W_n +
+    \tfrac12(p_n + p)\cdot\Delta x` and stabilisation energy :math:`E_{s,n} +
+    \Delta x^T \mathrm{diag}(v)\,\Delta x`."""
+    dx = x - state.x
+    if system.energy is not None:
+        strain = float(system.energy(x))
+    else:
+        strain = state.strain_energy + 0.5 * float((state.f + f) @ dx)
+    p0, p1 = _external_forces(system, state.f, state.lam), _external_forces(system, f, lam)
+    work = state.external_work + 0.5 * float((p0 + p1) @ dx)
+    stab = state.stabilisation_energy + (0.0 if viscosity is None else float(viscosity @ dx**2))
+    return strain, work, stab
+
+
+def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: float = 0.25,
+                  min_increment: float = 1e-4, max_increment: float = 1.0,
+                  target: float = 1.0, rtol: float = 1e-8, max_iter: int = 20,
+                  easy_iterations: int = 5, solve=None, keep_states: bool = False,
+                  progress: Callable[[Increment], None] | None = None,
+                  stabilisation: Stabilisation | None = None,
+                  check_stability: bool | None = None, stability_count: int = 6,
+                  stability_tolerance: float = 1e-12,
+                  checkpoint: str | os.PathLike | None = None, checkpoint_every: int = 10,
+                  resume: str | os.PathLike | None = None,
+                  metadata: dict | None = None) -> Path:
+    r"""Step the load factor from 0 to ``target`` with Newton at each step.
+
+    The increment grows by 1.5 after a step that needed at most ``easy_iterations``
+    iterations and is quartered after a failure; below ``min_increment`` the run stops
+    with :class:`NonConvergenceError` carrying the last converged state.
+
+    ``stabilisation`` (a :class:`Stabilisation`; needs ``system.mass``) adds the
+    viscous forces :math:`(c/\Delta\lambda) M^*(x - x_n)`, lets the state settle at the
+    final load, then releases them to a static equilibrium. ``check_stability``
+    (default: when stabilised) checks the final state with :func:`stability`
+    (``stability_count`` eigenvalues, ``stability_tolerance``) and warns with
+    :class:`UnstableEquilibriumWarning` if it is unstable; the result keeps the check.
+
+    ``checkpoint``: a .npz file written atomically every ``checkpoint_every`` accepted
+    increments, at the end, and before a :class:`NonConvergenceError`, with the state
+    and metadata (format, version, load factor, c, the table, timings, ``metadata``;
+    see :func:`read_checkpoint`). ``resume``: such a file to go on from; with the same
+    settings the result is bit-for-bit that of an uninterrupted run (``x0`` must then
+    be None). ``solve``: a :class:`LinearSolver`, a solver name or a function
+    ``solve(A, b)``; only a :class:`LinearSolver` reports the inertia that the
+    stabilised stepping uses to follow instabilities."""
+    for name, value in (("increment", increment), ("min_increment", min_increment),
+                        ("max_increment", max_increment), ("rtol", rtol)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a number > 0, got {value}")
+    for name, value in (("max_iter", max_iter), ("checkpoint_every", checkpoint_every),
+                        ("stability_count", stability_count)):
+        if not (isinstance(value, (int, np.integer)) and value >= 1):
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    if not stability_tolerance >= 0:
+        raise ValueError(f"stability_tolerance must be >= 0, got {stability_tolerance}")
+    if stabilisation is not None and not isinstance(stabilisation, Stabilisation):
+        raise TypeError(f"stabilisation must be a Stabilisation or None, "
+                        f"got {type(stabilisation).__name__}")
+    if stabilisation is not None and (system.mass is None
+                                      or not np.any(system.mass[system.free] > 0)):
+        raise ValueError("stabilisation needs system.mass, the lumped unit-density mass, "
+                         "> 0 on some free dofs (see skwrinkle.solvers.lumped_mass)")
+    metadata = dict(metadata or {})
+    try:
+        json.dumps(metadata)
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"metadata must be JSON-serialisable: {err}") from err
+    if resume is not None and x0 is not None:
+        raise ValueError("give x0 or resume, not both: a resumed run starts from its checkpoint")
+    if check_stability is None:
+        check_stability = stabilisation is not None
+    run = _Run(system, _as_solver(solve), stabilisation, progress, keep_states, checkpoint,
+               metadata, dict(increment=increment, min_increment=min_increment,
+                              max_increment=max_increment, target=target, rtol=rtol,
+                              max_iter=int(max_iter), easy_iterations=easy_iterations))
+    run.start(x0, resume)
+    run.load(target, checkpoint_every)
+    if run.state.stage == "loading":
+        if stabilisation is not None and run.state.damping > 0:
+            run.settle()
+            run.release()
+        if check_stability:
+            run.state.stability = stability(system, run.state.x, count=stability_count,
+                                            tolerance=stability_tolerance, solve=run.solve)
+        run.state.stage = "done"
+        run.save()
+    return run.result()
+
+
+class _Run:
+    """One load-stepping run: the settings, the solver and the :class:`_State`."""
+
+    def __init__(self, system, solve, stabilisation, progress, keep_states, checkpoint,
+                 metadata, settings):
+        self.system, self.solve, self.stabilisation = system, solve, stabilisation
+        self.progress, self.keep_states = progress, keep_states
+        self.checkpoint, self.metadata = checkpoint, metadata
+        self.settings = settings
+        self.mass = system.mass
+
+    # ----------------------------------------------------------------- bookkeeping
+    def start(self, x0, resume):
+        system = self.system
+        if resume is not None:
+            self.state = _load_checkpoint(resume, system)
+        else:
+            x = np.zeros(system.ndofs) if x0 is None else np.array(x0, dtype=float)
+            if x.shape != (system.ndofs,):
+                raise ValueError(f"x0 must have shape ({system.ndofs},), got {x.shape}")
+            f, _ = system.internal(x)
+            s = self.settings
+            self.state = _State(x, np.asarray(f, dtype=float), 0.0,
+                                min(s["increment"], s["max_increment"]))
+            if system.energy is not None:
+                self.state.strain_energy = float(system.energy(x))
+            if self.stabilisation is not None and self.stabilisation.damping_factor is not None:
+                self.state.damping = self.stabilisation.damping_factor
+                self.state.damping_chosen = True
+        self.started = time.perf_counter() - self.state.seconds
+
+    def save(self):
+        if self.checkpoint is not None:
+            self.state.seconds = time.perf_counter() - self.started
+            settings = dict(self.settings, solver=getattr(self.solve, "name", "custom"),
+                            stabilisation=None if self.stabilisation is None
+                            else dataclasses.asdict(self.stabilisation))
+            _save_checkpoint(self.checkpoint, self.state, self.system, settings,
+                             self.metadata, self.solve)
+
+    def record(self, lam, dlam, res, c, seconds, accepted, note, energies=(np.nan,) * 3,
+               iterations=None):
+        state = self.state
+        state.step += 1
+        iterations = len(res.residuals) - 1 if iterations is None else iterations
+        row = Increment(state.step, lam, dlam, iterations,
+                        res.residuals[-1] if res.residuals else np.nan, res.converged,
+                        seconds, c, *energies, res.negative_pivots, accepted, note)
+        state.rows.append(row)
+        if self.progress:
+            self.progress(row)
+
+    def accept(self, res, lam, c, energies):
+        state = self.state
+        state.strain_energy, state.external_work, state.stabilisation_energy = energies
+        state.x, state.f, state.lam = res.x, np.asarray(res.internal_force, dtype=float), lam
+        for key, value in zip(_HISTORY, (lam, *energies, c)):
+            state.history[key].append(value)
+        if self.keep_states:
+            state.states.append(res.x.copy())
+
+    def fail(self, message):
+        self.save()
+        raise NonConvergenceError(message, self.state.x, self.state.lam, self.state.rows)
+
+    def attempt(self, lam, c, dtau):
+        """Newton from the state to load factor lam with damping c over pseudo time dtau."""
+        viscosity = None if c == 0 else (c / dtau) * self.mass
+        t0 = time.perf_counter()
+        res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
+                     max_iter=self.settings["max_iter"], solve=self.solve,
+                     viscosity=viscosity, reference=self.state.x)
+        energies = (_energies(self.system, self.state, res.x, res.internal_force, lam, viscosity)
+                    if res.converged else (np.nan,) * 3)
+        return res, energies, time.perf_counter() - t0
+
+    def result(self) -> Path:
+        state = self.state
+        if state.stability is not None and not state.stability.stable:
+            warnings.warn(f"the final state at load factor {state.lam:.6g} is not a stable "
+                          f"equilibrium: {state.stability}", UnstableEquilibriumWarning,
+                          stacklevel=3)
+        return Path(state.x, np.array(state.history["load_factors"]), state.rows, state.states,
+                    *(np.array(state.history[k]) for k in _HISTORY[1:]), state.stability,
+                    getattr(self.solve, "stats", None), time.perf_counter() - self.started,
+                    self.metadata)
+
+    # ----------------------------------------------------------------- stages
+    def load(self, target, checkpoint_every):
+        r"""Increments up to the target load factor. With stabilisation, an increment
+        whose damped tangent :math:`K + (c/\Delta\tau)M^*` has negative pivots is cut
+        back: for a mode of eigenvalue :math:`-\mu` the implicit step amplifies by
+        :math:`1/(1 - \Delta\tau\mu/c)`, which only grows when that tangent stays
+        positive definite; a longer step would converge onto the unstable branch."""
+        state, stab, s = self.state, self.stabilisation, self.settings
+        reductions = increases = 0
+        fallback = None                   # a converged attempt redone with a lower c
+        while state.stage == "loading" and state.lam < target * (1 - 1e-12):
+            dlam = min(state.dlam, target - state.lam)
+            lam = state.lam + dlam
+            c = state.damping if stab is not None else 0.0
+            res, energies, seconds = self.attempt(lam, c, dlam)
+            note = ""
+            too_long = (res.converged and c > 0 and bool(res.negative_pivots)
+                        and 0.25 * dlam >= s["min_increment"])
+            if not res.converged or too_long:
+                if fallback is not None and not too_long:
+                    self.record(lam, dlam, res, c, seconds, False, "failed with lower c")
+                    res, energies, c = fallback
+                    state.damping, note = c, "ratio over tolerance"
+                    self.record(lam, dlam, res, c, 0.0, True, note + " (earlier attempt)",
+                                energies, iterations=0)
+                elif (not too_long and stab is not None and stab.adaptive and c > 0
+                      and increases < stab.max_damping_increases):
+                    state.damping, increases = 10 * c, increases + 1
+                    self.record(lam, dlam, res, c, seconds, False, "c increased")
+                    continue
+                else:
+                    self.record(lam, dlam, res, c, seconds, False,
+                                "cut back: damped tangent indefinite" if too_long else "cut back")
+                    state.dlam, reductions, increases, fallback = 0.25 * dlam, 0, 0, None
+                    if state.dlam < s["min_increment"]:
+                        self.fail(f"load stepping stopped at load factor {state.lam:.6g}: "
+                                  f"Newton failed ({res.reason}) even with an increment below "
+                                  f"min_increment = {s['min_increment']:g}")
+                    continue
+            else:
+                if stab is not None and not state.damping_chosen:
+                    state.damping = _initial_damping(stab, self.system, state, res.x, energies,
+                                                     dlam)
+                    state.damping_chosen, note = True, f"c chosen: {state.damping:.3e}"
+                elif stab is not None and stab.adaptive and c > 0:
+                    over, factor = _over_tolerance(stab, state, energies)
+                    if over and reductions < stab.max_damping_reductions:
+                        fallback = (res, energies, c)
+                        state.damping, reductions = factor * c, reductions + 1
+                        self.record(lam, dlam, res, c, seconds, False, "c reduced", energies)
+                        continue
+                    if over:
+                        note = "ratio over tolerance"
+                if c > 0 and res.negative_pivots:
+                    note = (note + "; " if note else "") + "lags the instability"
+                self.record(lam, dlam, res, c, seconds, True, note, energies)
+            self.accept(res, lam, c, energies)
+            state.last_dtau, state.accepted = dlam, state.accepted + 1
+            state.dlam = (min(1.5 * dlam, s["max_increment"])
+                          if res.iterations <= s["easy_iterations"] else dlam)
+            reductions = increases = 0
+            fallback = None
+            if state.accepted % checkpoint_every == 0:
+                self.save()
+
+    def settle(self):
+        r"""At the final load, go on in pseudo time with the damping until the state
+        leaves any unstable equilibrium it lags behind: while the undamped tangent has
+        negative pivots and the state still moves, take stabilised steps (doubling
+        :math:`\Delta\tau`, quartered when the damped tangent turns indefinite). Skipped
+        when the solver reports no inertia."""
+        state, stab = self.state, self.stabilisation
+        lam, c, dtau = state.lam, state.damping, state.last_dtau
+        for _ in range(stab.max_settle_steps):
+            if not self._undamped_negative_pivots():
+                return
+            res, energies, seconds = self.attempt(lam, c, dtau)
+            if not res.converged or res.negative_pivots:
+                self.record(lam, 0.0, res, c, seconds, False, f"settle: dtau {dtau:.3e} too long")
+                dtau *= 0.25
+                if dtau < self.settings["min_increment"]:
+                    return
+                continue
+            motion = float(self.mass @ (res.x - state.x) ** 2)
+            size = float(self.mass @ res.x ** 2)
+            note = f"settle: dtau {dtau:.3e}"
+            if energies[2] > stab.energy_tolerance * energies[0]:
+                note += "; ratio over tolerance"
+            self.record(lam, 0.0, res, c, seconds, True, note, energies)
+            self.accept(res, lam, c, energies)
+            if motion <= 1e-26 * size:          # nothing grows: an exact equilibrium
+                return
+            dtau *= 2.0
+
+    def _undamped_negative_pivots(self) -> int | None:
+        """Negative pivots of the undamped tangent on the free dofs (None if unknown)."""
+        if not isinstance(self.solve, LinearSolver):
+            return None
+        _, K = self.system.internal(self.state.x)
+        free = self.system.free
+        try:
+            return self.solve.factorize(sp.csr_matrix(K)[free][:, free]).negative_pivots
+        except np.linalg.LinAlgError:
+            return None
+
+    def release(self):
+        """Release the damping at the final load: c r^k for k = 1..release_steps, then
+        plain Newton (c = 0), which must converge."""
+        state, stab = self.state, self.stabilisation
+        lam, dtau, c0 = state.lam, state.last_dtau, state.damping
+        for k in range(1, stab.release_steps + 1):
+            c = c0 * stab.release_factor**k
+            res, energies, seconds = self.attempt(lam, c, dtau)
+            self.record(lam, 0.0, res, c, seconds, res.converged, "release", energies)
+            if not res.converged:
+                break
+            self.accept(res, lam, c, energies)
+        res, energies, seconds = self.attempt(lam, 0.0, dtau)
+        self.record(lam, 0.0, res, 0.0, seconds, res.converged, "static", energies)
+        if not res.converged:
+            self.fail(f"could not release the damping at load factor {lam:.6g}: plain Newton "
+                      f"from the stabilised state failed ({res.reason}); there may be no "
+                      "static equilibrium near it")
+        self.accept(res, lam, 0.0, energies)
+        state.damping = 0.0
+
+
+def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
+    """c from the first (undamped) increment: its dissipation would be the fraction
+    eta of its strain energy."""
+    dx = x - state.x
+    motion = float(system.mass @ dx**2)
+    strain = energies[0] - state.strain_energy
+    if not (motion > 0 and strain > 0):
+        raise ValueError(
+            "cannot choose the damping factor from the first increment: it has "
+            f"strain energy {strain:.3g} and mass-weighted motion {motion:.3g} (both must be "
+            "> 0); give Stabilisation(damping_factor=...)")
+    return stabilisation.dissipated_energy_fraction * strain * dtau / motion
+
+
+def _over_tolerance(stabilisation, state, energies) -> tuple[bool, float]:
+    """Whether the last increment pushed E_s/E over the tolerance, and the factor on c
+    that would bring the total to half the tolerance (clipped to [0.01, 0.5])."""
+    strain, _, stab = energies
+    tol = stabilisation.energy_tolerance
+    d_strain, d_stab = strain - state.strain_energy, stab - state.stabilisation_energy
+    ratio = stab / strain if strain > 0 else np.inf
+    over = ratio > tol and d_stab > 0 and (d_strain <= 0 or d_stab > tol * d_strain)
+    factor = 0.1
+    if over and strain > 0:
+        factor = (0.5 * tol * strain - state.stabilisation_energy) / d_stab
+    return over, float(np.clip(factor, 0.01, 0.5))
+
+
+# ============================================================================ checkpoints
+
+def _save_checkpoint(path, state: _State, system, settings, metadata, solve) -> None:
+    from .io import atomic_write, provenance
+
+    meta = {name: getattr(state, name) for name in _SCALARS}
+    meta.update(format=CHECKPOINT_FORMAT, skwrinkle=__version__, provenance=provenance(),
+                ndofs=system.ndofs, settings=settings, metadata=metadata,
+                table=[dataclasses.asdict(row) for row in state.rows],
+                solver_stats=(dataclasses.asdict(solve.stats) if hasattr(solve, "stats")
+                              else None),
+                stability=None if state.stability is None else {
+                    k: v for k, v in dataclasses.asdict(state.stability).items()
+                    if k != "eigenvalues"})
+    arrays = {"x": state.x, "f": state.f,
+              "states": np.array(state.states).reshape(len(state.states), system.ndofs)}
+    arrays.update({f"history_{k}": np.array(v, dtype=float) for k, v in state.history.items()})
+    if state.stability is not None:
+        arrays["stability_eigenvalues"] = state.stability.eigenvalues
+    with atomic_write(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
+
+
+def read_checkpoint(path) -> tuple[dict, dict]:
+    """The metadata (dict) and arrays (dict) of a checkpoint written by
+    :func:`load_stepping`."""
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+    if meta.get("format") != CHECKPOINT_FORMAT:
+        raise ValueError(f"{path} is not a skwrinkle checkpoint of format {CHECKPOINT_FORMAT}")
+    return meta, arrays
+
+
+def _load_checkpoint(path, system) -> _State:
+    meta, arrays = read_checkpoint(path)
+    if meta["ndofs"] != system.ndofs:
+        raise ValueError(f"checkpoint {path} has {meta['ndofs']} dofs, the system "
+                         f"{system.ndofs}")
+    state = _State(arrays["x"], arrays["f"], 0.0, 0.0)
+    for name in _SCALARS:
+        setattr(state, name, meta[name])
+    state.rows = [Increment(**row) for row in meta["table"]]
+    state.history = {k: list(arrays[f"history_{k}"]) for k in _HISTORY}
+    state.states = list(arrays["states"])
+    if meta["stability"] is not None:
+        state.stability = Stability(arrays["stability_eigenvalues"], **meta["stability"])
+    return state

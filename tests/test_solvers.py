@@ -1,0 +1,426 @@
+"""Solvers: the linear solver choice, lumped mass, Newton with viscosity, stabilised load
+stepping on small systems with closed forms (snap-through truss, buckling column),
+stability check, reproducibility, checkpoints, errors."""
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector,
+                   LinearForm, MeshTri)
+
+from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
+                               UnstableEquilibriumWarning, available_linear_solvers,
+                               linear_solver, load_stepping, lumped_mass, newton,
+                               read_checkpoint, stability)
+
+
+# ---------------------------------------------------------------------------- models
+
+class VonMisesTruss:
+    """Two bars EA from (-a, 0) and (a, 0) to the apex (0, h); unknowns: the apex
+    displacement (u, v). Bar force N = EA (l - L0) / L0, strain energy sum N^2 L0 / 2EA."""
+
+    def __init__(self, a=100.0, h=20.0, EA=1000.0):
+        self.a, self.h, self.EA, self.L0 = a, h, EA, np.hypot(a, h)
+
+    def _bars(self, x):
+        apex = np.array([0.0, self.h]) + x
+        for support in (-self.a, self.a):
+            d = apex - np.array([support, 0.0])
+            yield d, np.linalg.norm(d)
+
+    def internal(self, x):
+        k = self.EA / self.L0
+        f, K = np.zeros(2), np.zeros((2, 2))
+        for d, length in self._bars(x):
+            e = d / length
+            f += k * (length - self.L0) * e
+            K += k * (np.outer(e, e) + (length - self.L0) / length * (np.eye(2) - np.outer(e, e)))
+        return f, sp.csr_matrix(K)
+
+    def energy(self, x):
+        return sum(0.5 * self.EA / self.L0 * (length - self.L0) ** 2 for _, length in self._bars(x))
+
+    def load_at(self, y):
+        """Downward apex load in equilibrium with the symmetric state of apex height y."""
+        length = np.hypot(self.a, y)
+        return -2 * self.EA / self.L0 * (length - self.L0) * y / length
+
+    def tangent_eigenvalues_at(self, y):
+        """Closed-form eigenvalues of the tangent at the symmetric state (u = 0)."""
+        k, length = self.EA / self.L0, np.hypot(self.a, y)
+        ex2, ey2, s = (self.a / length) ** 2, (y / length) ** 2, (length - self.L0) / length
+        return np.sort(2 * k * np.array([ex2 + s * ey2, ey2 + s * ex2]))
+
+
+class Column:
+    """Rigid-bar column: a bar (axial stiffness EA/L) hinged at the origin with a
+    rotational spring k, stress free at the angle phi0 from the vertical; unknowns:
+    the tip displacement (u, v). U = EA/2L (l - L)^2 + k/2 (phi - phi0)^2."""
+
+    def __init__(self, L=100.0, EA=1e5, k=1e3, phi0=0.0):
+        self.L, self.EA, self.k, self.phi0 = L, EA, k, phi0
+        self.X0 = L * np.array([np.sin(phi0), np.cos(phi0)])
+
+    def angle_and_length(self, x):
+        X = self.X0 + x
+        return np.arctan2(X[0], X[1]), np.linalg.norm(X)
+
+    def energy(self, x):
+        phi, length = self.angle_and_length(x)
+        return 0.5 * self.EA / self.L * (length - self.L) ** 2 + 0.5 * self.k * (phi - self.phi0) ** 2
+
+    def internal(self, x):
+        X = self.X0 + x
+        phi, length = self.angle_and_length(x)
+        e, t = X / length, np.array([X[1], -X[0]]) / length**2          # grad l, grad phi
+        hess_l = (np.eye(2) - np.outer(e, e)) / length
+        p, q = X
+        hess_phi = np.array([[-2 * p * q, p * p - q * q], [p * p - q * q, 2 * p * q]]) / length**4
+        ka = self.EA / self.L
+        f = ka * (length - self.L) * e + self.k * (phi - self.phi0) * t
+        K = (ka * (np.outer(e, e) + (length - self.L) * hess_l)
+             + self.k * (np.outer(t, t) + (phi - self.phi0) * hess_phi))
+        return f, sp.csr_matrix(K)
+
+    def load_at(self, phi):
+        """Axial load P of the equilibrium at the angle phi: moment k (phi - phi0) =
+        P l sin(phi) with l = L - P L cos(phi) / EA, the smaller root."""
+        a = self.L * np.cos(phi) * np.sin(phi) / self.EA
+        b, c = -self.L * np.sin(phi), self.k * (phi - self.phi0)
+        return (-b - np.sqrt(b * b - 4 * a * c)) / (2 * a)
+
+    def length_at(self, phi, P):
+        return self.L - P * self.L * np.cos(phi) / self.EA
+
+    @property
+    def critical_load(self):
+        """Perfect column: k = P l on the trivial branch, l = L - P L / EA."""
+        return (self.L - np.sqrt(self.L**2 - 4 * self.L * self.k / self.EA)) / (2 * self.L / self.EA)
+
+
+def truss_system(energy=True):
+    truss = VonMisesTruss()
+    P = truss.load_at(-1.5 * truss.h)            # far, inverted state: apex at y = -1.5 h
+    system = System(2, truss.internal, np.array([0.0, -P]), mass=np.ones(2),
+                    energy=truss.energy if energy else None)
+    return truss, P, system
+
+
+def column_system(phi0=1e-4, phi=0.5, energy=True, load=None):
+    column = Column(phi0=phi0)
+    P = column.load_at(phi) if load is None else load
+    system = System(2, column.internal, np.array([0.0, -P]), mass=np.ones(2),
+                    energy=column.energy if energy else None)
+    return column, P, system
+
+
+def numbers(table):
+    """The table without its wall-clock times."""
+    return [dataclasses.replace(row, seconds=0.0) for row in table]
+
+
+STEPPING = dict(increment=0.1, min_increment=1e-6, rtol=1e-10)
+
+
+# ---------------------------------------------------------------------------- linear solver
+
+def sparse_symmetric_indefinite(n=300, seed=1):
+    """Diagonally dominant symmetric matrix with diagonal entries of both signs."""
+    rng = np.random.default_rng(seed)
+    diagonal = rng.uniform(2.0, 5.0, n) * np.where(rng.random(n) < 0.3, -1.0, 1.0)
+    B = sp.random(n, n, density=0.01, random_state=seed, format="csr") * 0.1
+    return (sp.diags(diagonal) + B + B.T).tocsr()
+
+
+def test_unknown_linear_solver_is_refused_with_the_allowed_names():
+    with pytest.raises(ValueError, match="'auto', 'pardiso', 'scipy'"):
+        LinearSolver("umfpack")
+    with pytest.raises(ValueError, match="symmetric"):
+        LinearSolver("scipy", symmetric="sometimes")
+
+
+def test_scipy_symmetric_mode_solves_and_counts_negative_pivots():
+    A = sparse_symmetric_indefinite()
+    b = np.arange(A.shape[0], dtype=float)
+    solver = LinearSolver("scipy")
+    factorization = solver.factorize(A)
+    assert factorization.symmetric
+    x = factorization.solve(b)
+    assert np.linalg.norm(A @ x - b) < 1e-10 * np.linalg.norm(b)
+    expected = int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
+    assert expected > 0 and solver.inertia == expected
+    stats = solver.stats
+    assert (stats.factorizations, stats.symmetric_factorizations, stats.solves) == (1, 1, 1)
+
+
+def test_unsymmetric_matrix_uses_lu_and_reports_no_inertia():
+    A = sparse_symmetric_indefinite() + sp.eye(300, k=1) * 0.5
+    b = np.ones(300)
+    solver = linear_solver("scipy")                 # old entry point: callable solve(A, b)
+    x = solver(A, b)
+    assert np.linalg.norm(A @ x - b) < 1e-10 * np.linalg.norm(b)
+    assert solver.name == "scipy" and solver.inertia is None
+    assert solver.stats.symmetric_factorizations == 0
+
+
+def test_pardiso_symmetric_modes_reuse_the_analysis_and_report_inertia():
+    pytest.importorskip("pypardiso")
+    assert LinearSolver().name == "pardiso"          # 'auto' picks it when installed
+    A = sparse_symmetric_indefinite()
+    spd = (A + sp.diags(np.full(300, 12.0))).tocsr()     # same pattern, positive definite
+    b = np.arange(300, dtype=float)
+    solver = LinearSolver("pardiso")
+    for M in (spd, A):
+        x = solver.solve(M, b)
+        assert np.allclose(x, LinearSolver("scipy").solve(M, b), rtol=1e-10, atol=1e-12)
+        assert solver.inertia == int(np.count_nonzero(np.linalg.eigvalsh(M.toarray()) < 0))
+    assert solver.inertia > 0
+    assert (solver.stats.analyses, solver.stats.factorizations,
+            solver.stats.symmetric_factorizations) == (1, 2, 2)
+    solver.solve(A + sp.eye(300, k=7) + sp.eye(300, k=-7), b)     # a new pattern: analysed again
+    assert solver.stats.analyses == 2
+    unsymmetric = A + sp.eye(300, k=1) * 0.5
+    assert np.allclose(solver.solve(unsymmetric, b), LinearSolver("scipy").solve(unsymmetric, b))
+    assert solver.inertia is None
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        LinearSolver("pardiso", positive_definite=True).solve(A, b)
+    stale = solver.factorize(spd)
+    solver.factorize(A)
+    with pytest.raises(RuntimeError, match="replaced"):
+        stale.solve(b)
+
+
+# ---------------------------------------------------------------------------- lumped mass
+
+def vertex_areas(mesh):
+    return LinearForm(lambda v, w: v).assemble(Basis(mesh, ElementTriP1()))
+
+
+def test_lumped_mass_of_lagrange_bases_is_the_area_per_component():
+    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
+    p1 = Basis(mesh, ElementVector(ElementTriP1()))
+    mass = lumped_mass(p1, thickness=0.01)
+    for row in p1.nodal_dofs:
+        assert np.allclose(mass[row], 0.01 * vertex_areas(mesh))
+    p2 = Basis(mesh, ElementVector(ElementTriP2()))
+    mass2 = lumped_mass(p2, ndofs=p2.N + 3)
+    assert mass2.shape == (p2.N + 3,) and np.all(mass2[:p2.N] > 0) and np.all(mass2[p2.N:] == 0)
+    assert np.isclose(mass2[p2.nodal_dofs[0]].sum() + mass2[p2.facet_dofs[0]].sum(), 2.0)
+
+
+def test_lumped_mass_for_named_translations_of_a_composite_basis():
+    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
+    shell = Basis(mesh, ElementVector(ElementTriP1()) * ElementTriMorley())
+    u, v, w = shell.nodal_dofs                     # Morley: w at vertices, slopes on facets
+    mass = lumped_mass(shell, [u, v, w])
+    assert np.allclose(mass[w], vertex_areas(mesh)) and np.allclose(mass[u], mass[w])
+    assert np.all(mass[shell.facet_dofs.ravel()] == 0) and np.isclose(mass.sum(), 3 * 2.0)
+    with pytest.raises(ValueError, match="translations\\[0\\] has 4 dofs"):
+        lumped_mass(shell, [u[:4]])
+    with pytest.raises(ValueError, match="thickness"):
+        lumped_mass(shell, [u], thickness=-1.0)
+
+
+# ---------------------------------------------------------------------------- inputs
+
+def test_bad_inputs_get_errors_naming_the_parameter():
+    _, _, system = column_system()
+    with pytest.raises(ValueError, match="mass must be the lumped diagonal, shape \\(2,\\)"):
+        System(2, system.internal, system.external, mass=np.ones(3))
+    with pytest.raises(ValueError, match="mass must be finite and >= 0"):
+        System(2, system.internal, system.external, mass=np.array([1.0, -1.0]))
+    with pytest.raises(ValueError, match="energy_tolerance must be a number > 0, got -0.05"):
+        Stabilisation(energy_tolerance=-0.05)
+    with pytest.raises(ValueError, match="dissipated_energy_fraction"):
+        Stabilisation(dissipated_energy_fraction=0.0)
+    with pytest.raises(ValueError, match="release_factor must lie in \\(0, 1\\)"):
+        Stabilisation(release_factor=1.5)
+    with pytest.raises(ValueError, match="rtol must be a number > 0"):
+        load_stepping(system, rtol=-1e-8)
+    with pytest.raises(ValueError, match="linear solver 'mumps' is not known"):
+        load_stepping(system, solve="mumps")
+    with pytest.raises(ValueError, match="stabilisation needs system.mass"):
+        load_stepping(System(2, system.internal, system.external), stabilisation=Stabilisation())
+    with pytest.raises(TypeError, match="metadata must be JSON-serialisable"):
+        load_stepping(system, metadata={"mesh": object()})
+
+
+# ---------------------------------------------------------------------------- Newton
+
+def test_newton_with_viscosity_solves_the_damped_equations():
+    K = sp.csr_matrix(np.array([[4.0, -1.0], [-1.0, 3.0]]))
+    f = np.array([1.0, 2.0])
+    system = System(2, lambda x: (K @ x, K), f)
+    viscosity, reference = np.array([0.5, 2.0]), np.array([0.3, -0.1])
+    res = newton(system, np.zeros(2), 1.0, rtol=1e-14, viscosity=viscosity, reference=reference)
+    expected = np.linalg.solve(K.toarray() + np.diag(viscosity), f + viscosity * reference)
+    assert res.converged and np.allclose(res.x, expected, rtol=1e-13)
+    assert res.negative_pivots == 0 and np.allclose(res.internal_force, K @ res.x)
+
+
+# ---------------------------------------------------------------------------- stabilised paths
+
+def test_truss_snaps_through_to_the_far_equilibrium_which_is_stable():
+    truss, P, system = truss_system()
+    path = load_stepping(system, stabilisation=Stabilisation(), **STEPPING)
+    assert path.x == pytest.approx([0.0, -2.5 * truss.h], abs=1e-8)
+    assert path.stable and path.stability.negative_eigenvalues == 0
+    assert np.allclose(path.stability.eigenvalues, truss.tangent_eigenvalues_at(-1.5 * truss.h),
+                       rtol=1e-8)
+    assert system.residual_norm(path.x) <= 1e-10 * P
+    limit_load = max(truss.load_at(y) for y in np.linspace(0, truss.h, 2001))
+    loading = [r for r in path.table if r.accepted and r.increment > 0]
+    before = [r for r in loading if r.load_factor * P < limit_load]
+    assert before and loading[-1].load_factor == 1.0 and 1.0 * P > 4 * limit_load
+    # the snap dissipates the energy it releases whatever c is: the table says so, on
+    # every increment that pushed the ratio over the tolerance
+    tol = Stabilisation().energy_tolerance
+    for previous, row in zip(loading, loading[1:]):
+        d_stab = row.stabilisation_energy - previous.stabilisation_energy
+        d_strain = row.strain_energy - previous.strain_energy
+        if row.energy_ratio > tol and d_stab > max(tol * d_strain, 0):
+            assert "ratio over tolerance" in row.note
+    assert any("ratio over tolerance" in r.note for r in loading)
+
+
+def test_imperfect_column_leaves_the_trivial_branch_for_the_buckled_state():
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    assert P > column.critical_load
+    path = load_stepping(system, stabilisation=Stabilisation(), **STEPPING)
+    phi, length = column.angle_and_length(path.x)
+    assert phi == pytest.approx(0.5, abs=1e-8)
+    assert length == pytest.approx(column.length_at(0.5, P), rel=1e-12)
+    assert path.stable and path.stability.eigenvalues[0] > 0
+    assert path.energy_ratio[-1] <= Stabilisation().energy_tolerance
+    assert path.table[-1].note == "static" and path.damping[-1] == 0.0
+    assert system.residual_norm(path.x) <= 1e-10 * P
+    assert any(r.note.startswith("settle") for r in path.table)
+
+
+def test_plain_newton_stays_on_the_unstable_branch_and_is_reported():
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    with pytest.warns(UnstableEquilibriumWarning, match="not a stable equilibrium"):
+        path = load_stepping(system, check_stability=True, **STEPPING)
+    phi, _ = column.angle_and_length(path.x)
+    assert abs(phi) < 0.01 and not path.stable and path.stability.negative_eigenvalues == 1
+
+
+def test_perfect_column_past_bifurcation_is_reported_unstable():
+    column, P, system = column_system(phi0=0.0, phi=0.5)
+    with pytest.warns(UnstableEquilibriumWarning):
+        path = load_stepping(system, stabilisation=Stabilisation(), **STEPPING)
+    assert path.x[0] == 0.0                                   # symmetry: nothing to grow
+    length = column.L - P * column.L / column.EA
+    assert path.x[1] == pytest.approx(length - column.L, rel=1e-10)
+    lowest = column.k / length**2 - P / length                # K_uu on the trivial branch
+    assert lowest < 0 and not path.stable
+    assert path.stability.eigenvalues[0] == pytest.approx(lowest, rel=1e-8)
+    assert path.stability.negative_eigenvalues == 1
+
+
+def test_adaptive_damping_keeps_the_energy_ratio_under_the_tolerance():
+    column, P, system = column_system(phi0=0.05, load=0.5 * Column().critical_load)
+    heavy = dict(damping_factor=1.0, energy_tolerance=0.05)    # ~1e6 times the automatic c
+    path = load_stepping(system, stabilisation=Stabilisation(**heavy), **STEPPING)
+    ratios = [r.energy_ratio for r in path.table if r.accepted and r.strain_energy > 0]
+    assert max(ratios) <= 0.05
+    assert any(r.note == "c reduced" for r in path.table)
+    fixed = load_stepping(system, stabilisation=Stabilisation(adaptive=False, **heavy), **STEPPING)
+    assert max(fixed.energy_ratio) > 0.05                      # without adaptation it is not
+    for run in (path, fixed):                                  # both released to equilibrium
+        assert system.residual_norm(run.x) <= 1e-10 * P
+    assert np.allclose(path.x, fixed.x, rtol=0, atol=1e-7)    # 1e-10 P over the soft stiffness
+    phi, _ = column.angle_and_length(path.x)
+    assert column.load_at(phi) == pytest.approx(P, rel=1e-9)
+
+
+def test_energy_bookkeeping_balances_on_a_smooth_path():
+    column, P, system = column_system(phi0=0.05, load=0.5 * Column().critical_load)
+    steps = dict(increment=0.02, max_increment=0.02, rtol=1e-10)   # trapezoidal work: O(dlam^2)
+    exact = load_stepping(system, stabilisation=Stabilisation(), **steps)
+    assert exact.strain_energy[-1] == pytest.approx(column.energy(exact.x), rel=1e-12)
+    balance = exact.strain_energy + exact.stabilisation_energy
+    assert np.allclose(exact.external_work, balance, rtol=0, atol=1e-3 * balance[-1])
+    _, _, no_energy = column_system(phi0=0.05, load=0.5 * Column().critical_load, energy=False)
+    trapezoid = load_stepping(no_energy, stabilisation=Stabilisation(), **steps)
+    assert trapezoid.strain_energy[-1] == pytest.approx(column.energy(trapezoid.x), rel=1e-3)
+
+
+def test_same_inputs_give_bit_identical_results():
+    runs = []
+    for _ in range(2):
+        _, _, system = column_system(phi0=1e-4, phi=0.5)
+        runs.append(load_stepping(system, stabilisation=Stabilisation(), **STEPPING))
+    a, b = runs
+    assert np.array_equal(a.x, b.x) and numbers(a.table) == numbers(b.table)
+    for name in ("load_factors", "strain_energy", "external_work", "stabilisation_energy",
+                 "damping"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+    assert np.array_equal(a.stability.eigenvalues, b.stability.eigenvalues)
+
+
+class Interrupt(Exception):
+    pass
+
+
+def test_checkpoint_and_resume_reach_the_uninterrupted_state_bit_for_bit(tmp_path):
+    settings = dict(stabilisation=Stabilisation(), checkpoint_every=2, **STEPPING)
+    _, _, system = column_system(phi0=1e-4, phi=0.5)
+    full = load_stepping(system, checkpoint=tmp_path / "full.npz", **settings)
+
+    def stop_after_four(row):
+        if row.step > 4:
+            raise Interrupt
+    target = tmp_path / "run.npz"
+    with pytest.raises(Interrupt):
+        load_stepping(system, checkpoint=target, progress=stop_after_four,
+                      metadata={"case": "column"}, **settings)
+    meta, arrays = read_checkpoint(target)
+    assert meta["stage"] == "loading" and meta["accepted"] == 4 and meta["skwrinkle"]
+    assert meta["metadata"] == {"case": "column"} and len(meta["table"]) == 4
+    assert meta["lam"] == full.load_factors[3] and meta["damping"] > 0 and meta["seconds"] > 0
+    resumed = load_stepping(system, resume=target, checkpoint=target,
+                            metadata={"case": "column"}, **settings)
+    assert np.array_equal(resumed.x, full.x) and numbers(resumed.table) == numbers(full.table)
+    assert np.array_equal(resumed.stabilisation_energy, full.stabilisation_energy)
+    assert read_checkpoint(target)[0]["stage"] == "done"
+    again = load_stepping(system, resume=target, **settings)          # a finished run
+    assert np.array_equal(again.x, full.x) and again.stable == full.stable
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["full.npz", "run.npz"]   # no temp files
+
+
+def softening_spring():
+    """f_int = tanh(x): carries at most 1, loaded with 2."""
+    def internal(x):
+        q = np.exp(-2 * abs(x[0]))
+        return np.tanh(x), sp.csr_matrix([[4 * q / (1 + q) ** 2]])      # 1 / cosh^2
+    return System(1, internal, np.array([2.0]), mass=np.ones(1))
+
+
+def test_nonconvergence_raises_with_the_last_converged_state(tmp_path):
+    system = softening_spring()
+    with pytest.raises(NonConvergenceError, match="min_increment") as info:
+        load_stepping(system, increment=0.1, checkpoint=tmp_path / "stop.npz")
+    err = info.value
+    assert 0.45 < err.load_factor < 0.5
+    assert np.tanh(err.x[0]) == pytest.approx(2 * err.load_factor, rel=1e-8)
+    assert err.table and not err.table[-1].converged
+    assert read_checkpoint(tmp_path / "stop.npz")[0]["lam"] == err.load_factor
+    with pytest.raises(NonConvergenceError, match="could not release the damping") as info:
+        load_stepping(system, increment=0.1, stabilisation=Stabilisation(damping_factor=1.0))
+    assert info.value.load_factor == 1.0
+
+
+def test_stability_of_a_large_system_by_shift_invert():
+    n, shift = 800, 0.01                                      # 1-D chain, 2 - 2 cos(k pi/(n+1)) - shift
+    K = sp.diags([-np.ones(n - 1), np.full(n, 2.0 - shift), -np.ones(n - 1)], [-1, 0, 1],
+                 format="csr")
+    system = System(n, lambda x: (K @ x, K), np.zeros(n))
+    result = stability(system, np.zeros(n), count=4)
+    exact = 2 - 2 * np.cos(np.arange(1, n + 1) * np.pi / (n + 1)) - shift
+    assert result.method.startswith("shift-invert")
+    nearest_zero = np.sort(exact[np.argsort(abs(exact))[:4]])
+    assert np.allclose(result.eigenvalues, nearest_zero, rtol=1e-8, atol=1e-12)
+    assert result.negative_eigenvalues == np.count_nonzero(exact < 0) > 0 and not result.stable
