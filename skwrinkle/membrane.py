@@ -53,10 +53,14 @@ def membrane_basis(mesh, element: str = "P1", intorder: int | None = None) -> Ba
 
 
 def green_strain(grad_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """F = I + grad u (2, 2, ...) and the Green strain in Voigt form (3, ...)."""
-    F = grad_u + np.eye(2).reshape(2, 2, *([1] * (grad_u.ndim - 2)))
-    C = np.einsum("ki...,kj...->ij...", F, F)
-    return F, np.array([0.5 * (C[0, 0] - 1.0), 0.5 * (C[1, 1] - 1.0), C[0, 1]])
+    r"""F = I + grad u (2, 2, ...) and the Green strain in Voigt form (3, ...), summed as
+    :math:`\mathrm{sym}\nabla u + \tfrac12\nabla u^T\nabla u` (not :math:`\tfrac12(F^TF - I)`,
+    which loses small strains to round-off)."""
+    H = np.asarray(grad_u)
+    F = H + np.eye(2).reshape(2, 2, *([1] * (H.ndim - 2)))
+    Q = np.einsum("ki...,kj...->ij...", H, H)
+    return F, np.array([H[0, 0] + 0.5 * Q[0, 0], H[1, 1] + 0.5 * Q[1, 1],
+                        H[0, 1] + H[1, 0] + Q[0, 1]])
 
 
 def voigt_to_tensor(s: np.ndarray) -> np.ndarray:

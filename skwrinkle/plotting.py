@@ -97,3 +97,54 @@ def save_figure(fig, path, dpi=150) -> str:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
     return str(path)
+
+
+def local_boundaries(membrane_result, boundary, ax=None, line=None):
+    """Fig. 1b: the global wrinkle map near the local region, Gamma_T (blue) and
+    Gamma_W (red) drawn along the region's interior boundary, and the line AA'."""
+    ax = wrinkle_map(membrane_result, ax)
+    classes = ax.get_legend()
+    mesh = boundary.mesh
+    colours = {"taut": "#1f4e9e", "wrinkled": "#b2182b"}
+    for kind, colour in colours.items():
+        facets = mesh.boundaries[kind]
+        seg = mesh.p[:, mesh.facets[:, facets]].transpose(2, 1, 0)
+        ax.add_collection(LineCollection(seg, colors=colour, linewidths=3,
+                                         label=f"$\\Gamma_{kind[0].upper()}$ ({kind})"))
+    if line is not None:
+        ax.plot(*np.array([line.start, line.end]).T, "k--", lw=1.2, label="AA'")
+        ax.annotate("A", line.start, textcoords="offset points", xytext=(-10, 4))
+        ax.annotate("A'", line.end, textcoords="offset points", xytext=(4, -10))
+    lo, hi = mesh.p.min(axis=1), mesh.p.max(axis=1)
+    pad = 0.15 * (hi - lo).max()
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.add_artist(classes)
+    return ax
+
+
+def deflection_contour(mesh, w, ax=None, unit=1e-3, label="w [µm]", symmetric=True):
+    """Filled contour of nodal deflections w [mm] on a triangle mesh (in µm by default)."""
+    ax = _axes(ax)
+    values = np.asarray(w) / unit
+    top = np.abs(values).max() if symmetric else None
+    tri = ax.tripcolor(mesh.p[0], mesh.p[1], mesh.t[:3].T, values, shading="gouraud",
+                       cmap="RdBu_r", vmin=-top if top else None, vmax=top)
+    ax.figure.colorbar(tri, ax=ax, label=label, shrink=0.8)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    return ax
+
+
+def profile(s, w, ax=None, unit=1e-3, label=None, **kwargs):
+    """w(s) along a line (AA'), in µm by default."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
+    ax.plot(s, np.asarray(w) / unit, label=label, **kwargs)
+    ax.set_xlabel("s along AA' [mm]")
+    ax.set_ylabel("w [µm]")
+    ax.grid(alpha=0.3)
+    if label is not None:
+        ax.legend()
+    return ax
