@@ -64,17 +64,19 @@ def _corner_extent(base, corner, element_mask):
     return float(np.max(np.maximum(np.abs(x[0] - cx), np.abs(x[1] - cy)))) if x.size else 0.0
 
 
-def region_from_wrinkles(global_result, corner: int = 3, margin: float = 50.0,
+def region_from_wrinkles(global_result, corner: int = 3, margin: float | None = None,
                          size: float | None = None) -> LocalRegion:
     """The square patch at ``corner`` holding every wrinkled element of its quadrant,
-    grown by ``margin`` mm (or of side ``size`` if given), along global mesh lines."""
+    grown by ``margin`` mm (default: a tenth of the membrane side, 50 mm for the
+    paper's), or of side ``size`` if given, along global mesh lines."""
     from .problems.corner import quadrant_of
     membrane = global_result.membrane
     base = membrane.mesh
     corner = meshes._check_corner(corner)
+    side = float(np.min(np.ptp(base.p, axis=1)))
+    margin = 0.1 * side if margin is None else margin
     if not (np.isfinite(margin) and margin >= 0):
         raise ValueError(f"margin = {margin!r} is not allowed: a length in mm, >= 0")
-    side = float(np.min(np.ptp(base.p, axis=1)))
     centre = base.p[:, base.t].mean(axis=1)
     wrinkled = (membrane.element_class == ELEMENT_WRINKLED) & (quadrant_of(centre, side) == corner)
     if size is None:

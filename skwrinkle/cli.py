@@ -184,7 +184,8 @@ def main(argv=None) -> int:
     local.add_argument("--lbc", choices=("LBC1", "LBC2", "LBC3"), default="LBC1")
     local.add_argument("--transfer", choices=("spline", "fe"), default="spline")
     local.add_argument("--corner", type=int, default=3)
-    local.add_argument("--margin", type=float, default=50.0, help="region margin [mm]")
+    local.add_argument("--margin", type=float, default=None,
+                       help="region margin [mm] (default: a tenth of the side, 50 mm)")
     local.add_argument("--size", type=float, default=None, help="region patch side [mm]")
     conv = sub.add_parser("conventional", help="the whole membrane as a shell (CMk)")
     _add_problem_options(conv)

@@ -44,7 +44,7 @@ class LocalOptions:
     distribution: str = "uniform"
     seed: int = 0
     corner: int = 3
-    margin: float = 50.0                # mm around the corner's wrinkled elements
+    margin: float | None = None         # mm around the corner's wrinkled elements (side/10)
     size: float | None = None           # patch side [mm], overrides the margin
 
     def __post_init__(self):
@@ -62,6 +62,8 @@ class LocalOptions:
             raise ValueError(f"imperfection = {self.imperfection!r} is not allowed: a fraction "
                              "of the thickness, >= 0")
         meshes._check_corner(self.corner)
+        if self.margin is not None and not (np.isfinite(self.margin) and self.margin >= 0):
+            raise ValueError(f"margin = {self.margin!r} is not allowed: a length in mm, >= 0")
 
 
 @dataclass(frozen=True)
@@ -256,7 +258,8 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     """CMk: the whole membrane as a shell with its four pins, cables and tip loads, the
     in-plane supports of the global model and w = 0 at the four cable tips; the same
     imperfection statistics as the local model."""
-    mesh = meshes.global_mesh(density, "tri", side=problem.side, cut_edge=problem.cut_edge)
+    mesh = meshes.global_mesh(density, "tri", side=problem.side, cut_edge=problem.cut_edge,
+                              cells_per_side=problem.cells_per_side)
     material = Elastic(problem.E, problem.nu, problem.thickness)
     w0 = random_imperfection(mesh, imperfection * problem.thickness,
                              np.random.default_rng(seed), distribution)

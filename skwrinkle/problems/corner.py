@@ -52,6 +52,7 @@ class CornerMembrane:
     cable_length: float = lines.CABLE_LENGTH
     density: int = 1
     element: str = "quad"
+    cells_per_side: int = meshes.CELLS_PER_SIDE
 
     def __post_init__(self):
         for name in ("T1", "T2"):
@@ -77,6 +78,16 @@ class CornerMembrane:
         """The 2 um membrane with the loads scaled to T1 = 4.5 N, T2 = 6 N."""
         return cls(**{"thickness": 0.002, "T1": 4.5, "T2": 6.0, **changes})
 
+    @classmethod
+    def small(cls, **changes) -> "CornerMembrane":
+        """A classroom-size membrane that a laptop solves in seconds: 100 mm square,
+        0.5 mm thick, 36 cells a side, with the paper's corner-load ratio and stress level
+        (T/(side t) as in the paper: T1 = 225 N, T2 = 300 N). Its wrinkles are long
+        enough to be resolved by coarse meshes (a test bed for global/local against
+        conventional)."""
+        return cls(**{"side": 100.0, "cut_edge": 5.0, "thickness": 0.5, "T1": 225.0,
+                      "T2": 300.0, "cells_per_side": 36, "cable_length": 10.0, **changes})
+
     @property
     def material(self) -> Wrinkling:
         return Wrinkling(self.E, self.nu, self.thickness, self.penalty)
@@ -96,7 +107,7 @@ class CornerMembrane:
     def mesh(self):
         """GMk: the cut-corner square at this density."""
         return meshes.global_mesh(self.density, self.element, side=self.side,
-                                  cut_edge=self.cut_edge)
+                                  cut_edge=self.cut_edge, cells_per_side=self.cells_per_side)
 
     def as_dict(self) -> dict:
         return asdict(self)
