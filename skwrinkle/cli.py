@@ -4,6 +4,7 @@
     skwrinkle global [options]       global wrinkling-membrane analysis (GMk)
     skwrinkle local [options]        global analysis, then the local shell of one corner
     skwrinkle conventional [options] the whole membrane as a shell (CMk)
+    skwrinkle reproduce [fig1 ... | table1 | all] [--quick]   the paper's figures
 
 Every command writes its figures, a VTU file and summary.json into --out.
 """
@@ -165,6 +166,55 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
     return summary
 
 
+def figure_scripts(folder: Path | None = None) -> dict:
+    """The figure scripts of a repository checkout, by target: 'fig4' -> [path, ...].
+
+    A script ``figures/fig04_05_name.py`` serves fig4 and fig5, ``table01_02_x.py``
+    table1 and table2. The folder is ``figures/`` of the checkout that holds this
+    package, or of the current directory."""
+    import re
+    candidates = [folder] if folder else [Path(__file__).resolve().parents[1] / "figures",
+                                          Path.cwd() / "figures"]
+    for candidate in candidates:
+        if candidate is not None and candidate.is_dir() and any(candidate.glob("fig*.py")):
+            break
+    else:
+        raise ValueError("no figures/ folder with figure scripts found: run skwrinkle reproduce "
+                         "from a checkout of the skwrinkle repository")
+    targets: dict = {}
+    for script in sorted(candidate.glob("*.py")):
+        match = re.match(r"(fig|table)((?:\d\d[a-z]?_?)+)", script.stem)
+        if not match:
+            continue
+        for number in re.findall(r"(\d\d)", match.group(2)):
+            targets.setdefault(f"{match.group(1)}{int(number)}", []).append(script)
+    return targets
+
+
+def run_reproduce(names, quick: bool) -> None:
+    """Run the figure scripts for ``names`` ('all' for every one), each in turn."""
+    import runpy
+    targets = figure_scripts()
+    if "all" in names:
+        names = sorted(targets, key=lambda n: (n[:3], int("".join(filter(str.isdigit, n)))))
+    unknown = [n for n in names if n not in targets]
+    if unknown:
+        raise ValueError(f"unknown figure {unknown}: choose from {sorted(targets)} or 'all'")
+    done = set()
+    for name in names:
+        for script in targets[name]:
+            if script in done:
+                continue
+            done.add(script)
+            print(f"== {name}: {script.name}{' --quick' if quick else ''}", flush=True)
+            saved = sys.argv
+            sys.argv = [str(script)] + (["--quick"] if quick else [])
+            try:
+                runpy.run_path(str(script), run_name="__main__")
+            finally:
+                sys.argv = saved
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="skwrinkle", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -191,9 +241,14 @@ def main(argv=None) -> int:
     _add_problem_options(conv)
     _add_shell_options(conv)
     conv.add_argument("--density", type=int, default=1, help="mesh density k (CMk)")
+    rep = sub.add_parser("reproduce", help="run the scripts that draw the paper's figures")
+    rep.add_argument("names", nargs="+", help="fig1 .. fig14, table1, table2, or all")
+    rep.add_argument("--quick", action="store_true", help="small meshes, for a first look")
     args = parser.parse_args(argv)
     try:
-        if args.command == "demo":
+        if args.command == "reproduce":
+            run_reproduce(args.names, args.quick)
+        elif args.command == "demo":
             from .globallocal import LocalOptions
             from .problems.corner import CornerMembrane
             run_local(CornerMembrane(), LocalOptions(density=2), args.out,
