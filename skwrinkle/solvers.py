@@ -18,9 +18,10 @@ lumped unit-density mass :math:`M^*` (``System.mass``, see :func:`lumped_mass`) 
 .. math::  r(x) = f_{int}(x) - \lambda_{n+1} f_{ext} + \frac{c}{\Delta\tau} M^*(x - x_n),
            \qquad K = K_T + \frac{c}{\Delta\tau} M^* ,
 
-so an unstable state creeps (instead of jumping) towards a stable one; a final stage
-releases :math:`c \to 0` to a true static equilibrium whose stability is checked by the
-lowest eigenvalues of the tangent (:func:`stability`).
+so an unstable state creeps (instead of jumping) towards a stable one; at the final
+load the state settles in pseudo time, then :math:`c \to 0` is released to a true
+static equilibrium whose stability is checked by the lowest eigenvalues of the tangent
+(:func:`stability`).
 
 **Linear solver** (:class:`LinearSolver`): PARDISO (``pip install 'skwrinkle[fast]'``)
 when installed, scipy's SuperLU otherwise; symmetric factorisations for symmetric
@@ -722,9 +723,9 @@ class Path:
     """The converged states of a load-stepping run.
 
     ``load_factors``, ``strain_energy``, ``external_work``, ``stabilisation_energy``
-    and ``damping`` have one entry per accepted row of ``table`` (release steps
-    included, at the final load factor). ``stability`` is the check of the final
-    state (None if not asked for)."""
+    and ``damping`` have one entry per accepted row of ``table`` (settle and release
+    steps included, at the final load factor). ``stability`` is the check of the final
+    state (None if not asked for); ``solver_stats`` those of the linear solver."""
 
     x: np.ndarray                       # final state
     load_factors: np.ndarray            # converged load factors
