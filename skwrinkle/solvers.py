@@ -37,7 +37,6 @@ import os
 import time
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path as FilePath
 from typing import Callable
 
 import numpy as np
@@ -65,7 +64,9 @@ def available_linear_solvers() -> list[str]:
 @dataclass(frozen=True)
 class SolverStats:
     """What a :class:`LinearSolver` did: counts and wall-clock seconds of the symbolic
-    analyses (ordering), numerical factorisations and solves."""
+    analyses (ordering), numerical factorisations and solves. SuperLU orders and
+    factorises in one call: its analyses are counted, their time is in
+    ``factor_seconds``."""
 
     analyses: int = 0
     factorizations: int = 0

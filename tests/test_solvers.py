@@ -10,9 +10,8 @@ from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementV
                    LinearForm, MeshTri)
 
 from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
-                               UnstableEquilibriumWarning, available_linear_solvers,
-                               linear_solver, load_stepping, lumped_mass, newton,
-                               read_checkpoint, stability)
+                               UnstableEquilibriumWarning, linear_solver, load_stepping,
+                               lumped_mass, newton, read_checkpoint, stability)
 
 
 # ---------------------------------------------------------------------------- models
@@ -297,6 +296,8 @@ def test_imperfect_column_leaves_the_trivial_branch_for_the_buckled_state():
     assert path.table[-1].note == "static" and path.damping[-1] == 0.0
     assert system.residual_norm(path.x) <= 1e-10 * P
     assert any(r.note.startswith("settle") for r in path.table)
+    lines = path.format_table().splitlines()
+    assert "E_stab" in lines[0] and lines[-1].startswith("final state: stable")
 
 
 def test_plain_newton_stays_on_the_unstable_branch_and_is_reported():
