@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import Scatter
-from .materials import _check_range
+from .materials import check_range
 
 #: relative tolerance of the straightness and midpoint checks (to the chain length)
 GEOMETRY_TOLERANCE = 1e-8
@@ -71,10 +71,10 @@ class CircularSection:
     nu: float | None = None
 
     def __post_init__(self):
-        _check_range("radius", self.radius, 0.0, np.inf, hint=" (section radius in mm)")
-        _check_range("E", self.E, 0.0, np.inf, hint=" (Young's modulus in MPa)")
+        check_range("radius", self.radius, 0.0, np.inf, hint=" (section radius in mm)")
+        check_range("E", self.E, 0.0, np.inf, hint=" (Young's modulus in MPa)")
         if self.nu is not None:
-            _check_range("nu", self.nu, -1.0, 0.5, high_open=False, hint=" (Poisson's ratio)")
+            check_range("nu", self.nu, -1.0, 0.5, high_open=False, hint=" (Poisson's ratio)")
 
     @property
     def A(self) -> float:
@@ -241,7 +241,7 @@ def midpoint_node(points) -> int:
 def cable_points(start, direction, length: float = CABLE_LENGTH) -> np.ndarray:
     """Reference coordinates (2, 2) of a straight cable from ``start`` along
     ``direction`` (need not be unit) of ``length`` [mm]."""
-    _check_range("length", length, 0.0, np.inf, hint=" (cable length in mm)")
+    check_range("length", length, 0.0, np.inf, hint=" (cable length in mm)")
     start = np.asarray(start, dtype=float)
     direction = np.asarray(direction, dtype=float)
     if start.shape != (2,) or direction.shape != (2,):
@@ -593,7 +593,7 @@ class Rod:
         if not isinstance(self.section, CircularSection):
             raise TypeError(f"section must be a CircularSection, got {type(self.section).__name__}")
         _check_ndofs(self.ndofs)
-        _check_range("slack_stiffness", self.slack_stiffness, 0.0, 1.0, high_open=False,
+        check_range("slack_stiffness", self.slack_stiffness, 0.0, 1.0, high_open=False,
                      hint=" (fraction of EA left to a slack rod)")
         points = _chain_points("points", self.points, require_straight=False)
         dofs = np.asarray(self.dofs)

@@ -40,7 +40,8 @@ TAUT, WRINKLED, SLACK = 0, 1, 2
 STATE_NAMES = ("taut", "wrinkled", "slack")
 
 
-def _check_range(name, value, low, high, low_open=True, high_open=True, hint=""):
+def check_range(name, value, low, high, low_open=True, high_open=True, hint=""):
+    """Raise a ValueError naming ``name`` unless low < value < high (ends open or closed)."""
     ok_low = value > low if low_open else value >= low
     ok_high = value < high if high_open else value <= high
     if not (np.isfinite(value) and ok_low and ok_high):
@@ -60,9 +61,9 @@ class Elastic:
     t: float
 
     def __post_init__(self):
-        _check_range("E", self.E, 0.0, np.inf, hint=" (Young's modulus in MPa)")
-        _check_range("nu", self.nu, -1.0, 0.5, hint=" (Poisson's ratio)")
-        _check_range("t", self.t, 0.0, np.inf, hint=" (thickness in mm)")
+        check_range("E", self.E, 0.0, np.inf, hint=" (Young's modulus in MPa)")
+        check_range("nu", self.nu, -1.0, 0.5, hint=" (Poisson's ratio)")
+        check_range("t", self.t, 0.0, np.inf, hint=" (thickness in mm)")
 
     @property
     def G(self) -> float:
@@ -95,7 +96,7 @@ class Wrinkling(Elastic):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_range("P", self.P, 0.0, 1.0, hint=" (penalty parameter, typically 1e-3)")
+        check_range("P", self.P, 0.0, 1.0, hint=" (penalty parameter, typically 1e-3)")
         if self.tangent not in ("consistent", "frozen"):
             raise ValueError(f"tangent = {self.tangent!r} is not allowed: "
                              "choose 'consistent' or 'frozen'")
