@@ -83,3 +83,7 @@ class Coupled:
                                    format="csr")
             K = K + Kp
         return f, K.tocsr()
+
+    def strain_energy(self, x: np.ndarray) -> float:
+        """Sum of the parts' strain energies (for ``System.energy``)."""
+        return float(sum(part.strain_energy(x[:part.ndofs]) for part in self.parts))

@@ -170,9 +170,8 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
     w_zero = np.concatenate([d.w[w_supports(boundary, options.lbc)], parts.tip_dofs()[2::3]])
     fixed = np.concatenate([d.u[gamma], d.v[gamma], w_zero])
     values = np.concatenate([uv[0], uv[1], np.zeros(w_zero.size)])
-    order = np.argsort(fixed)
-    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed[order],
-                    values[order], mass=parts.mass())
+    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, values,
+                    mass=parts.mass(), energy=parts.coupled.strain_energy)
     return LocalModel(options, boundary, parts, system, uv)
 
 
@@ -271,7 +270,8 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     centre, diagonal = near((0.5 * problem.side,) * 2), near((0.75 * problem.side,) * 2)
     T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
     fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]], parts.tip_dofs()[2::3]])
-    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass())
+    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
+                    energy=parts.coupled.strain_energy)
     return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T)
 
 

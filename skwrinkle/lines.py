@@ -424,6 +424,19 @@ class _CorotationalBeam:
             Ke = Ke + g["K_linear"]
         return g["scatter"].vector(fe), g["scatter"].matrix(Ke)
 
+    def strain_energy(self, x: np.ndarray) -> float:
+        r"""Strain energy :math:`\sum_e \tfrac12 \varepsilon^T C \varepsilon` (plus the
+        linear out-of-plane part of :class:`Beam3D`)."""
+        g = self._geometry
+        xe, _, _, sigma = self._state(x)
+        k = self.translations
+        e, _, _ = _corotational_strains(g["D"], (xe @ g["T"].T)[:, :k], (xe @ g["T"].T)[:, k:],
+                                        g["L0"])
+        total = 0.5 * np.einsum("ei,ei->", sigma, e)
+        if "K_linear" in g:
+            total += 0.5 * np.einsum("ei,eij,ej->", xe, g["K_linear"], xe)
+        return float(total)
+
     def axial_force(self, x: np.ndarray) -> np.ndarray:
         """Axial force N = EA (l - L0)/L0 of each element (tension positive)."""
         return self._state(x)[3][:, 0]
@@ -634,6 +647,11 @@ class Rod:
     def green_strain(self, x: np.ndarray) -> np.ndarray:
         """Green strain of each element."""
         return self._state(x)[2]
+
+    def strain_energy(self, x: np.ndarray) -> float:
+        r"""Strain energy :math:`\sum_e \tfrac12 EA\, L_0 E_G^2`."""
+        _, L0, strain, EA = self._state(x)
+        return float(0.5 * np.sum(EA * L0 * strain**2))
 
     def tension(self, x: np.ndarray) -> np.ndarray:
         """True (Cauchy) axial force S l/L0 of each element, tension positive."""

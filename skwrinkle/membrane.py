@@ -195,7 +195,7 @@ class MembraneModel:
               + np.einsum("icleq,jcleq,eq->eij", G, GS, dx))
         return self._scatter.vector(fe), self._scatter.matrix(Ke)
 
-    def energy(self, x: np.ndarray) -> float:
+    def strain_energy(self, x: np.ndarray) -> float:
         r"""Strain energy :math:`\int \tfrac12\, t\, S : E \, dA` (exact for the secant
         law of every state, whose stress derives from this potential)."""
         q = membrane_fields(self.basis, self.material, x)

@@ -364,15 +364,20 @@ class System:
 
     def __post_init__(self):
         self.external = np.asarray(self.external, dtype=float)
-        self.fixed = np.unique(np.asarray(self.fixed, dtype=np.int64))
+        fixed = np.asarray(self.fixed, dtype=np.int64).ravel()
         if self.external.shape != (self.ndofs,):
             raise ValueError(f"external must have shape ({self.ndofs},), got {self.external.shape}")
-        if self.prescribed is None:
-            self.prescribed = np.zeros(self.fixed.size)
-        self.prescribed = np.asarray(self.prescribed, dtype=float)
-        if self.prescribed.shape != self.fixed.shape:
+        prescribed = (np.zeros(fixed.size) if self.prescribed is None
+                      else np.asarray(self.prescribed, dtype=float).ravel())
+        if prescribed.shape != fixed.shape:
             raise ValueError("prescribed must give one value per fixed dof "
-                             f"({self.fixed.size}), got shape {self.prescribed.shape}")
+                             f"({fixed.size}), got shape {prescribed.shape}")
+        self.fixed, first = np.unique(fixed, return_index=True)   # sorted, with their values
+        self.prescribed = prescribed[first]
+        if self.fixed.size < fixed.size:
+            repeated = np.searchsorted(self.fixed, fixed)
+            if np.any(prescribed != self.prescribed[repeated]):
+                raise ValueError("a fixed dof is listed twice with different prescribed values")
         if self.fixed.size and (self.fixed[0] < 0 or self.fixed[-1] >= self.ndofs):
             raise ValueError(f"fixed dofs must lie in [0, {self.ndofs})")
         if self.mass is not None:

@@ -665,3 +665,27 @@ def test_bad_boundaries_and_bases():
         boundary_chain(branched, "T")
     with pytest.raises(ValueError, match="vector Lagrange"):
         membrane_line_nodes(Basis(mesh, ElementTriP1()), boundary_chain(mesh, "bottom"))
+
+
+@pytest.mark.parametrize("make", ["beam2d", "beam3d", "rod"])
+def test_energy_is_the_potential_of_the_internal_force(make):
+    """d(energy)/dx = f_int along a random direction (central differences)."""
+    rng = np.random.default_rng(11)
+    pts = np.array([[0.0, 3.0, 6.0, 9.0], [0.0, 1.0, 2.0, 3.0]])
+    n = pts.shape[1]
+    if make == "rod":
+        ndofs = 3 * n
+        part = Rod(ndofs, pts, np.arange(3 * n).reshape(3, n), KEVLAR_CABLE)
+    elif make == "beam2d":
+        ndofs = 3 * n
+        part = Beam2D(ndofs, pts, np.arange(n), np.arange(n, 2 * n), np.arange(2 * n, 3 * n), STEEL_PIN)
+    else:
+        ndofs = 6 * n
+        idx = np.arange(6 * n).reshape(6, n)
+        part = Beam3D(ndofs, pts, *idx, STEEL_PIN)
+    x = rng.normal(scale=1e-2, size=ndofs)
+    direction = rng.normal(size=ndofs)
+    h = 1e-6
+    slope = (part.strain_energy(x + h * direction) - part.strain_energy(x - h * direction)) / (2 * h)
+    f, _ = part.internal(x)
+    assert slope == pytest.approx(f @ direction, rel=1e-6)

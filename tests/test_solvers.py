@@ -425,3 +425,14 @@ def test_stability_of_a_large_system_by_shift_invert():
     nearest_zero = np.sort(exact[np.argsort(abs(exact))[:4]])
     assert np.allclose(result.eigenvalues, nearest_zero, rtol=1e-8, atol=1e-12)
     assert result.negative_eigenvalues == np.count_nonzero(exact < 0) > 0 and not result.stable
+
+
+def test_system_sorts_fixed_dofs_with_their_values():
+    """Unsorted fixed dofs keep their own prescribed values; conflicting repeats raise."""
+    def internal(x):
+        return x.copy(), sp.identity(4, format="csr")
+    s = System(4, internal, np.zeros(4), [3, 0, 2], [30.0, 0.5, 20.0])
+    assert list(s.fixed) == [0, 2, 3] and list(s.prescribed) == [0.5, 20.0, 30.0]
+    assert list(System(4, internal, np.zeros(4), [1, 1], [2.0, 2.0]).prescribed) == [2.0]
+    with pytest.raises(ValueError, match="twice"):
+        System(4, internal, np.zeros(4), [1, 1], [2.0, 3.0])

@@ -187,7 +187,8 @@ def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
     T = rotation_matrix(ndofs, [u[on_diagonal]], [v[on_diagonal]], np.pi / 4)
     supports = {"centre_u": int(u[centre]), "centre_v": int(v[centre]),
                 "diagonal_across": int(v[on_diagonal])}
-    system = in_rotated_frame(System(ndofs, coupled.internal, f_ext, list(supports.values())), T)
+    system = in_rotated_frame(System(ndofs, coupled.internal, f_ext, list(supports.values()),
+                                     energy=coupled.strain_energy), T)
     return GlobalModel(problem, membrane, tuple(corners), coupled, system, T, supports)
 
 
