@@ -55,11 +55,6 @@ def basis_gradients(basis) -> np.ndarray:
     return np.array([basis.basis[i][0].grad for i in range(basis.Nbfun)])
 
 
-def basis_values(basis) -> np.ndarray:
-    """Values of the local basis functions: shape (nloc, ncomp, nelems, nqp)."""
-    return np.array([basis.basis[i][0].value for i in range(basis.Nbfun)])
-
-
 @dataclass(frozen=True)
 class Coupled:
     """Parts that share one global dof vector, e.g. a membrane plus pins and cables.
