@@ -9,7 +9,7 @@ import scipy.sparse as sp
 from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector,
                    LinearForm, MeshTri)
 
-from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
+from skwrinkle.solvers import (LinearSolver, available_linear_solvers, NonConvergenceError, Stabilisation, System,
                                UnstableEquilibriumWarning, linear_solver, load_stepping,
                                lumped_mass, newton, read_checkpoint, stability)
 
@@ -165,7 +165,14 @@ def test_unsymmetric_matrix_uses_lu_and_reports_no_inertia():
 
 
 def test_pardiso_symmetric_modes_reuse_the_analysis_and_report_inertia():
-    pytest.importorskip("pypardiso")
+    """With the fast extra installed: PARDISO's symmetric modes, analysis reuse and
+    inertia. Without it: 'auto' falls back to scipy and asking for 'pardiso' says how
+    to install it (so the check never silently vanishes)."""
+    if "pardiso" not in available_linear_solvers():
+        assert LinearSolver().name == "scipy"
+        with pytest.raises(ValueError, match=r"not installed here \(pip install 'skwrinkle\[fast\]'\)"):
+            LinearSolver("pardiso")
+        return
     assert LinearSolver().name == "pardiso"          # 'auto' picks it when installed
     A = sparse_symmetric_indefinite()
     spd = (A + sp.diags(np.full(300, 12.0))).tocsr()     # same pattern, positive definite
