@@ -9,8 +9,9 @@ import scipy.sparse as sp
 from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector,
                    LinearForm, MeshTri)
 
-from skwrinkle.solvers import (LinearSolver, available_linear_solvers, NonConvergenceError, Stabilisation, System,
-                               UnstableEquilibriumWarning, linear_solver, load_stepping,
+from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
+                               UnstableEquilibriumWarning, available_linear_solvers,
+                               linear_solver, load_stepping,
                                lumped_mass, newton, read_checkpoint, stability)
 
 
