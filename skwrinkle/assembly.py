@@ -68,16 +68,18 @@ class Coupled:
 
     def internal(self, x: np.ndarray):
         f = np.zeros(self.ndofs)
-        K = sp.csr_matrix((self.ndofs, self.ndofs))
+        rows, cols, data = [], [], []
         for part in self.parts:
             n = part.ndofs
             fp, Kp = part.internal(x[:n])
             f[:n] += fp
-            if n < self.ndofs:
-                Kp = sp.block_diag((Kp, sp.csr_matrix((self.ndofs - n, self.ndofs - n))),
-                                   format="csr")
-            K = K + Kp
-        return f, K.tocsr()
+            Kp = Kp.tocoo()
+            rows.append(Kp.row)
+            cols.append(Kp.col)
+            data.append(Kp.data)
+        K = sp.csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(self.ndofs, self.ndofs))
+        return f, K
 
     def strain_energy(self, x: np.ndarray) -> float:
         """Sum of the parts' strain energies (for ``System.energy``)."""

@@ -43,11 +43,17 @@ def in_rotated_frame(system, T: sp.spmatrix):
     :func:`rotation_matrix`). Lumped masses must be equal within each rotated pair."""
     T = sp.csr_matrix(T)
     Tt = T.T.tocsr()
+    E = (T - sp.identity(T.shape[0], format="csr")).tocsr()   # nonzero only on rotated pairs
+    E.eliminate_zeros()
+    Et = E.T.tocsr()
     internal = system.internal
 
     def rotated_internal(y):
+        # T^T K T = K + E^T K + K E + E^T K E, touching only the rotated rows and columns
         f, K = internal(T @ y)
-        return Tt @ f, (Tt @ K @ T).tocsr()
+        K = sp.csr_matrix(K)
+        KE = K @ E
+        return Tt @ f, (K + Et @ K + KE + Et @ KE).tocsr()
 
     changes = {"internal": rotated_internal, "external": Tt @ system.external}
     if getattr(system, "mass", None) is not None:
