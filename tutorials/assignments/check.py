@@ -1,0 +1,577 @@
+"""Checkers for the skwrinkle course assignments.
+
+Run on an answer file::
+
+    python tutorials/assignments/check.py 2 answer.json
+
+or from Python::
+
+    import check                      # with tutorials/assignments on sys.path
+    report = check.check(2, {"R_in": 1.0, ...})
+    print(report)                     # "Assignment 2: PASS" or what is wrong
+    report.passed
+
+Every checker takes the answer as a dict (the JSON object the assignment asks for) and
+returns a :class:`Report`: PASS, or a list of what is wrong and why. Closed forms are
+recomputed here (assignments 1-3); where an answer comes from a longer computation
+(assignments 5 and 6) the checker tests its internal consistency, the physics it must
+show and, for the problems defined below, a band around the instructor's reference run.
+Assignment 4 recomputes the global analysis of the classroom membrane (a second).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+# ------------------------------------------------------------------ the course problems
+
+#: The classroom membrane of Tutorials 4-6: ``CornerMembrane.small(**CLASSROOM)``, a 100 mm
+#: square, t = 5 µm, at the paper's stress level T2/(L t) = 6 MPa and load ratio 4/3.
+CLASSROOM = {"thickness": 0.005, "T1": 2.25, "T2": 3.0, "cut_edge": 3.2, "cable_length": 9.9}
+
+#: Assignment 6 compares with a conventional shell of the whole membrane, so it uses a
+#: coarser global mesh of the same membrane (24 cells a side; 5 mm cut edges, which that
+#: mesh needs) and a 25 mm local region.
+COMPARISON = {**CLASSROOM, "cut_edge": 5.0, "cells_per_side": 24}
+COMPARISON_SIZE = 25.0
+
+#: Instructor's reference runs (skwrinkle 0.1, seed 0, LBC1, imperfection 1e-4 t):
+#: max |w| [µm] of the classroom local model by density (assignment 5) ...
+REFERENCE_CLASSROOM_HEIGHT_UM = {1: 28.06, 2: 26.11, 3: 21.80}
+#: ... and max |w| along AA' [µm] of the comparison problem by density (assignment 6).
+REFERENCE_COMPARISON_AA_UM = {1: {"local": 15.63, "conventional": 25.41}}
+#: relative band around a reference run that a correct answer stays in
+REFERENCE_BAND = 0.25
+
+DKT_REFERENCE = {"simply supported": 0.00406235, "clamped": 0.00126532}  # w D/(q a^4)
+
+
+def classroom_problem(**changes):
+    """The classroom membrane (``CornerMembrane.small(**CLASSROOM)``)."""
+    from skwrinkle.problems.corner import CornerMembrane
+    return CornerMembrane.small(**{**CLASSROOM, **changes})
+
+
+def comparison_problem(**changes):
+    """The membrane of assignment 6."""
+    from skwrinkle.problems.corner import CornerMembrane
+    return CornerMembrane.small(**{**COMPARISON, **changes})
+
+
+# ------------------------------------------------------------------ reports
+
+@dataclass
+class Report:
+    """What a checker found: ``problems`` (each one fails the answer) and ``notes``."""
+
+    number: int
+    problems: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return not self.problems
+
+    def fail(self, message: str):
+        self.problems.append(message)
+
+    def note(self, message: str):
+        self.notes.append(message)
+
+    def __str__(self):
+        lines = [f"Assignment {self.number}: {'PASS' if self.passed else 'FAIL'}"]
+        lines += [f"  - {p}" for p in self.problems]
+        lines += [f"  (note) {n}" for n in self.notes]
+        return "\n".join(lines)
+
+
+class _Invalid(Exception):
+    """The answer lacks something the remaining checks need."""
+
+
+def _get(answer: dict, key: str, report: Report, kind=float, length: int | None = None,
+         minimum_length: int | None = None):
+    """answer[key] converted to ``kind`` (or a list of it), or a failure that stops."""
+    if not isinstance(answer, dict):
+        report.fail("the answer must be a JSON object (a dict)")
+        raise _Invalid
+    if key not in answer:
+        report.fail(f"the answer has no {key!r}")
+        raise _Invalid
+    value = answer[key]
+    try:
+        if length is not None or minimum_length is not None:
+            if not isinstance(value, (list, tuple)):
+                raise TypeError
+            value = [kind(v) for v in value]
+            if length is not None and len(value) != length:
+                report.fail(f"{key!r} must have {length} entries, it has {len(value)}")
+                raise _Invalid
+            if minimum_length is not None and len(value) < minimum_length:
+                report.fail(f"{key!r} needs at least {minimum_length} entries, it has {len(value)}")
+                raise _Invalid
+            if kind is float and not all(math.isfinite(v) for v in value):
+                report.fail(f"{key!r} contains NaN or infinity")
+                raise _Invalid
+        else:
+            value = kind(value)
+            if kind is float and not math.isfinite(value):
+                report.fail(f"{key!r} is NaN or infinite")
+                raise _Invalid
+    except (TypeError, ValueError):
+        what = f"a list of {kind.__name__}" if (length or minimum_length) else kind.__name__
+        report.fail(f"{key!r} must be {what}, got {answer[key]!r}")
+        raise _Invalid
+    return value
+
+
+def _close(a: float, b: float, rtol: float, atol: float = 0.0) -> bool:
+    return abs(a - b) <= atol + rtol * abs(b)
+
+
+def _polyfit_slope(x, y) -> float:
+    """Least-squares slope of y against x (no numpy needed for a line)."""
+    n = len(x)
+    mx, my = sum(x) / n, sum(y) / n
+    sxx = sum((a - mx) ** 2 for a in x)
+    return sum((a - mx) * (b - my) for a, b in zip(x, y)) / sxx
+
+
+# ------------------------------------------------------------------ assignment 1
+
+def wrinkled_uniaxial(P: float, nu: float) -> tuple[float, float]:
+    r"""sigma_1/(E eps) and sigma_2/(E eps) of the wrinkled law at the strain
+    (eps, -eps, 0): :math:`(1 - P\nu)/(1 - P\nu^2)` and :math:`-P(1-\nu)/(1 - P\nu^2)`."""
+    return (1 - P * nu) / (1 - P * nu**2), -P * (1 - nu) / (1 - P * nu**2)
+
+
+def wrinkled_shear(P: float, nu: float) -> float:
+    r"""N_xy/(E t g/4) of the wrinkled law in pure shear g:
+    :math:`(1 + P(1 - 2\nu))/(1 - P\nu^2)`."""
+    return (1 + P * (1 - 2 * nu)) / (1 - P * nu**2)
+
+
+def check_1(answer: dict) -> Report:
+    """The wrinkling law at a point (see a1_wrinkling_law.py)."""
+    report = Report(1)
+    try:
+        nu = _get(answer, "nu", report)
+        P = _get(answer, "P", report, minimum_length=3)
+        n = len(P)
+        sigma1 = _get(answer, "uniaxial_sigma1_ratio", report, length=n)
+        sigma2 = _get(answer, "uniaxial_sigma2_ratio", report, length=n)
+        shear = _get(answer, "shear_ratio", report, length=n)
+        states = _get(answer, "uniaxial_state", report, kind=str, length=n)
+        slope = _get(answer, "shear_slope", report)
+        limit = _get(answer, "uniaxial_limit", report)
+        taut_shear = _get(answer, "taut_shear_ratio", report)
+    except _Invalid:
+        return report
+    if not 0 < nu < 0.5:
+        report.fail(f"nu = {nu} is not a Poisson's ratio of an isotropic membrane in (0, 0.5)")
+        return report
+    if not all(0 < p < 1 for p in P):
+        report.fail("every penalty parameter P must lie in (0, 1)")
+        return report
+    if min(P) > 1e-3:
+        report.fail("include at least one P <= 1e-3 to see the tension-field limit")
+    if any(s != "wrinkled" for s in states):
+        report.fail(f"at the strain (eps, -eps, 0) every point is wrinkled (sigma_2 of the "
+                    f"trial stress < 0 < eps_1), you report {states}")
+    for p, s1, s2, g in zip(P, sigma1, sigma2, shear):
+        e1, e2 = wrinkled_uniaxial(p, nu)
+        if not _close(s1, e1, 1e-6):
+            hint = ""
+            if _close(s1, 1 / (1 - nu**2), 1e-3):
+                hint = (": that is E/(1 - nu^2), the plane-stress modulus - in the wrinkled "
+                        "state the lateral direction contracts freely, so sigma_1 -> E eps_1")
+            report.fail(f"P = {p:g}: sigma_1/(E eps) = {s1:.8g}, expected {e1:.8g}{hint}")
+        if not _close(s2, e2, 1e-6, atol=1e-12):
+            report.fail(f"P = {p:g}: sigma_2/(E eps) = {s2:.8g}, expected {e2:.8g} "
+                        "(small and negative: the penalised compressive stiffness)")
+        expected = wrinkled_shear(p, nu)
+        if not _close(g, expected, 1e-6):
+            hint = ""
+            if _close(g, 2 / (1 + nu), 1e-3):
+                hint = ": that is the taut value G g / (E g/4) - is the point really wrinkled?"
+            report.fail(f"P = {p:g}: N_xy/(E t g/4) = {g:.8g}, expected {expected:.8g}{hint}")
+    if not _close(limit, 1.0, 1e-3):
+        report.fail(f"uniaxial_limit = {limit}: as P -> 0 the wrinkled law gives sigma_1 = E eps_1, "
+                    "a ratio of 1 (not 1/(1 - nu^2))")
+    exact_slope = (1 - nu) ** 2
+    if not _close(slope, exact_slope, 0.03):
+        report.fail(f"shear_slope = {slope:.4g}: the wrinkled shear ratio approaches 1 linearly "
+                    f"in P with slope (1 - nu)^2 = {exact_slope:.4g} "
+                    "(fit (ratio - 1) against P for small P)")
+    if not _close(taut_shear, 2 / (1 + nu), 1e-6):
+        report.fail(f"taut_shear_ratio = {taut_shear:.6g}: a taut membrane carries G g, "
+                    f"G/(E/4) = 2/(1 + nu) = {2 / (1 + nu):.6g}")
+    return report
+
+
+# ------------------------------------------------------------------ assignment 2
+
+def lame_wrinkled_radius(R_in, R_out, T_in, T_out) -> float:
+    """Tension-field radius of the wrinkled zone of the Lamé annulus (R_in when taut)."""
+    if T_in / T_out <= lame_onset_ratio(R_in, R_out):
+        return R_in
+    a = T_in * R_in
+    return R_out**2 * (T_out - math.sqrt(T_out**2 - (a / R_out) ** 2)) / a
+
+
+def lame_onset_ratio(R_in, R_out) -> float:
+    return 2 * R_out**2 / (R_out**2 + R_in**2)
+
+
+def check_2(answer: dict) -> Report:
+    """The Lamé annulus (see a2_lame_annulus.py)."""
+    report = Report(2)
+    try:
+        R_in, R_out = _get(answer, "R_in", report), _get(answer, "R_out", report)
+        T_in, T_out = _get(answer, "T_in", report), _get(answer, "T_out", report)
+        onset = _get(answer, "onset_ratio", report)
+        L_exact = _get(answer, "L_exact", report)
+        h = _get(answer, "mesh_size", report, minimum_length=3)
+        L = _get(answer, "L_measured", report, length=len(h))
+    except _Invalid:
+        return report
+    if not (0 < R_in < R_out and T_in > 0 and T_out > 0):
+        report.fail("need 0 < R_in < R_out and positive edge tensions")
+        return report
+    if T_in * R_in > T_out * R_out:
+        report.fail("T_in R_in > T_out R_out: the wrinkled zone would reach the outer edge")
+        return report
+    if not _close(onset, lame_onset_ratio(R_in, R_out), 1e-6):
+        report.fail(f"onset_ratio = {onset:.6g}: wrinkling starts at the hole when the elastic hoop "
+                    f"stress there vanishes, T_in/T_out = 2 R_out^2/(R_out^2 + R_in^2) = "
+                    f"{lame_onset_ratio(R_in, R_out):.6g}")
+    exact = lame_wrinkled_radius(R_in, R_out, T_in, T_out)
+    if T_in / T_out <= 1.05 * lame_onset_ratio(R_in, R_out):
+        report.fail(f"T_in/T_out = {T_in / T_out:.3g} is (almost) at or below the onset ratio: "
+                    "choose a load ratio with a wrinkled zone to measure")
+    if not _close(L_exact, exact, 1e-6):
+        report.fail(f"L_exact = {L_exact:.6g}, the tension-field radius is {exact:.6g} "
+                    "(R_out^2 [T_out - sqrt(T_out^2 - T_in^2 R_in^2/R_out^2)] / (T_in R_in))")
+    if any(b >= a for a, b in zip(h, h[1:])):
+        report.fail("mesh_size must decrease from the coarsest to the finest mesh")
+    if h[0] / h[-1] < 3.5:
+        report.fail("refine by at least a factor 4 in mesh size over the sequence")
+    errors = [abs(m - exact) for m in L]
+    for size, m, e in zip(h, L, errors):
+        if e > size:
+            hint = " (that is R_in: no wrinkled point found?)" if _close(m, R_in, 1e-9) else ""
+            report.fail(f"h = {size:.4g}: L = {m:.5g} misses the closed form {exact:.5g} by "
+                        f"{e:.3g}, more than the mesh size{hint}")
+    if errors[-1] > 0.5 * h[0]:
+        report.fail(f"the finest mesh is off by {errors[-1]:.3g}: it should be well within the "
+                    f"coarsest mesh size {h[0]:.3g}")
+    report.note("errors per mesh: " + ", ".join(f"{e:.2g}" for e in errors)
+                + " (the measured radius is a step function of the mesh: expect errors below h, "
+                  "not a clean rate)")
+    return report
+
+
+# ------------------------------------------------------------------ assignment 3
+
+def check_3(answer: dict) -> Report:
+    """DKT plate convergence (see a3_dkt_plate.py)."""
+    report = Report(3)
+    try:
+        support = _get(answer, "support", report, kind=str)
+        h = _get(answer, "mesh_size", report, minimum_length=3)
+        w = _get(answer, "w_centre_normalised", report, length=len(h))
+        rate = _get(answer, "rate", report)
+    except _Invalid:
+        return report
+    if support not in DKT_REFERENCE:
+        report.fail(f"support must be one of {sorted(DKT_REFERENCE)}, got {support!r}")
+        return report
+    if any(b >= a for a, b in zip(h, h[1:])) or h[-1] <= 0:
+        report.fail("mesh_size must be positive and decrease from the coarsest to the finest mesh")
+        return report
+    reference = DKT_REFERENCE[support]
+    errors = [abs(v / reference - 1) for v in w]
+    other = [s for s in DKT_REFERENCE if s != support][0]
+    if errors[-1] > 0.01:
+        hint = ""
+        if abs(w[-1] / DKT_REFERENCE[other] - 1) < 0.05:
+            hint = f": that is the {other} plate's deflection - check the boundary conditions"
+        elif abs(w[-1] * 1e3 / reference - 1) < 0.05 or abs(w[-1] / 1e3 / reference - 1) < 0.05:
+            hint = ": off by a factor 1000 - normalise as w D_b/(q a^4)"
+        report.fail(f"finest mesh: w D/(q a^4) = {w[-1]:.6g}, the series solution is {reference} "
+                    f"(error {100 * errors[-1]:.2f} %, should be below 1 %){hint}")
+    if min(errors) == 0:
+        report.fail("an error of exactly zero: the deflections cannot be the reference itself")
+        return report
+    fitted = _polyfit_slope([math.log(a) for a in h], [math.log(e) for e in errors])
+    if not _close(rate, fitted, 0.0, atol=0.1):
+        report.fail(f"rate = {rate:.3g}, but the least-squares slope of log|error| against log h "
+                    f"of your own numbers is {fitted:.3g}")
+    if not 1.6 <= fitted <= 2.4:
+        report.fail(f"the fitted rate {fitted:.3g} is not the O(h^2) of the DKT element: "
+                    "are the errors relative to the right reference, and is h the element size?")
+    report.note(f"relative errors: {', '.join(f'{e:.2e}' for e in errors)}; fitted rate {fitted:.2f}")
+    return report
+
+
+# ------------------------------------------------------------------ assignment 4
+
+def _classroom_global():
+    from skwrinkle.problems.corner import solve_global
+    return solve_global(classroom_problem())
+
+
+def check_4(answer: dict, global_result=None) -> Report:
+    """Choosing a local region and its boundary conditions (see a4_local_region.py).
+    ``global_result``: the classroom global analysis, if already at hand."""
+    from skwrinkle.boundaries import corner_patch, local_boundary
+    from skwrinkle.membrane import ELEMENT_WRINKLED
+    from skwrinkle.problems.corner import quadrant_of
+
+    report = Report(4)
+    try:
+        corner = _get(answer, "corner", report, kind=int)
+        extent = _get(answer, "wrinkled_extent_mm", report)
+        size = _get(answer, "size_mm", report)
+        taut = _get(answer, "gamma_taut_mm", report)
+        wrinkled = _get(answer, "gamma_wrinkled_mm", report)
+        lbc = _get(answer, "lbc", report, kind=str)
+        w_on = _get(answer, "w_fixed_on", report, kind=str)
+        justification = _get(answer, "justification", report, kind=str)
+        gamma_ratio = (_get(answer, "max_w_on_gamma_ratio", report)
+                       if "max_w_on_gamma_ratio" in answer else None)
+    except _Invalid:
+        return report
+    g = global_result if global_result is not None else _classroom_global()
+    problem = g.problem
+    areas = g.wrinkled_area_by_corner()
+    largest = max(areas.values())
+    best = [int(k[-1]) for k, v in areas.items() if v >= 0.999 * largest]
+    if corner not in (1, 2, 3, 4):
+        report.fail(f"corner = {corner}: corners are numbered 1..4 counter-clockwise from (0, 0)")
+        return report
+    if corner not in best:
+        report.fail(f"corner {corner} has {areas[f'corner{corner}']:.0f} mm^2 of wrinkled "
+                    f"points; corners {best} have the most ({largest:.0f} mm^2)")
+    mesh = g.membrane.mesh
+    centres = mesh.p[:, mesh.t].mean(axis=1)
+    mask = (g.membrane.element_class == ELEMENT_WRINKLED) & (quadrant_of(centres, problem.side) == corner)
+    cx = mesh.p[0].max() if corner in (2, 3) else mesh.p[0].min()
+    cy = mesh.p[1].max() if corner in (3, 4) else mesh.p[1].min()
+    vertices = mesh.p[:, mesh.t[:, mask]].reshape(2, -1)
+    true_extent = float(max(abs(vertices[0] - cx).max(), abs(vertices[1] - cy).max())) \
+        if vertices.size else 0.0
+    if true_extent == 0.0:
+        report.fail(f"corner {corner} has no fully wrinkled element in the global map")
+    elif not _close(extent, true_extent, 1e-3, atol=1e-6):
+        report.fail(f"wrinkled_extent_mm = {extent:.4g}: the wrinkled elements of corner {corner} "
+                    f"reach {true_extent:.4g} mm from the corner (largest |x - x_c| or |y - y_c| "
+                    "of their vertices)")
+    h = problem.side / problem.cells_per_side
+    if not 0 < size <= 0.5 * problem.side:
+        report.fail(f"size_mm = {size:g} must lie in (0, {0.5 * problem.side:g}] (one quadrant)")
+        return report
+    patch = corner_patch(mesh, corner, size)
+    if not _close(patch.size, size, 1e-6, atol=1e-9):
+        report.fail(f"a {size:g} mm patch laid along the global mesh lines is {patch.size:.4g} mm: "
+                    f"give the side it really has (a multiple of the element size {h:.4g} mm)")
+    if patch.size < true_extent + 2 * h - 1e-9:
+        report.fail(f"the patch ({patch.size:.4g} mm) must hold the wrinkled elements "
+                    f"({true_extent:.4g} mm) plus a margin of at least two global elements "
+                    f"({2 * h:.4g} mm), so that Gamma lies away from the wrinkles")
+    boundary = local_boundary(patch, g.membrane.element_class, 1)
+    lengths = {"taut": 0.0, "wrinkled": 0.0}
+    for _, kind, s0, s1 in boundary.segments:
+        lengths[kind] += s1 - s0
+    for name, given, kind in (("gamma_taut_mm", taut, "taut"), ("gamma_wrinkled_mm", wrinkled, "wrinkled")):
+        if not _close(given, lengths[kind], 1e-3, atol=1e-6):
+            report.fail(f"{name} = {given:.4g}: for this patch Gamma_{kind[0].upper()} is "
+                        f"{lengths[kind]:.4g} mm long")
+    if lbc != "LBC1" or w_on != "taut":
+        report.fail(f"lbc = {lbc!r}, w_fixed_on = {w_on!r}: the paper's LBC1 fixes w = 0 on the "
+                    "taut part of Gamma ('taut') and leaves it free on the wrinkled part")
+    if gamma_ratio is not None and not 0 <= gamma_ratio <= 1:
+        report.fail(f"max_w_on_gamma_ratio = {gamma_ratio}: a ratio max|w| on Gamma_W / max|w| "
+                    "lies in [0, 1]")
+    elif gamma_ratio is not None and gamma_ratio > 0.5:
+        report.note(f"max|w| on Gamma_W is {100 * gamma_ratio:.0f} % of the largest |w|: the "
+                    "wrinkles reach Gamma, so the choice of LBC will matter (Tutorial 6)")
+    if len(justification.split()) < 15:
+        report.fail("justification: explain your choice in a few sentences (at least 15 words)")
+    else:
+        report.note("your instructor reads the justification; the numbers above are checked")
+    return report
+
+
+# ------------------------------------------------------------------ assignment 5
+
+def check_5(answer: dict) -> Report:
+    """Imperfection sensitivity of the local wrinkles (see a5_imperfections.py)."""
+    report = Report(5)
+    try:
+        thickness = _get(answer, "thickness", report)
+        density = _get(answer, "density", report, kind=int)
+        runs = answer.get("runs")
+        if not isinstance(runs, list) or len(runs) < 5:
+            report.fail("'runs' must list at least 5 runs (3 amplitudes, 3 seeds)")
+            raise _Invalid
+        rows = []
+        for k, run in enumerate(runs):
+            sub = Report(5)
+            try:
+                rows.append({key: _get(run, key, sub, kind=kind) for key, kind in
+                             (("amplitude", float), ("seed", int), ("max_abs_w_um", float),
+                              ("w_min_um", float), ("w_max_um", float))})
+            except _Invalid:
+                report.fail(f"run {k}: {sub.problems[0]}")
+                raise _Invalid
+        depends = answer.get("height_depends_on_amplitude")
+    except _Invalid:
+        return report
+    if not isinstance(depends, bool):
+        report.fail("'height_depends_on_amplitude' must be true or false")
+    amplitudes = sorted({r["amplitude"] for r in rows})
+    if any(not 0 < a <= 1e-2 for a in amplitudes):
+        report.fail("amplitudes (fractions of t) must lie in (0, 1e-2]: a real imperfection is "
+                    "tiny next to the thickness")
+        return report
+    if len(amplitudes) < 3 or amplitudes[-1] / amplitudes[0] < 99:
+        report.fail("use at least 3 amplitudes spanning at least two decades, e.g. 1e-4, 1e-3, 1e-2")
+    smallest = [r for r in rows if r["amplitude"] == amplitudes[0]]
+    seeds = sorted({r["seed"] for r in smallest})
+    if len(seeds) < 3:
+        report.fail(f"at the smallest amplitude use at least 3 seeds, you have {seeds}")
+    for r in rows:
+        if not _close(r["max_abs_w_um"], max(abs(r["w_min_um"]), abs(r["w_max_um"])), 1e-6, 1e-12):
+            report.fail(f"amplitude {r['amplitude']:g}, seed {r['seed']}: max_abs_w_um must be "
+                        "max(|w_min_um|, |w_max_um|)")
+        imperfection_um = r["amplitude"] * thickness * 1e3
+        if r["max_abs_w_um"] < 100 * imperfection_um:
+            report.fail(f"amplitude {r['amplitude']:g}, seed {r['seed']}: max |w| = "
+                        f"{r['max_abs_w_um']:.3g} µm is less than 100 times the imperfection "
+                        f"({imperfection_um:.3g} µm): that is not a wrinkle (report w, not w0; "
+                        "is the full load applied?)")
+    first_seed = seeds[0] if seeds else smallest[0]["seed"]
+    by_amplitude = [r["max_abs_w_um"] for r in rows if r["seed"] == first_seed]
+    by_seed = [r["max_abs_w_um"] for r in smallest]
+    for label, values in (("amplitudes", by_amplitude), ("seeds", by_seed)):
+        if len(values) >= 2 and max(values) > 1.1 * min(values):
+            report.fail(f"the heights over the {label} range from {min(values):.3g} to "
+                        f"{max(values):.3g} µm: past the bifurcation the wrinkle height is set "
+                        "by the load, not by the imperfection - are all runs on the same mesh "
+                        "and load, and converged?")
+    if depends is True:
+        report.fail("height_depends_on_amplitude: your own numbers say the height hardly changes "
+                    "over two decades of imperfection")
+    reference = REFERENCE_CLASSROOM_HEIGHT_UM.get(density)
+    if reference is not None and abs(thickness - CLASSROOM["thickness"]) < 1e-12:
+        if any(abs(r["max_abs_w_um"] / reference - 1) > REFERENCE_BAND for r in rows):
+            report.fail(f"the heights differ by more than {100 * REFERENCE_BAND:.0f} % from the "
+                        f"reference run of the classroom membrane at density {density} "
+                        f"({reference} µm): is it the classroom problem with LBC1?")
+    else:
+        report.note("no reference run for this problem/density: only the physics was checked")
+    return report
+
+
+# ------------------------------------------------------------------ assignment 6
+
+def _comparison_counts(density: int):
+    """Unknowns of the local and the conventional models of assignment 6 (built, not solved)."""
+    from skwrinkle.globallocal import LocalOptions, conventional_model, local_model
+    from skwrinkle.problems.corner import solve_global
+    problem = comparison_problem()
+    local = local_model(solve_global(problem), LocalOptions(density=density, size=COMPARISON_SIZE))
+    conventional = conventional_model(problem, density)
+    return local.parts.ndofs, conventional.parts.ndofs
+
+
+def check_6(answer: dict, counts=None) -> Report:
+    """Global/local against conventional (see a6_global_local_vs_conventional.py).
+    ``counts``: {density: (local dofs, conventional dofs)} if already known."""
+    report = Report(6)
+    comparisons = answer.get("comparisons") if isinstance(answer, dict) else None
+    if not isinstance(comparisons, list) or not comparisons:
+        report.fail("the answer needs 'comparisons': a list with one entry per density")
+        return report
+    for k, entry in enumerate(comparisons):
+        try:
+            density = _get(entry, "density", report, kind=int)
+            diff = _get(entry, "height_difference_percent", report)
+            ratio = _get(entry, "dof_ratio", report)
+            models = {}
+            for name in ("local", "conventional"):
+                part = entry.get(name)
+                if not isinstance(part, dict):
+                    report.fail(f"comparison {k}: {name!r} must be an object")
+                    raise _Invalid
+                models[name] = {key: _get(part, key, report, kind=kind) for key, kind in
+                                (("dofs", int), ("max_abs_w_AA_um", float), ("seconds", float))}
+        except _Invalid:
+            return report
+        local, conventional = models["local"], models["conventional"]
+        if counts is not None and density in counts:
+            local_dofs, conventional_dofs = counts[density]
+        else:
+            local_dofs, conventional_dofs = _comparison_counts(density)
+        for name, given, true in (("local", local["dofs"], local_dofs),
+                                  ("conventional", conventional["dofs"], conventional_dofs)):
+            if given != true:
+                report.fail(f"density {density}: the {name} model of this problem has {true} "
+                            f"unknowns, you report {given}")
+        if not _close(ratio, conventional["dofs"] / max(local["dofs"], 1), 1e-3):
+            report.fail(f"density {density}: dof_ratio = {ratio:.4g}, but conventional/local "
+                        f"unknowns = {conventional['dofs'] / max(local['dofs'], 1):.4g}")
+        h_local, h_conv = local["max_abs_w_AA_um"], conventional["max_abs_w_AA_um"]
+        expected = 100 * abs(h_local - h_conv) / h_conv if h_conv > 0 else float("nan")
+        if not _close(diff, expected, 1e-3, atol=1e-3):
+            hint = ""
+            if h_local > 0 and _close(diff, 100 * abs(h_local - h_conv) / h_local, 1e-3):
+                hint = " (you divided by the local height: the conventional model is the reference)"
+            report.fail(f"density {density}: height_difference_percent = {diff:.4g}, but "
+                        f"100 |h_local - h_conv| / h_conv = {expected:.4g}{hint}")
+        reference = REFERENCE_COMPARISON_AA_UM.get(density)
+        if reference is not None:
+            for name, value in (("local", h_local), ("conventional", h_conv)):
+                if abs(value / reference[name] - 1) > REFERENCE_BAND:
+                    report.fail(f"density {density}: the {name} max |w| along AA' = {value:.3g} µm "
+                                f"is more than {100 * REFERENCE_BAND:.0f} % from the reference run "
+                                f"({reference[name]} µm): same problem, region, LBC1, seed 0?")
+        else:
+            report.note(f"density {density}: no reference run, only consistency was checked")
+        if min(local["seconds"], conventional["seconds"]) <= 0:
+            report.fail(f"density {density}: wall times must be positive seconds")
+    return report
+
+
+CHECKS = {1: check_1, 2: check_2, 3: check_3, 4: check_4, 5: check_5, 6: check_6}
+
+
+def check(number: int, answer) -> Report:
+    """Check ``answer`` (a dict, or the path of a JSON file) of assignment ``number``."""
+    if number not in CHECKS:
+        raise ValueError(f"assignment {number!r} is not known: choose one of {sorted(CHECKS)}")
+    if isinstance(answer, (str, Path)):
+        answer = json.loads(Path(answer).read_text())
+    return CHECKS[number](answer)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2 or not argv[0].isdigit():
+        print("usage: python tutorials/assignments/check.py NUMBER answer.json", file=sys.stderr)
+        return 2
+    try:
+        report = check(int(argv[0]), argv[1])
+    except (ValueError, OSError) as err:          # json.JSONDecodeError is a ValueError
+        print(f"cannot check: {err}", file=sys.stderr)
+        return 2
+    print(report)
+    return 0 if report.passed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
