@@ -81,10 +81,10 @@ OUT.mkdir(parents=True, exist_ok=True)
 if SMALL:
     problem = CornerMembrane.small(thickness=0.005, T1=2.25, T2=3.0, cut_edge=3.2,
                                    cable_length=9.9)
-    density = 2          # local elements: each global element split 2 x 2 (then into triangles)
+    density = 3          # local elements: each global element split 3 x 3 (then into triangles)
 else:
     problem = CornerMembrane()   # the paper's problem on GM1
-    density = 3          # LM3 (paper Table 2: 5,502 shell elements)
+    density = 3          # LM3 (paper Fig. 3b); a few minutes with scipy, density 2 about one
 print(f"side {problem.side} mm, t = {problem.thickness * 1e3:g} µm, T1 = {problem.T1} N, "
       f"T2 = {problem.T2} N, stress level T2/(L t) = "
       f"{problem.T2 / (problem.side * problem.thickness):.2f} MPa")
@@ -238,7 +238,7 @@ w_fixed = {lbc: w_supports(boundary, lbc) for lbc in ("LBC1", "LBC2", "LBC3")}
 print({lbc: f"w = 0 at {nodes.size} of {boundary.chain.size} nodes of Gamma"
        for lbc, nodes in w_fixed.items()})
 
-options = LocalOptions(density=density, lbc="LBC1", imperfection=1e-4, seed=0)
+options = LocalOptions(density=density, lbc="LBC1", imperfection=1e-2 if SMALL else 1e-4, seed=0)
 model = local_model(global_result, options, boundary=boundary)
 print("local model:", model.parts.counts())
 
@@ -269,13 +269,17 @@ plotting.save_figure(fig, OUT / "04_lbc1.png")
 # $$ w_0(x_i) \sim \mathcal U[-a, a], \qquad a = 10^{-4}\, t \ (0.01\ \%\ \text{of } t), $$
 #
 # from a seeded `numpy.random.Generator` (the same seed gives the same field), with the
-# slopes of the faceted surface through them. At $t = $ a few µm that is a fraction of
-# a nanometre.
+# slopes of the faceted surface through them. At $t = 10$ µm that is one nanometre.
+#
+# At the small size we seed 1 % of $t$ instead (50 nm). Past the bifurcation the wrinkles
+# do not depend on the amplitude — Assignment 5 measures that — but a larger seed makes
+# the loss of stability less abrupt, and the stabilised solver needs a third of the
+# increments.
 
 # %%
 w0 = model.shell.w0
 amplitude = options.imperfection * problem.thickness
-print(f"imperfection: max |w0| = {np.abs(w0[0]).max() * 1e6:.3f} nm (a = {amplitude * 1e6:.3f} nm)")
+print(f"imperfection: max |w0| = {np.abs(w0[0]).max() * 1e6:.2f} nm (a = {amplitude * 1e6:.2f} nm)")
 fig, ax = plt.subplots(figsize=(6.5, 5.5), constrained_layout=True)
 plot_imperfection(mesh, w0, ax, unit=1e-6, label="$w_0$ [nm]")
 ax.set_title(f"random imperfection, seed {options.seed}")
@@ -331,6 +335,13 @@ plotting.save_figure(fig, OUT / "04_energy_history.png")
 print(f"largest E_s/E = {np.nanmax(path.energy_ratio):.2e}; final state: {path.stability}")
 
 # %% [markdown]
+# Read the stability line by its numbers. The check calls a state unstable when the
+# lowest tangent eigenvalue is below $10^{-12}$ times the largest diagonal entry of the
+# tangent, which belongs to the steel pin; a wrinkled membrane can be soft enough to be
+# flagged (with an `UnstableEquilibriumWarning`) although all its eigenvalues are
+# positive and the count of negative ones is 0.
+
+# %% [markdown]
 # ## 8. The wrinkles
 #
 # The contour of the total deflection $w_0 + w$ over the local region, and $w$ along AA'
@@ -341,6 +352,7 @@ print(f"largest E_s/E = {np.nanmax(path.energy_ratio):.2e}; final state: {path.s
 metrics = result.metrics()
 fig, axes = plt.subplots(1, 2, figsize=(13, 5), constrained_layout=True,
                          gridspec_kw={"width_ratios": [1, 1.3]})
+fig.get_layout_engine().set(wspace=0.08)
 plotting.deflection_contour(mesh, result.w, axes[0])
 axes[0].plot(*aa_line.points[:, [0, -1]], "k--", lw=1)
 axes[0].annotate("A", aa_line.start, textcoords="offset points", xytext=(-12, 2))
@@ -361,14 +373,14 @@ print({k: summary[k] for k in ("max_wrinkle_height_um", "max_wrinkle_height_AA_u
 # %% [markdown]
 # Two things to notice. The largest deflections sit at the two ends of AA', where
 # $\Gamma_W$ meets the free membrane edges: there $w$ is free on both. The corner
-# wrinkles fan out from the pin across the middle of AA'; at the small size they are
-# only starting to be resolved at this density (Tutorial 5 refines the mesh).
+# wrinkles fan out from the pin across the middle of AA'. Whether this mesh resolves
+# them is the question of Tutorial 5 (at the small size: not yet).
 #
 # ## 9. Checks
 #
 # The spline reproduces the global nodal displacements, LBC1 holds $w = 0$ on
 # $\Gamma_T$, the final state is a static equilibrium, and the deflection is a
-# wrinkle, not the imperfection: thousands of times larger than $a$.
+# wrinkle, not the imperfection: hundreds of times larger than $a$.
 
 # %%
 dofs = model.shell.dofs
@@ -379,4 +391,4 @@ assert max(abs(r) for r in global_result.reactions.values()) < 1e-8
 assert spline_error_at_nodes < 1e-10
 assert np.abs(w_on_taut).max() == 0.0
 assert path.load_factors[-1] == 1.0
-assert np.abs(result.w).max() > 1e3 * amplitude
+assert np.abs(result.w).max() > 100 * amplitude

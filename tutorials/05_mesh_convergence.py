@@ -60,10 +60,17 @@ CACHE = OUT / "cache"          # solved cases are kept here: a second run only r
 # $t = 5$ µm, the paper's stress level) on LM1–LM3; at full size the paper's two
 # membranes, 10 µm and 2 µm (loads scaled to 4.5 N and 6 N), on LM1–LM5. The paper
 # needed LM8–LM9 for the 2 µm membrane: add them to `meshes` if you have the time (and
-# PARDISO).
+# PARDISO: with scipy's solver the full study takes hours; the cache keeps what is
+# done, so it can be run in pieces).
+
+#
+# One deviation at the small size: the imperfection amplitude is 1 % of $t$ instead of
+# the paper's 0.01 %. Past the bifurcation the wrinkles do not depend on it (Assignment
+# 5 measures that), but the larger seed makes the loss of stability less abrupt, and the
+# stabilised solver needs about 12 instead of 50 increments on LM3.
 
 # %%
-options = LocalOptions(lbc="LBC1", imperfection=1e-4, seed=0)
+options = LocalOptions(lbc="LBC1", imperfection=1e-2 if SMALL else 1e-4, seed=0)
 if SMALL:
     classroom = CornerMembrane.small(thickness=0.005, T1=2.25, T2=3.0, cut_edge=3.2,
                                      cable_length=9.9)
@@ -84,12 +91,8 @@ for name, cases in studies.items():
 results = {name: run_study(cases[::-1], cache=CACHE)[::-1] for name, cases in studies.items()}
 
 # %% [markdown]
-# Each case ends with a stability check of its final state (the lowest eigenvalues of
-# the tangent). If a case warns `UnstableEquilibriumWarning` while reporting
-# `0 negative` eigenvalues, read the eigenvalues: the check calls a state unstable when
-# the lowest eigenvalue is below $10^{-12}$ times the largest diagonal entry of the
-# tangent — here that of the steel pin, so a wrinkled membrane that is soft but
-# positive definite can be flagged.
+# If a case warns `UnstableEquilibriumWarning` with `0 negative` eigenvalues, read the
+# eigenvalues (Tutorial 4, section 7): a soft but positive-definite wrinkled state.
 
 # %% [markdown]
 # ## 2. w along AA' for the sequence of meshes

@@ -20,8 +20,8 @@
 # | **LBC2** | from the global solution | $0$ only on a short $\Gamma_1$ near the middle of $\Gamma$ | free |
 # | **LBC3** | from the global solution | $0$ on all of $\Gamma$ | free |
 #
-# LBC2 constrains less than LBC1 (just enough to stop the region from tilting as a
-# rigid body), LBC3 more. The paper found the wrinkles "almost indistinguishable" and
+# LBC2 constrains less than LBC1 (with $w = 0$ at the cable tip, just enough to hold the
+# region against rigid out-of-plane motion), LBC3 more. The paper found the wrinkles "almost indistinguishable" and
 # concluded that prescribing $w$ on $\Gamma$ does not matter much — *as long as the
 # local region includes the wrinkled region, so that $\Gamma$ is reasonably away from
 # it*.
@@ -57,9 +57,10 @@ CACHE = OUT / "cache"
 # %% [markdown]
 # ## 1. The problem and what each LBC fixes
 #
-# The classroom membrane of Tutorial 4 on LM2 at the small size, the paper's 10 µm
-# membrane on LM3 at full size. The global solution and the local region are the same
-# for the three cases; the cheap part — region, $\Gamma_T$/$\Gamma_W$ split and the
+# The classroom membrane of Tutorial 4 on LM2 at the small size (with a 1 % imperfection
+# for speed, as in Tutorial 5), the paper's 10 µm membrane on LM3 with its 0.01 %
+# imperfection at full size. The global solution and the local region are the same for
+# the three cases; the cheap part — region, $\Gamma_T$/$\Gamma_W$ split and the
 # constrained nodes — is computed here to draw them.
 
 # %%
@@ -70,7 +71,7 @@ if SMALL:
 else:
     problem = CornerMembrane()
     density = 3
-options = LocalOptions(density=density, imperfection=1e-4, seed=0)
+options = LocalOptions(density=density, imperfection=1e-2 if SMALL else 1e-4, seed=0)
 
 global_result = solve_global(problem)
 region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
@@ -191,8 +192,10 @@ print(f"Gamma_W is {sum(s1 - s0 for _, k, s0, s1 in boundary.segments if k == 'w
 # thirds of $\Gamma$ are $\Gamma_W$, and the deflection of the free edges runs right
 # into the ends A and A' of AA', which lie *on* $\Gamma$. There $w$ on $\Gamma$ is as
 # large as anywhere. LBC1 and LBC2, which both leave $\Gamma_W$ free, agree within a few
-# per cent; LBC3 pins exactly the points where they deflect most and gives a different
-# answer. That is not a contradiction of the paper but its precondition at work:
+# per cent along AA' (about 10 % on its second quarter); LBC3 pins exactly the points
+# where they deflect most and gives a different answer. (On LM3, where the fan of
+# Tutorial 4 reaches $\Gamma_W$, even LBC1 and LBC2 differ by about 20 % along AA':
+# set `density = 3` and see.) That is not a contradiction of the paper but its precondition at work:
 # **choose the region so that $w$ on $\Gamma$ is small; then the LBC does not matter**.
 # Assignment 4 asks you to check this when you choose a region.
 #

@@ -23,7 +23,8 @@
 #
 # 1. Solve the local model for at least three amplitudes over at least two decades,
 #    e.g. $a/t = 10^{-4}, 10^{-3}, 10^{-2}$, with seed 0.
-# 2. Solve it for at least three seeds (0, 1, 2, …) at the smallest amplitude.
+# 2. Solve it for at least three seeds (0, 1, 2, …) at one amplitude (the largest solves
+#    fastest: why might that be?).
 # 3. For each run report the amplitude (as a fraction of t), the seed, the largest and
 #    smallest deflection $w_{max}$, $w_{min}$ over the region [µm] and max |w|.
 # 4. Does the height depend on the amplitude (`height_depends_on_amplitude`)? On the

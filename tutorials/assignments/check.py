@@ -269,8 +269,8 @@ def check_2(answer: dict) -> Report:
         report.fail(f"the finest mesh is off by {errors[-1]:.3g}: it should be well within the "
                     f"coarsest mesh size {h[0]:.3g}")
     report.note("errors per mesh: " + ", ".join(f"{e:.2g}" for e in errors)
-                + " (the measured radius is a step function of the mesh: expect errors below h, "
-                  "not a clean rate)")
+                + " (expect each below its h; how fast they fall depends on where the wrinkled/"
+                  "taut boundary cuts the elements)")
     return report
 
 
@@ -440,10 +440,13 @@ def check_5(answer: dict) -> Report:
         return report
     if len(amplitudes) < 3 or amplitudes[-1] / amplitudes[0] < 99:
         report.fail("use at least 3 amplitudes spanning at least two decades, e.g. 1e-4, 1e-3, 1e-2")
-    smallest = [r for r in rows if r["amplitude"] == amplitudes[0]]
-    seeds = sorted({r["seed"] for r in smallest})
+    seeds_at = {a: sorted({r["seed"] for r in rows if r["amplitude"] == a}) for a in amplitudes}
+    seeded = max(amplitudes, key=lambda a: (len(seeds_at[a]), -a))    # most seeds, then smallest
+    seeds = seeds_at[seeded]
     if len(seeds) < 3:
-        report.fail(f"at the smallest amplitude use at least 3 seeds, you have {seeds}")
+        report.fail(f"use at least 3 seeds at one amplitude; you have at most {len(seeds)} "
+                    f"({seeds} at {seeded:g})")
+    same_amplitude = [r for r in rows if r["amplitude"] == seeded]
     for r in rows:
         if not _close(r["max_abs_w_um"], max(abs(r["w_min_um"]), abs(r["w_max_um"])), 1e-6, 1e-12):
             report.fail(f"amplitude {r['amplitude']:g}, seed {r['seed']}: max_abs_w_um must be "
@@ -454,9 +457,9 @@ def check_5(answer: dict) -> Report:
                         f"{r['max_abs_w_um']:.3g} µm is less than 100 times the imperfection "
                         f"({imperfection_um:.3g} µm): that is not a wrinkle (report w, not w0; "
                         "is the full load applied?)")
-    first_seed = seeds[0] if seeds else smallest[0]["seed"]
+    first_seed = min(r["seed"] for r in rows)
     by_amplitude = [r["max_abs_w_um"] for r in rows if r["seed"] == first_seed]
-    by_seed = [r["max_abs_w_um"] for r in smallest]
+    by_seed = [r["max_abs_w_um"] for r in same_amplitude]
     for label, values in (("amplitudes", by_amplitude), ("seeds", by_seed)):
         if len(values) >= 2 and max(values) > 1.1 * min(values):
             report.fail(f"the heights over the {label} range from {min(values):.3g} to "

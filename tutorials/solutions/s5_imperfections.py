@@ -17,10 +17,13 @@ import check  # noqa: E402
 
 
 def runs_to_make(small: bool):
-    """(amplitude as a fraction of t, seed): three decades at seed 0, then other seeds."""
+    """(amplitude as a fraction of t, seed): decades of amplitude at seed 0, then other
+    seeds at the largest amplitude (the quickest to solve: the larger the imperfection,
+    the smoother the loss of stability) and, in full, at the paper's 1e-4 too."""
     amplitudes = (1e-4, 1e-3, 1e-2) if small else (1e-5, 1e-4, 1e-3, 1e-2)
     seeds = (1, 2) if small else (1, 2, 3, 4)
-    return [(a, 0) for a in amplitudes] + [(amplitudes[0], s) for s in seeds]
+    runs = [(a, 0) for a in amplitudes] + [(amplitudes[-1], s) for s in seeds]
+    return runs if small else runs + [(1e-4, s) for s in seeds]
 
 
 def answer(small: bool = False, global_result=None) -> dict:
