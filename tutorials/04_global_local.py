@@ -72,7 +72,8 @@ OUT.mkdir(parents=True, exist_ok=True)
 # $$ \frac{T_2}{L\,t} = \frac{30}{500 \cdot 0.01} = \frac{3}{100 \cdot 0.005} = 6\ \text{MPa},
 #    \qquad \frac{T_2}{T_1} = \frac43 , $$
 #
-# with cut edge and cable scaled with the side. The wrinkles depend on the bending
+# with the cable scaled with the side and the cut edge nearly so (3.2 mm instead of 2.8,
+# the shortest the 36-cells-a-side global mesh allows). The wrinkles depend on the bending
 # stiffness too, i.e. on $t/L$: the classroom membrane ($t/L = 5\cdot10^{-5}$) is 2.5
 # times "thicker" than the paper's ($2\cdot10^{-5}$), so its wrinkles are longer and
 # fewer and a coarse local mesh already sees them start.
