@@ -104,6 +104,13 @@ class ShellParts:
         return x
 
 
+def _outward_normal(points: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Unit normal of a straight chain of points pointing away from the point ``inside``."""
+    chord = points[:, -1] - points[:, 0]
+    normal = np.array([chord[1], -chord[0]]) / np.linalg.norm(chord)
+    return normal if normal @ (points.mean(axis=1) - inside) > 0 else -normal
+
+
 def shell_with_lines(mesh, material: Elastic, corners, loads, pin: lines.CircularSection,
                      cable: lines.CircularSection, cable_length: float,
                      w0: np.ndarray | None = None) -> ShellParts:
@@ -123,7 +130,7 @@ def shell_with_lines(mesh, material: Elastic, corners, loads, pin: lines.Circula
         beam = lines.Beam3D(ndofs, chain.points, d.u[nodes], d.v[nodes], d.w[nodes],
                             d.w_x[nodes], d.w_y[nodes], theta, pin)
         mid = nodes[lines.midpoint_node(chain.points)]
-        direction = meshes.cut_edge_geometry(c).outward_normal
+        direction = _outward_normal(chain.points, mesh.p.mean(axis=1))
         rod = lines.Rod(ndofs, lines.cable_points(mesh.p[:, mid], direction, cable_length),
                         [[d.u[mid], tip[0]], [d.v[mid], tip[1]], [d.w[mid], tip[2]]], cable)
         f += lines.tip_load(ndofs, tip[:2], loads[c] * direction)

@@ -555,8 +555,9 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
 @dataclass(frozen=True)
 class Stability:
     r"""Stability of an equilibrium from the tangent :math:`K` on the free dofs:
-    stable when its lowest eigenvalue exceeds ``tolerance`` times ``scale``
-    (:math:`\max_i |K_{ii}|`) and no eigenvalue is negative.
+    stable when its lowest eigenvalue exceeds ``tolerance`` times ``scale`` (the median
+    of :math:`|K_{ii}|`, so that a stiff pin in the model does not make the soft
+    membrane's small positive eigenvalues look like zeros) and no eigenvalue is negative.
 
     ``eigenvalues`` (ascending): the lowest ones (dense method), or those nearest to
     zero (shift-invert), which are the lowest when the state is stable and the
@@ -589,7 +590,7 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
 
     Small problems (at most :data:`DENSE_EIGENVALUE_LIMIT` free dofs): all eigenvalues,
     the lowest ``count`` reported. Large ones: the ``count`` eigenvalues nearest to the
-    shift :math:`\sigma = -` ``tolerance`` :math:`\max|K_{ii}|` by ARPACK in
+    shift :math:`\sigma = -` ``tolerance`` :math:`\mathrm{median}|K_{ii}|` by ARPACK in
     shift-invert mode, with :math:`K - \sigma I` factorised once by ``solve`` (a
     :class:`LinearSolver`), whose negative pivots count the eigenvalues below
     :math:`\sigma` even when they are far from it."""
@@ -603,7 +604,8 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
     n = K.shape[0]
     if n == 0:
         raise ValueError("stability needs at least one free dof")
-    scale = float(abs(K.diagonal()).max())
+    diagonal = np.abs(K.diagonal())
+    scale = float(np.median(diagonal[diagonal > 0])) if np.any(diagonal > 0) else 0.0
     threshold = tolerance * scale
     if n <= DENSE_EIGENVALUE_LIMIT:
         all_eigenvalues = np.linalg.eigvalsh(K.toarray())
@@ -1011,7 +1013,10 @@ class _Run:
             c = state.damping if stab is not None else 0.0
             res, energies, seconds = self.attempt(lam, c, dlam)
             note = ""
-            too_long = (res.converged and c > 0 and bool(res.negative_pivots)
+            # the first, undamped increment must stay below the first instability too:
+            # the damping factor is calibrated on it
+            first = stab is not None and not state.damping_chosen
+            too_long = (res.converged and (c > 0 or first) and bool(res.negative_pivots)
                         and 0.25 * dlam >= s["min_increment"])
             if not res.converged or too_long:
                 if fallback is not None and not too_long:
@@ -1027,7 +1032,9 @@ class _Run:
                     continue
                 else:
                     self.record(lam, dlam, res, c, seconds, False,
-                                "cut back: damped tangent indefinite" if too_long else "cut back")
+                                ("cut back: damped tangent indefinite" if c > 0 else
+                                 "cut back: first increment past an instability")
+                                if too_long else "cut back")
                     state.dlam, reductions, increases, fallback = 0.25 * dlam, 0, 0, None
                     if state.dlam < s["min_increment"]:
                         self.fail(f"load stepping stopped at load factor {state.lam:.6g}: "

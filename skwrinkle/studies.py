@@ -181,7 +181,7 @@ def plot_convergence(results, ax=None):
     ax.plot(density, [r.max_height_um for r in results], "o-", label="over the region")
     ax.plot(density, [r.summary["local"]["max_wrinkle_height_AA_um"] for r in results], "s--",
             label="along AA'")
-    ax.set_xlabel("local mesh density (element size 7/density mm)")
+    ax.set_xlabel("local mesh density (subdivisions of the global elements)")
     ax.set_ylabel("max wrinkle height [µm]")
     ax.grid(alpha=0.3)
     ax.legend()
