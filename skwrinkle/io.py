@@ -27,8 +27,11 @@ def atomic_write(path, suffix: str | None = None):
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
                                suffix=suffix if suffix is not None else path.suffix)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~umask)        # mkstemp makes files private; keep the usual mode
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
