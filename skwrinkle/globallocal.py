@@ -224,7 +224,7 @@ class ShellResult:
 
 
 def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabilisation=None,
-                progress=None, increment: float = 0.1, solve=None, checkpoint=None,
+                progress=None, increment: float = 0.025, solve=None, checkpoint=None,
                 resume=None, max_iter: int = 25, metadata=None) -> ShellResult:
     """Stabilised load stepping of a shell model from ``x0`` (default: the unloaded
     state with taut cables); the deflection along ``line``."""
