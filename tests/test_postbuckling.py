@@ -1,0 +1,304 @@
+r"""Post-buckling of a simply supported square plate under end shortening, solved with
+the stabilised load stepping (DESIGN.md §4.6, issue 5 item 3).
+
+**Problem.** Square a x a, thickness t, E, nu; all edges simply supported (w = 0 and
+the slope along the edge = 0) and held straight: the loaded edges x = 0, a have a
+uniform prescribed u (end shortening :math:`\Delta`), the unloaded edges y = 0, a have
+a uniform v (y = 0 held, y = a tied and unloaded: free to move in-plane with zero
+resultant); no shear traction anywhere. Before buckling the stress is uniaxial and
+uniform, :math:`\sigma = E\varepsilon` with :math:`\varepsilon = \Delta/a`, and the plate
+buckles at (VERIFICATION.md §3)
+
+.. math::  \sigma_{cr} = \frac{4\pi^2 D}{a^2 t}, \qquad \varepsilon_{cr} = \sigma_{cr}/E .
+
+**Reference: Koiter's initial post-buckling = Marguerre's one-term solution.** The
+buckling mode :math:`w = W\sin(\pi x/a)\sin(\pi y/a)` is exact, and the stress
+function it drives, :math:`F = \tfrac{EW^2}{32}(\cos 2\pi x/a + \cos 2\pi y/a) -
+\tfrac12\bar\sigma y^2`, meets every boundary condition above (zero shear, straight
+edges, zero resultant on the unloaded ones), so the one-term Galerkin solution is
+Koiter's second-order field, exact as :math:`\varepsilon \to \varepsilon_{cr}`:
+
+.. math::  \frac{\bar\sigma}{\sigma_{cr}} = 1 + \frac12\Big(\frac{\varepsilon}
+           {\varepsilon_{cr}} - 1\Big), \qquad
+           \Big(\frac{W}{t}\Big)^2 = \frac{4}{3(1-\nu^2)}\Big(\frac{\varepsilon}
+           {\varepsilon_{cr}} - 1\Big)
+
+(post-buckling stiffness half the pre-buckling one). Checked here two ways:
+
+1. its *slopes* at the bifurcation, on the buckled branch traced back by Newton from
+   the stabilised state to :math:`1.02\text{–}1.10\,\varepsilon_{cr}`: within 2 %
+   (:math:`d\bar\sigma/d\varepsilon`) and 3 % (:math:`dW^2/d\varepsilon`); measured
+   on this 16 x 16 mesh 1.0 % and 1.8 %, on 32 x 32 0.05 % and 0.8 %;
+2. the final state at :math:`\varepsilon = 2.5\,\varepsilon_{cr}` against the one-term
+   values within 2 % (stress) and 4 % (deflection): there the higher modes matter,
+   and converged meshes (8, 16, 32, 64 per side, extrapolated) put the exact von
+   Kármán solution at :math:`\bar\sigma/\sigma_{cr}` = 1.728 (one term: 1.75, -1.3 %)
+   and W/t = 1.447 (one term: 1.482, -2.4 %).
+
+The other checks: a perfect plate past buckling is reported unstable; the same seed
+gives the same numbers bit for bit; the stabilisation energy stays under its
+tolerance; halving the imperfection, or seeding the first buckling mode instead of
+random heights, leaves the buckled state unchanged up to the side it buckles to
+(max |w_a - w_b| / max |w|: measured 4.5e-6 for half the imperfection and 5.3e-5 for
+the eigenmode; tolerance 1e-3, as the imperfection perturbs the stable branch by
+O(w0/W) ~ 1e-4).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from skfem import MeshTri
+
+from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
+from skwrinkle.materials import Elastic
+from skwrinkle.shell import ShellModel, Tied, linear_buckling, shell_model, tie, uniform_stress
+from skwrinkle.solvers import (LinearSolver, Stabilisation, System, UnstableEquilibriumWarning,
+                               load_stepping, newton)
+
+SIDE, THICKNESS, YOUNG, NU = 100.0, 1.0, 7.0e4, 0.3
+MESH_REFINEMENTS = 3                  # union-jack square refined 3 times: 16 x 16 squares
+FINAL_STRAIN_OVER_CRITICAL = 2.5      # the end shortening at load factor 1
+IMPERFECTION = 1e-4                   # random heights, fraction of t (the paper's 0.01 %)
+SEED = 1
+STEPPING = dict(increment=0.1)
+MATERIAL = Elastic(YOUNG, NU, THICKNESS)
+SIGMA_CR = 4 * np.pi**2 * MATERIAL.bending_stiffness / (SIDE**2 * THICKNESS)
+EPS_CR = SIGMA_CR / YOUNG
+
+
+def marguerre_stress(strain_ratio):
+    r""":math:`\bar\sigma/\sigma_{cr}` of the one-term solution at :math:`\varepsilon/\varepsilon_{cr}`."""
+    return 1.0 + 0.5 * (strain_ratio - 1.0)
+
+
+def marguerre_deflection_squared(strain_ratio):
+    """(W/t)^2 of the one-term solution."""
+    return 4.0 / (3.0 * (1.0 - NU**2)) * (strain_ratio - 1.0)
+
+
+@dataclass
+class Plate:
+    model: ShellModel        # with its imperfection w0
+    tied: Tied               # the unloaded edge y = a held straight
+    system: System           # on the tied dofs; load factor 1 = the final end shortening
+    fixed: np.ndarray        # fixed dofs of the untied model (for linear buckling)
+
+    def full(self, y):
+        return self.tied.full(y)
+
+    def centre_deflection(self, y) -> float:
+        """W: the deflection (from w0) at the centre of the plate [mm]."""
+        return float(self.model.deflection_at(self.full(y), [[SIDE / 2], [SIDE / 2]],
+                                              total=False)[0])
+
+    def mean_stress(self, y) -> float:
+        r""":math:`\bar\sigma` = the force on the loaded edge x = a over its area a t [MPa]."""
+        mesh = self.model.mesh
+        edge = np.unique(mesh.facets[:, mesh.boundaries["right"]])
+        f, _ = self.model.internal(self.full(y))
+        return float(-f[self.model.dofs.u[edge]].sum() / (SIDE * THICKNESS))
+
+
+def plate_mesh(refinements=MESH_REFINEMENTS) -> MeshTri:
+    """Union-jack square refined ``refinements`` times: 2^(refinements + 1) squares a side."""
+    return MeshTri.init_sqsymmetric().refined(refinements).scaled((SIDE, SIDE)).with_defaults()
+
+
+def square_plate(w0=None, refinements=MESH_REFINEMENTS) -> Plate:
+    """The plate of the module docstring with the initial deflection w0 (per-vertex
+    (3, nvertices) values; None: perfectly flat)."""
+    mesh = plate_mesh(refinements)
+    model = shell_model(mesh, MATERIAL, w0=w0)
+    shortening = FINAL_STRAIN_OVER_CRITICAL * EPS_CR * SIDE
+    fixed, prescribed = model.constraints({
+        "left": {"support": "simply_supported", "u": 0.0},
+        "right": {"support": "simply_supported", "u": -shortening},
+        "bottom": {"support": "simply_supported", "v": 0.0},
+        "top": "simply_supported"})
+    top = np.unique(mesh.facets[:, mesh.boundaries["top"]])
+    tied = tie(model, [model.dofs.v[top]])
+    system = System(tied.ndofs, tied.internal, np.zeros(tied.ndofs), tied.index(fixed), prescribed,
+                    mass=tied.reduce(model.lumped_mass()),
+                    energy=lambda y: model.strain_energy(tied.full(y)))
+    return Plate(model, tied, system, fixed)
+
+
+def random_plate(amplitude=IMPERFECTION, seed=SEED, refinements=MESH_REFINEMENTS) -> Plate:
+    """The plate with random heights of ``amplitude`` t on the interior vertices."""
+    w0 = random_imperfection(plate_mesh(refinements), amplitude * THICKNESS,
+                             np.random.default_rng(seed))
+    return square_plate(w0, refinements)
+
+
+def stabilised(plate: Plate, solver="scipy", **options):
+    """The stabilised run with the ABAQUS-like defaults (eta = 2e-4, tolerance 0.05)."""
+    return load_stepping(plate.system, stabilisation=Stabilisation(), solve=LinearSolver(solver),
+                         **STEPPING, **options)
+
+
+def relative_difference(plate, y_a, y_b) -> float:
+    """max |w_a - s w_b| / max |w_a| over the vertices, with s = ±1 the sign that
+    aligns the two (a buckle up and a buckle down are the same state)."""
+    w_a = plate.full(y_a)[plate.model.dofs.w]
+    w_b = plate.full(y_b)[plate.model.dofs.w]
+    s = 1.0 if w_a @ w_b >= 0 else -1.0
+    return float(np.abs(w_a - s * w_b).max() / np.abs(w_a).max())
+
+
+@pytest.fixture(scope="module")
+def imperfect():
+    plate = random_plate()
+    return plate, stabilised(plate, keep_states=True)
+
+
+@pytest.fixture(scope="module")
+def halved():
+    plate = random_plate(0.5 * IMPERFECTION)
+    return plate, stabilised(plate)
+
+
+@pytest.fixture(scope="module")
+def eigenmode():
+    flat = square_plate()
+    modes = linear_buckling(flat.model, uniform_stress(flat.model, Nxx=-1.0), flat.fixed, k=2,
+                            part="bending")
+    plate = square_plate(eigenmode_imperfection(modes, IMPERFECTION * THICKNESS))
+    return plate, stabilised(plate), modes
+
+
+# ---------------------------------------------------------------------------- the buckled state
+
+def test_stabilised_solver_leaves_the_flat_branch_for_a_stable_buckled_state(imperfect):
+    plate, path = imperfect
+    W = np.array([abs(plate.centre_deflection(y)) for y in path.states])
+    strain_ratio = path.load_factors * FINAL_STRAIN_OVER_CRITICAL
+    print(path.format_table())
+    # flat (the imperfection amplified by 1/(1 - eps/eps_cr)) well before buckling ...
+    assert np.all(W[strain_ratio < 0.9] < 1e-2 * THICKNESS)
+    # ... buckled at the end, in a true static equilibrium that is stable
+    assert path.table[-1].note == "static" and path.damping[-1] == 0.0
+    assert plate.system.residual_norm(path.x) <= 1e-6 * SIGMA_CR * SIDE * THICKNESS
+    assert path.stable
+    assert path.stability.negative_eigenvalues == 0 and path.stability.eigenvalues[0] > 0
+    assert W[-1] > THICKNESS
+
+
+def test_final_state_against_the_one_term_solution(imperfect):
+    plate, path = imperfect
+    W = abs(plate.centre_deflection(path.x)) / THICKNESS
+    stress = plate.mean_stress(path.x) / SIGMA_CR
+    W_ref = np.sqrt(marguerre_deflection_squared(FINAL_STRAIN_OVER_CRITICAL))
+    stress_ref = marguerre_stress(FINAL_STRAIN_OVER_CRITICAL)
+    print(f"eps = {FINAL_STRAIN_OVER_CRITICAL} eps_cr: sigma/sigma_cr = {stress:.4f} (one term "
+          f"{stress_ref:.4f}, {100 * (stress / stress_ref - 1):+.2f} %), W/t = {W:.4f} (one term "
+          f"{W_ref:.4f}, {100 * (W / W_ref - 1):+.2f} %)")
+    assert abs(stress / stress_ref - 1) < 0.02
+    assert abs(W / W_ref - 1) < 0.04
+
+
+def test_initial_post_buckling_slopes_are_koiters(imperfect):
+    """Trace the buckled branch back towards the bifurcation with plain Newton (true
+    equilibria) and compare the secant slopes with the exact asymptotic ones."""
+    plate, path = imperfect
+    ratios = (2.0, 1.5, 1.25, 1.1, 1.05, 1.02)
+    y, stress, W2 = path.x, {}, {}
+    solver = LinearSolver("scipy")
+    for ratio in ratios:
+        result = newton(plate.system, y, ratio / FINAL_STRAIN_OVER_CRITICAL, solve=solver)
+        assert result.converged, ratio
+        y = result.x
+        stress[ratio] = plate.mean_stress(y) / SIGMA_CR
+        W2[ratio] = (plate.centre_deflection(y) / THICKNESS) ** 2
+    assert W2[1.02] > 0.5 * marguerre_deflection_squared(1.02)          # still buckled
+    stress_slope = (stress[1.1] - stress[1.02]) / (1.1 - 1.02)
+    W2_slope = (W2[1.1] - W2[1.02]) / (1.1 - 1.02)
+    W2_ref = 4.0 / (3.0 * (1.0 - NU**2))             # d(W/t)^2 / d(eps/eps_cr), Koiter
+    print(f"d(sigma/sigma_cr)/d(eps/eps_cr) = {stress_slope:.4f} (Koiter 0.5), "
+          f"d(W/t)^2/d(eps/eps_cr) = {W2_slope:.4f} (Koiter {W2_ref:.4f})")
+    assert abs(stress_slope / 0.5 - 1) < 0.02
+    assert abs(W2_slope / W2_ref - 1) < 0.03
+
+
+def test_stabilisation_energy_stays_under_its_tolerance(imperfect):
+    _, path = imperfect
+    tolerance = Stabilisation().energy_tolerance
+    accepted = [row for row in path.table if row.accepted and row.strain_energy > 0]
+    ratios = np.array([row.energy_ratio for row in accepted])
+    print(f"stabilisation / strain energy: max {ratios.max():.4f}, final {ratios[-1]:.4f} "
+          f"(tolerance {tolerance})")
+    assert path.stabilisation_energy[-1] > 0                  # the damping did work ...
+    assert ratios.max() <= tolerance                          # ... but little
+    assert not any("ratio over tolerance" in row.note for row in path.table)
+
+
+# ---------------------------------------------------------------------------- the flat trap
+
+def test_perfect_plate_past_buckling_is_reported_unstable():
+    # on the 8 x 8 mesh: the check is about detection, and the stabilised run of a
+    # perfect plate is long (its damped tangent keeps the increments small while
+    # nothing can grow)
+    plate = square_plate(refinements=MESH_REFINEMENTS - 1)
+    with pytest.warns(UnstableEquilibriumWarning, match="not a stable equilibrium"):
+        plain = load_stepping(plate.system, increment=0.25, check_stability=True,
+                              solve=LinearSolver("scipy"))
+    with pytest.warns(UnstableEquilibriumWarning, match="not a stable equilibrium"):
+        damped = stabilised(plate)
+    # eps = 2.5 eps_cr is past the first (eps_cr) and second (1.5625 eps_cr) critical
+    # strains of the square: the flat state has two negative tangent eigenvalues
+    for path in (plain, damped):
+        assert np.all(plate.full(path.x)[plate.model.dofs.w] == 0.0)     # nothing to grow
+        # uniaxial: S_xx = E E_xx with the Green strain E_xx = -eps + eps^2/2, and the
+        # edge force is the first Piola stress S_xx (1 - eps)
+        eps = FINAL_STRAIN_OVER_CRITICAL * EPS_CR
+        uniaxial = YOUNG * eps * (1 - eps / 2) * (1 - eps)
+        assert plate.mean_stress(path.x) == pytest.approx(uniaxial, rel=1e-9)
+        assert not path.stable and path.stability.eigenvalues[0] < 0
+        assert path.stability.negative_eigenvalues == 2
+    print(f"perfect plate: plain Newton {plain.stability}; stabilised {damped.stability}")
+
+
+# ---------------------------------------------------------------------------- imperfections
+
+def test_same_seed_gives_bit_identical_results(imperfect):
+    plate, path = imperfect
+    again = stabilised(random_plate(), keep_states=True)
+    assert np.array_equal(plate.model.w0, random_plate().model.w0)
+    assert np.array_equal(again.x, path.x)
+    assert len(again.table) == len(path.table)
+    for a, b in zip(again.table, path.table):
+        assert (a.load_factor, a.iterations, a.residual, a.damping, a.strain_energy,
+                a.stabilisation_energy) == (b.load_factor, b.iterations, b.residual, b.damping,
+                                            b.strain_energy, b.stabilisation_energy)
+    assert np.array_equal(again.stability.eigenvalues, path.stability.eigenvalues)
+    other = random_plate(seed=SEED + 1)
+    assert not np.array_equal(other.model.w0, plate.model.w0)
+
+
+def test_halving_the_imperfection_leaves_the_buckled_state(imperfect, halved):
+    plate, path = imperfect
+    half_plate, half = halved
+    assert half.stable
+    difference = relative_difference(plate, path.x, half.x)
+    W, W_half = plate.centre_deflection(path.x), half_plate.centre_deflection(half.x)
+    stress, stress_half = plate.mean_stress(path.x), half_plate.mean_stress(half.x)
+    print(f"imperfection 1e-4 t vs 0.5e-4 t: max |dw| / max |w| = {difference:.2e}, "
+          f"W {W:.6f} vs {W_half:.6f}, sigma {stress:.6f} vs {stress_half:.6f}")
+    # the same state up to the side it buckles to (which the lag of the stabilised path
+    # may decide when the seed's first-mode content is small)
+    assert difference < 1e-3
+    assert abs(abs(W_half / W) - 1) < 1e-3 and abs(stress_half / stress - 1) < 1e-3
+
+
+def test_eigenmode_imperfection_gives_the_same_buckled_state(imperfect, eigenmode):
+    plate, path = imperfect
+    mode_plate, mode_path, modes = eigenmode
+    # the seeded field is the first mode, scaled to max |w0| = 1e-4 t
+    assert np.abs(mode_plate.model.w0[0]).max() == pytest.approx(IMPERFECTION * THICKNESS)
+    k = modes.load_factors[0] / (np.pi**2 * MATERIAL.bending_stiffness / SIDE**2)
+    assert abs(k / 4.0 - 1) < 0.01
+    assert mode_path.stable
+    difference = relative_difference(plate, path.x, mode_path.x)
+    stress, stress_mode = plate.mean_stress(path.x), mode_plate.mean_stress(mode_path.x)
+    print(f"random vs eigenmode imperfection: max |dw| / max |w| = {difference:.2e}, "
+          f"sigma {stress:.6f} vs {stress_mode:.6f}")
+    assert difference < 1e-3 and abs(stress_mode / stress - 1) < 1e-3
