@@ -1131,16 +1131,20 @@ class _Run:
 
 def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
     """c from the first (undamped) increment: its dissipation would be the fraction
-    eta of its strain energy."""
+    eta of its energy, the larger of its strain-energy gain and its external work (a
+    prestressed part relaxing in the first increment can make the gain negative), or
+    else the strain energy at its end."""
     dx = x - state.x
     motion = float(system.mass @ dx**2)
-    strain = energies[0] - state.strain_energy
-    if not (motion > 0 and strain > 0):
+    energy = max(energies[0] - state.strain_energy, energies[1] - state.external_work)
+    if not energy > 0:
+        energy = energies[0]
+    if not (motion > 0 and energy > 0):
         raise ValueError(
             "cannot choose the damping factor from the first increment: it has "
-            f"strain energy {strain:.3g} and mass-weighted motion {motion:.3g} (both must be "
+            f"energy {energy:.3g} and mass-weighted motion {motion:.3g} (both must be "
             "> 0); give Stabilisation(damping_factor=...)")
-    return stabilisation.dissipated_energy_fraction * strain * dtau / motion
+    return stabilisation.dissipated_energy_fraction * energy * dtau / motion
 
 
 def _over_tolerance(stabilisation, state, energies) -> tuple[bool, float]:
