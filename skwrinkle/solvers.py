@@ -651,7 +651,9 @@ class Stabilisation:
       stable branch; an exact unstable equilibrium (a perfect structure) does not move
       and is left to the stability check.
     - Release: then ``release_steps`` steps with :math:`c \cdot`
-      ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium.
+      ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium; if
+      that fails, a gradual release (c halved, :math:`\Delta\tau` doubled per step,
+      Newton tried after each).
     """
 
     dissipated_energy_fraction: float = 2e-4
@@ -1108,25 +1110,46 @@ class _Run:
             return None
 
     def release(self):
-        """Release the damping at the final load: c r^k for k = 1..release_steps, then
-        plain Newton (c = 0), which must converge."""
+        r"""Release the damping at the final load: :math:`c\,r^k` for k = 1..release_steps,
+        then plain Newton (c = 0). If Newton fails there (a soft mode still creeping), the
+        release goes on gradually from the last damped state: c halved and
+        :math:`\Delta\tau` doubled per step, plain Newton tried after each, up to
+        ``max_settle_steps`` steps. A state that still cannot be released raises
+        :class:`NonConvergenceError` carrying the last (damped) converged state."""
         state, stab = self.state, self.stabilisation
         lam, dtau, c0 = state.lam, state.last_dtau, state.damping
+        c = c0
         for k in range(1, stab.release_steps + 1):
+            res, energies, seconds = self.attempt(lam, c0 * stab.release_factor**k, dtau)
+            self.record(lam, 0.0, res, c0 * stab.release_factor**k, seconds, res.converged,
+                        "release", energies)
+            if not res.converged:
+                break
             c = c0 * stab.release_factor**k
+            self.accept(res, lam, c, energies)
+        if self._static(lam, dtau, "static"):
+            return
+        for _ in range(stab.max_settle_steps):
+            c, dtau = 0.5 * c, 2.0 * dtau
             res, energies, seconds = self.attempt(lam, c, dtau)
-            self.record(lam, 0.0, res, c, seconds, res.converged, "release", energies)
+            self.record(lam, 0.0, res, c, seconds, res.converged, "gradual release", energies)
             if not res.converged:
                 break
             self.accept(res, lam, c, energies)
+            if self._static(lam, dtau, "static"):
+                return
+        self.fail(f"could not release the damping at load factor {lam:.6g}: plain Newton from "
+                  "the stabilised state failed even after a gradual release; there may be no "
+                  "static equilibrium near it (the error carries the damped state)")
+
+    def _static(self, lam, dtau, note) -> bool:
+        """Plain Newton from the state; accept it (c = 0) if it converges."""
         res, energies, seconds = self.attempt(lam, 0.0, dtau)
-        self.record(lam, 0.0, res, 0.0, seconds, res.converged, "static", energies)
-        if not res.converged:
-            self.fail(f"could not release the damping at load factor {lam:.6g}: plain Newton "
-                      f"from the stabilised state failed ({res.reason}); there may be no "
-                      "static equilibrium near it")
-        self.accept(res, lam, 0.0, energies)
-        state.damping = 0.0
+        self.record(lam, 0.0, res, 0.0, seconds, res.converged, note, energies)
+        if res.converged:
+            self.accept(res, lam, 0.0, energies)
+            self.state.damping = 0.0
+        return res.converged
 
 
 def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
