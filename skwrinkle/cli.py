@@ -136,8 +136,10 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
     summary["wall_time_s"] = {"global": t1 - t0, "local_setup": t2 - t1, "local_solve": t3 - t2,
                               "output": time.perf_counter() - t3}
     m = summary["local"]
-    print(f"max wrinkle height {m['max_wrinkle_height_um']:.2f} µm (AA': "
-          f"{m['max_wrinkle_height_AA_um']:.2f} µm), {m['wrinkle_count_AA']} wrinkles along AA', "
+    print(f"max wrinkle height {m['max_wrinkle_height_um']:.2f} µm; "
+          f"{m['max_wrinkle_height_interior_um']:.2f} µm more than {m['edge_band_mm']:g} mm from "
+          f"the membrane's edges; AA': {m['max_wrinkle_height_AA_um']:.2f} µm, "
+          f"{m['wrinkle_count_AA']} wrinkles along AA', "
           f"stable: {m['stable']}", flush=True)
     _finish(out, summary, written, t0)
     return summary

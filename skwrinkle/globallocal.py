@@ -26,10 +26,14 @@ from .boundaries import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements,
                          local_boundary, region_from_wrinkles, w_supports)
 from .imperfections import DISTRIBUTIONS, random_imperfection
 from .materials import Elastic
-from .postprocess import Line, wrinkle_metrics
+from .postprocess import Line, interior_height, wrinkle_metrics
 from .shell import ShellModel, shell_model
 from .solvers import Path, Stabilisation, System, load_stepping
 from .supports import in_rotated_frame, rotation_matrix
+
+#: band [mm] along the membrane's edges left out of the interior wrinkle height: thin
+#: free edges lift in a long wave that shrinks with mesh refinement (figures/README.md)
+EDGE_BAND = 20.0
 
 
 @dataclass(frozen=True)
@@ -205,13 +209,27 @@ class ShellResult:
     def metrics(self, threshold: float = 0.1):
         return wrinkle_metrics(self.line.s, self.w_line, threshold)
 
-    def summary(self) -> dict:
+    @property
+    def edge_facets(self) -> np.ndarray:
+        """Boundary facets of the shell mesh that are edges of the membrane (free or
+        pinned), i.e. all but the interface Γ with the global model."""
+        mesh = self.shell.mesh
+        interface = (mesh.boundaries or {}).get("interface", np.zeros(0, dtype=np.int64))
+        return np.setdiff1d(mesh.boundary_facets(), interface)
+
+    def summary(self, edge_band: float = EDGE_BAND) -> dict:
+        """Counts, wrinkle heights [um] (over the model, along the line, and away from
+        the membrane's edges by more than ``edge_band`` mm), Newton and energy data."""
         m = self.metrics()
         region_max = float(np.abs(self.w).max())
+        interior, near_edges = interior_height(self.shell.mesh, self.w, self.edge_facets, edge_band)
         ratio = self.path.energy_ratio
         return {"counts": self.parts.counts(),
                 "max_wrinkle_height_um": region_max * 1e3,
                 "max_wrinkle_height_AA_um": m.max_height * 1e3,
+                "max_wrinkle_height_interior_um": interior * 1e3,
+                "max_height_near_edges_um": near_edges * 1e3,
+                "edge_band_mm": edge_band,
                 "wrinkle_count_AA": m.count,
                 "wavelength_AA_mm": m.wavelength,
                 "w_range_um": [float(self.w.min() * 1e3), float(self.w.max() * 1e3)],
@@ -312,6 +330,7 @@ class GlobalLocalResult:
                                  "gamma_segments": [list(s) for s in self.local.boundary.segments]},
                 "local": local,
                 "max_wrinkle_height_um": local["max_wrinkle_height_um"],
+                "max_wrinkle_height_interior_um": local["max_wrinkle_height_interior_um"],
                 "wrinkle_count_AA": local["wrinkle_count_AA"]}
 
 

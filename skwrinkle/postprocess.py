@@ -99,3 +99,35 @@ def wrinkled_area(result, weights=None) -> float:
     if weights is not None:
         mask = mask & (np.asarray(weights) > 0)
     return float(dx[mask].sum())
+
+
+def distance_to_facets(mesh, facets, points=None) -> np.ndarray:
+    r"""Distance [mm] of ``points`` (2, n; default the mesh vertices) from the union of
+    the straight boundary ``facets`` of a 2-D mesh:
+    :math:`d(x) = \min_f \min_{t \in [0,1]} |x - (a_f + t (b_f - a_f))|`."""
+    points = mesh.p if points is None else np.asarray(points, float)
+    facets = np.asarray(facets, dtype=np.int64)
+    if facets.size == 0:
+        raise ValueError("facets is empty: there is no boundary to measure the distance to")
+    a = mesh.p[:, mesh.facets[0, facets]].T          # (m, 2)
+    ab = mesh.p[:, mesh.facets[1, facets]].T - a
+    best = np.full(points.shape[1], np.inf)
+    for start in range(0, points.shape[1], 1024):    # (chunk, m) at a time
+        x = points[:, start:start + 1024].T[:, None, :]
+        t = np.clip(np.sum((x - a) * ab, axis=2) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+        d = np.linalg.norm(x - (a + t[..., None] * ab), axis=2).min(axis=1)
+        best[start:start + 1024] = d
+    return best
+
+
+def interior_height(mesh, w, facets, band: float) -> tuple[float, float]:
+    """(max |w| farther than ``band`` from ``facets``, max |w| within it) over the mesh
+    vertices: wrinkle heights apart from what happens along those edges (a free edge of
+    a thin sheet can lift in a long wave larger than the wrinkles). NaN for an empty
+    part."""
+    if not band >= 0:
+        raise ValueError(f"band must be >= 0 mm, got {band}")
+    near = distance_to_facets(mesh, facets) <= band
+    w = np.abs(np.asarray(w, float))
+    return (float(w[~near].max()) if (~near).any() else float("nan"),
+            float(w[near].max()) if near.any() else float("nan"))

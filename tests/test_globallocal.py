@@ -77,6 +77,10 @@ def test_the_small_membrane_wrinkles_at_corner_3(global_small, pair):
         assert np.abs(result.w).max() > 2 * t             # imperfection: 1e-4 t
         assert result.path.stable
     assert len(local.path.table) > 10 and len(conventional.path.table) > 10
+    for result in (local, conventional):
+        summary = result.summary(edge_band=5.0)
+        interior, near = summary["max_wrinkle_height_interior_um"], summary["max_height_near_edges_um"]
+        assert max(interior, near) == summary["max_wrinkle_height_um"] and interior > 0
 
 
 def test_global_local_matches_conventional_at_equal_density(pair):

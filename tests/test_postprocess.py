@@ -2,7 +2,9 @@
 import numpy as np
 import pytest
 
-from skwrinkle.postprocess import Line, lobes, wrinkle_metrics
+import skfem
+
+from skwrinkle.postprocess import Line, distance_to_facets, interior_height, lobes, wrinkle_metrics
 
 
 def test_metrics_of_a_windowed_sine():
@@ -42,3 +44,31 @@ def test_line_geometry_and_bad_input():
         Line((0, 0), (1, 1), n=1)
     with pytest.raises(ValueError, match="threshold"):
         lobes(np.arange(3.0), np.ones(3), threshold=1.5)
+
+
+def test_distance_to_facets_is_the_distance_to_the_chosen_edges():
+    """Right and top edges of the unit square: d = min(1 - x, 1 - y) at every vertex;
+    past the end of the edges the nearest point is the corner (1, 1); above the top edge,
+    the foot of the perpendicular."""
+    mesh = skfem.MeshTri.init_sqsymmetric().refined(3)
+    right_top = mesh.facets_satisfying(lambda x: np.maximum(x[0], x[1]) > 1 - 1e-12,
+                                       boundaries_only=True)
+    d = distance_to_facets(mesh, right_top)
+    np.testing.assert_allclose(d, np.minimum(1 - mesh.p[0], 1 - mesh.p[1]), atol=1e-14)
+    far = distance_to_facets(mesh, right_top, np.array([[2.0, 0.5], [2.0, 3.0]]))
+    np.testing.assert_allclose(far, [np.sqrt(2.0), 2.0], rtol=1e-14)
+    with pytest.raises(ValueError, match="facets is empty"):
+        distance_to_facets(mesh, [])
+
+
+def test_interior_height_splits_at_the_band():
+    """w = 1 - distance: the largest |w| farther than 0.25 from the edges is at the first
+    vertex beyond the band (grid spacing 1/16: distance 0.3125), within it on the edge."""
+    mesh = skfem.MeshTri.init_sqsymmetric().refined(3)
+    edges = mesh.boundary_facets()
+    w = 1.0 - distance_to_facets(mesh, edges)
+    interior, near = interior_height(mesh, w, edges, band=0.25)
+    assert interior == pytest.approx(1 - 0.3125) and near == pytest.approx(1.0)
+    assert np.isnan(interior_height(mesh, w, edges, band=1.0)[0])
+    with pytest.raises(ValueError, match="band must be >= 0"):
+        interior_height(mesh, w, edges, band=-1.0)
