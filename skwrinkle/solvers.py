@@ -1005,10 +1005,14 @@ class _Run:
         whose damped tangent :math:`K + (c/\Delta\tau)M^*` has negative pivots is cut
         back: for a mode of eigenvalue :math:`-\mu` the implicit step amplifies by
         :math:`1/(1 - \Delta\tau\mu/c)`, which only grows when that tangent stays
-        positive definite; a longer step would converge onto the unstable branch."""
+        positive definite; a longer step would converge onto the unstable branch. The
+        first, undamped increment is cut back the same way (c is calibrated on it); if
+        no shorter one converges, c comes from the converged one past the instability and
+        the increment is redone damped."""
         state, stab, s = self.state, self.stabilisation, self.settings
         reductions = increases = 0
         fallback = None                   # a converged attempt redone with a lower c
+        past_instability = None           # the converged first increment that was too long
         while state.stage == "loading" and state.lam < target * (1 - 1e-12):
             dlam = min(state.dlam, target - state.lam)
             lam = state.lam + dlam
@@ -1020,6 +1024,19 @@ class _Run:
             first = stab is not None and not state.damping_chosen
             too_long = (res.converged and (c > 0 or first) and bool(res.negative_pivots)
                         and 0.25 * dlam >= s["min_increment"])
+            if first and too_long and past_instability is None:
+                past_instability = (res, energies, dlam)
+            if first and not res.converged and past_instability is not None:
+                # no stable first increment converges (at 2 um every load is past the
+                # free edges' buckling): c from the converged one, not its state
+                first_res, first_energies, first_dlam = past_instability
+                state.damping = _initial_damping(stab, self.system, state, first_res.x,
+                                                 first_energies, first_dlam)
+                state.damping_chosen, state.dlam, past_instability = True, first_dlam, None
+                self.record(lam, dlam, res, c, seconds, False,
+                            f"failed; c chosen: {state.damping:.3e} from the first increment "
+                            "past the instability, redone damped")
+                continue
             if not res.converged or too_long:
                 if fallback is not None and not too_long:
                     self.record(lam, dlam, res, c, seconds, False, "failed with lower c")

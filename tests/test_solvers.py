@@ -345,6 +345,34 @@ def test_adaptive_damping_keeps_the_energy_ratio_under_the_tolerance():
     assert column.load_at(phi) == pytest.approx(P, rel=1e-9)
 
 
+def test_no_stable_first_increment_takes_c_from_the_one_past_the_instability(monkeypatch):
+    """The first, undamped increment converges past the buckling load (a negative pivot)
+    and every shorter undamped attempt fails, as at t = 2 um where the free edges buckle
+    at any load: c is chosen from the converged increment (its state is not kept), the
+    increment is redone damped, and the column still ends in its buckled state."""
+    from skwrinkle import solvers
+
+    column, P, system = column_system(phi0=1e-4, phi=0.4)
+    attempt = solvers._Run.attempt
+
+    def undamped_short_attempts_fail(self, lam, c, dtau):
+        res, energies, seconds = attempt(self, lam, c, dtau)
+        if not self.state.damping_chosen and dtau < 1.0:
+            res, energies = dataclasses.replace(res, converged=False), (np.nan,) * 3
+        return res, energies, seconds
+
+    monkeypatch.setattr(solvers._Run, "attempt", undamped_short_attempts_fail)
+    path = load_stepping(system, stabilisation=Stabilisation(), **dict(STEPPING, increment=1.0))
+    notes = [r.note for r in path.table]
+    assert notes[0] == "cut back: first increment past an instability"
+    chosen = next(r for r in path.table if "past the instability, redone damped" in r.note)
+    c = float(chosen.note.split("c chosen: ")[1].split()[0])
+    accepted = [r for r in path.table if r.accepted]
+    assert c > 0 and accepted[0].damping == pytest.approx(c, rel=1e-3)   # redone damped
+    phi, _ = column.angle_and_length(path.x)
+    assert phi == pytest.approx(0.4, abs=1e-8) and path.stable
+
+
 def test_energy_bookkeeping_balances_on_a_smooth_path():
     column, P, system = column_system(phi0=0.05, load=0.5 * Column().critical_load)
     steps = dict(increment=0.02, max_increment=0.02, rtol=1e-10)   # trapezoidal work: O(dlam^2)
