@@ -1,6 +1,7 @@
 """Global analysis of the corner-loaded membrane on GM1..GM5: total time and Newton
 iterations, and the time of one Newton iteration split into material update, membrane
-assembly, pins and cables, and linear solve.
+assembly, pins and cables, the whole system (all of these again, coupled and rotated to
+the skew support frames, as the solver receives it) and the linear solve.
 
     python benchmarks/global.py [--densities 1 2 3 4 5] [--element quad|tri] [--solver auto]
 
