@@ -497,10 +497,15 @@ class NewtonResult:
 def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-8,
            atol: float = 1e-12, max_iter: int = 25, solve=None,
            viscosity: np.ndarray | None = None,
-           reference: np.ndarray | None = None) -> NewtonResult:
+           reference: np.ndarray | None = None, floor_rtol: float = 1e-6) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free dofs,
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
     reactions) or below ``atol``. Does not raise: the result says whether it converged.
+
+    Round-off floor: on large, stiff models (a steel pin beside a 2 um shell, 10^5-10^6
+    unknowns) the residual can stop falling above ``rtol`` times a small load. When it
+    has not halved in three iterations and is below ``floor_rtol`` times the force
+    scale, the state is accepted and ``reason`` says so.
 
     With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof) and the state
     ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
@@ -529,9 +534,14 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         residuals.append(norm)
         if not np.isfinite(norm):
             return NewtonResult(x, False, residuals, "residual is not finite")
-        if norm <= max(rtol * scale, atol):
+        stagnated = (len(residuals) >= 4 and norm <= floor_rtol * scale
+                     and min(residuals[-3:]) > 0.5 * residuals[-4])
+        if norm <= max(rtol * scale, atol) or stagnated:
             negative = getattr(solve, "inertia", None) if len(residuals) > 1 else None
-            return NewtonResult(x, True, residuals, internal_force=f, negative_pivots=negative)
+            reason = (f"converged at the round-off floor ({norm / scale:.1e} of the force "
+                      f"scale, rtol {rtol:g})" if norm > max(rtol * scale, atol) else "")
+            return NewtonResult(x, True, residuals, reason, internal_force=f,
+                                negative_pivots=negative)
         if len(residuals) > max_iter:
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0]:
@@ -957,6 +967,8 @@ class _Run:
         state = self.state
         state.step += 1
         iterations = len(res.residuals) - 1 if iterations is None else iterations
+        if res.converged and res.reason:
+            note = f"{note}; {res.reason}" if note else res.reason
         row = Increment(state.step, lam, dlam, iterations,
                         res.residuals[-1] if res.residuals else np.nan, res.converged,
                         seconds, c, *energies, res.negative_pivots, accepted, note)

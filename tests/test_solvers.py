@@ -267,6 +267,37 @@ def test_newton_with_viscosity_solves_the_damped_equations():
     assert res.negative_pivots == 0 and np.allclose(res.internal_force, K @ res.x)
 
 
+def noisy_spring(noise):
+    """f(x) = x + x^3 with a 'round-off' of size noise in f that alternates in sign from
+    one evaluation to the next (so no Newton step can remove it); the tangent is exact."""
+    calls = []
+
+    def internal(x):
+        calls.append(None)
+        return x + x**3 + noise * (-1) ** len(calls), sp.csr_matrix(np.diag(1 + 3 * x**2))
+    return System(1, internal, np.array([2.0]))         # solution x = 1
+
+
+def test_newton_accepts_a_residual_stagnating_at_its_floor_and_says_so():
+    """A floor of 2e-9 of the load (each step undoes the last evaluation's noise and
+    meets the next one: 2 x 2e-9): rtol = 1e-10 cannot be met; Newton stops once the
+    residual has stopped halving, below floor_rtol, with the state at the solution."""
+    system = noisy_spring(2e-9)
+    res = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0)
+    assert res.converged and "round-off floor" in res.reason
+    assert res.residuals[-1] == pytest.approx(4e-9, rel=0.01) and res.iterations < 12
+    assert res.x[0] == pytest.approx(1.0, abs=1e-8)
+    strict = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0, floor_rtol=1e-12)
+    assert not strict.converged and "no convergence" in strict.reason
+
+
+def test_newton_without_a_floor_converges_quadratically_with_no_note():
+    res = newton(noisy_spring(0.0), np.zeros(1), 1.0, rtol=1e-12, atol=0.0)
+    assert res.converged and res.reason == "" and res.x[0] == pytest.approx(1.0, rel=1e-12)
+    r = np.array(res.residuals)
+    assert np.all(r[-2:] <= 10 * r[-3:-1] ** 2)      # quadratic: r_{k+1} <= C r_k^2
+
+
 # ---------------------------------------------------------------------------- stabilised paths
 
 def test_truss_snaps_through_to_the_far_equilibrium_which_is_stable():
