@@ -41,9 +41,10 @@ def cells_for(target: int, in_plane: str) -> int:
     return max(4, int(round(np.sqrt(target / per_cell))))
 
 
-def one_size(target: int, in_plane: str, solver: str) -> dict:
+def sheared_sheet(target: int, in_plane: str):
+    """The sheared sheet with about ``target`` unknowns: (mesh, model, free dofs, x with
+    the boundary values at load factor 0.01, the wrinkling onset)."""
     n = cells_for(target, in_plane)
-    t0 = time.perf_counter()
     grid = np.linspace(0.0, SIDE, n + 1)
     mesh = MeshTri.init_tensor(grid, grid).with_defaults()
     material = Elastic(3500.0, 0.3, 0.01)
@@ -51,14 +52,20 @@ def one_size(target: int, in_plane: str, solver: str) -> dict:
     w0 = np.zeros((3, mesh.nvertices))
     w0[0, mesh.interior_nodes()] = 1e-4 * material.t * rng.uniform(-1, 1, mesh.interior_nodes().size)
     model = shell_model(mesh, material, in_plane, w0=w0)
-    setup = time.perf_counter() - t0
     fixed, values = model.constraints({"bottom": {"u": 0.0, "v": 0.0, "w": 0.0},
                                        "top": {"u": 1.0, "v": 0.2, "w": 0.0},
                                        "left": {"w": 0.0}, "right": {"w": 0.0}})
     free = np.setdiff1d(np.arange(model.ndofs), fixed)
-    solve = linear_solver(solver)
     x = model.zeros()
-    x[fixed] = 0.01 * values                # a small load factor: the wrinkling onset
+    x[fixed] = 0.01 * values
+    return mesh, model, free, x
+
+
+def one_size(target: int, in_plane: str, solver: str) -> dict:
+    t0 = time.perf_counter()
+    mesh, model, free, x = sheared_sheet(target, in_plane)
+    setup = time.perf_counter() - t0
+    solve = linear_solver(solver)
     for _ in range(2):                      # time the second iteration
         t1 = time.perf_counter()
         f, K = model.internal(x)

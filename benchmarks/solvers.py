@@ -1,28 +1,37 @@
-"""Sparse direct solvers on the pattern of a P1 x DKT shell tangent: scipy (SuperLU, LU
-and symmetric mode) against PARDISO (unsymmetric LU mtype 11, symmetric indefinite
-LDL^T mtype -2, Cholesky mtype 2), through skwrinkle's LinearSolver, from 50k to 500k
-unknowns.
+"""Sparse direct solvers on P1 x DKT shell tangents: scipy (SuperLU, LU and symmetric
+mode) against PARDISO (unsymmetric LU mtype 11, symmetric indefinite LDL^T mtype -2,
+Cholesky mtype 2), through skwrinkle's LinearSolver, from 50k to 500k unknowns.
 
-The matrix is an SPD surrogate with the shell's pattern (5 unknowns per vertex of a
-triangulated square, all coupled within an element) and a shell-like spread of scales:
+``--matrix tangent`` (default): the true tangent of the sheared sheet of
+``benchmarks/shell.py`` (500 x 500 mm, t = 10 um, E = 3500 MPa, w = 0 on the edges) at
+the homogeneous in-plane state of load factor 0.01 (u = 0.01 y/500, v = 0.002 y/500 mm),
+condensed to the free unknowns: membrane stiffness, DKT bending (t^2/h^2 ~ 4e-6 to
+4e-5 below it, h the element size) and the geometric stiffness of the shear, already
+past the first buckling load (so indefinite), as in a local model at the wrinkling
+onset. ``--matrix surrogate``: an SPD matrix with the same pattern and a milder spread
+of scales,
 
     A = K_P1 (x) B + s I,   B = Q diag(1, 1, 1e-2, 1e-3, 1e-4) Q^T,   s = 1e-8 max|A_ii|
 
-(K_P1 the P1 Laplacian on the interior vertices, as for a supported edge; Q a fixed
-random rotation). Per case: the first factorisation
-(symbolic analysis + numerical factorisation), one solve, and a second factorisation
-of a matrix with the same pattern and new values, with and without reusing the analysis
-(PARDISO phase 22 only; SuperLU always redoes its ordering). Each case runs in its own
-process so that the peak memory (VmHWM, reset after the matrix is built) is its own.
+(K_P1 the P1 Laplacian on the interior vertices; Q a fixed random rotation), which
+needs no shell assembly. Per case: the first factorisation (symbolic analysis +
+numerical factorisation), one solve and its relative residual, and a second
+factorisation of a matrix with the same pattern and new values, with and without
+reusing the analysis (PARDISO phase 22 only; SuperLU always redoes its ordering). Each
+case runs in its own process so that the peak memory (VmHWM, reset after the matrix is
+built) is its own.
 
-    python benchmarks/solvers.py [--sizes 50000 100000 ...] [--cases scipy-lu ...]
+    python benchmarks/solvers.py [--matrix tangent|surrogate] [--sizes 50000 ...]
+                                 [--cases scipy-lu ...]
 
-Prints a table and writes benchmarks/results/solvers.json. Needs pypardiso for the
-PARDISO cases (pip install 'skwrinkle[fast]'); they are left out without it.
+Prints a table and writes benchmarks/results/solvers.json (solvers_surrogate.json for
+the surrogate). Needs pypardiso for the PARDISO cases (pip install 'skwrinkle[fast]');
+they are left out without it.
 """
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import subprocess
@@ -72,11 +81,30 @@ def _memory_kb(field: str) -> int:
     return -1
 
 
-def run_case(case: str, unknowns: int) -> dict:
+def shell_tangent(unknowns: int) -> sp.csr_matrix:
+    """The sheared sheet's tangent with about ``unknowns`` unknowns, condensed to the
+    free ones (see the module docstring)."""
+    spec = importlib.util.spec_from_file_location("_shell_benchmark",
+                                                  Path(__file__).parent / "shell.py")
+    shell = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shell)
+    mesh, model, free, x = shell.sheared_sheet(unknowns, "P1")
+    y = mesh.p[1] / shell.SIDE
+    x[model.dofs.u], x[model.dofs.v] = 0.01 * y, 0.002 * y
+    _, K = model.internal(x)
+    A = sp.csr_matrix(K)[free][:, free]
+    A.sort_indices()
+    return A
+
+
+MATRICES = {"tangent": shell_tangent, "surrogate": shell_pattern_matrix}
+
+
+def run_case(case: str, unknowns: int, matrix: str = "tangent") -> dict:
     """One case in this process: times (s), memory (MB), residual."""
     from skwrinkle.solvers import LinearSolver
 
-    A = shell_pattern_matrix(unknowns)
+    A = MATRICES[matrix](unknowns)
     b = np.ones(A.shape[0])
     options = dict(CASES[case])
     name = options.pop("name")
@@ -97,7 +125,7 @@ def run_case(case: str, unknowns: int) -> dict:
     residual = float(np.linalg.norm(A @ x - b) / np.linalg.norm(b))
     peak = _memory_kb("VmHWM")
     del factorization
-    B = (A + sp.diags(0.01 * A.diagonal())).tocsr()      # same pattern, new values, SPD
+    B = (A + sp.diags(0.01 * A.diagonal())).tocsr()      # same pattern, new values
     for reuse in (True, False):
         refactor_solver = solver if reuse else LinearSolver(name, reuse_analysis=False, **options)
         if not reuse:
@@ -108,7 +136,8 @@ def run_case(case: str, unknowns: int) -> dict:
             refactor = time.perf_counter() - t0
         else:
             refactor_without_reuse = time.perf_counter() - t0
-    return {"case": case, "solver": solver.name, "unknowns": A.shape[0], "nnz": int(A.nnz),
+    return {"case": case, "matrix": matrix, "solver": solver.name, "unknowns": A.shape[0],
+            "nnz": int(A.nnz),
             "symmetric": bool(symmetric), "symmetry_check_s": check,
             "first_factorization_s": first, "analysis_s": stats.analysis_seconds,
             "solve_s": solve, "refactorization_reusing_analysis_s": refactor,
@@ -120,14 +149,17 @@ def run_case(case: str, unknowns: int) -> dict:
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--matrix", choices=list(MATRICES), default="tangent")
     parser.add_argument("--sizes", type=int, nargs="+", default=SIZES)
     parser.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
     parser.add_argument("--case", help=argparse.SUPPRESS)          # internal: one subprocess
-    parser.add_argument("--out", default=Path(__file__).parent / "results" / "solvers.json")
+    parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
     if args.case:
-        print(json.dumps(run_case(args.case, args.sizes[0])))
+        print(json.dumps(run_case(args.case, args.sizes[0], args.matrix)))
         return
+    args.out = args.out or Path(__file__).parent / "results" / (
+        "solvers.json" if args.matrix == "tangent" else f"solvers_{args.matrix}.json")
     from skwrinkle.io import provenance, save_json
     from skwrinkle.solvers import available_linear_solvers
 
@@ -140,7 +172,8 @@ def main(argv=None):
     for unknowns in args.sizes:
         for case in cases:
             out = subprocess.run([sys.executable, __file__, "--case", case, "--sizes",
-                                  str(unknowns)], capture_output=True, text=True)
+                                  str(unknowns), "--matrix", args.matrix],
+                                 capture_output=True, text=True)
             if out.returncode != 0:
                 print(f"{case:>16} {unknowns:9d} failed: {out.stderr.strip().splitlines()[-1]}")
                 rows.append({"case": case, "unknowns": unknowns, "failed": out.stderr[-2000:]})
@@ -152,8 +185,9 @@ def main(argv=None):
                   f"{r['refactorization_reusing_analysis_s']:8.2f} "
                   f"{r['refactorization_without_reuse_s']:8.2f} {r['peak_mb']:8.0f} "
                   f"{r['factorization_mb']:9.0f} {r['relative_residual']:9.1e}", flush=True)
-    save_json(args.out, {"benchmark": "sparse direct solvers on a P1 x DKT shell pattern "
-                                      "(SPD surrogate, 5 unknowns per vertex)",
+    what = {"tangent": "P1 x DKT shell tangents (sheared sheet at the wrinkling onset)",
+            "surrogate": "an SPD surrogate with the P1 x DKT shell pattern"}[args.matrix]
+    save_json(args.out, {"benchmark": f"sparse direct solvers on {what}", "matrix": args.matrix,
                          "cpus": os.cpu_count(), "provenance": provenance(), "rows": rows})
     print(f"wrote {args.out}")
 
