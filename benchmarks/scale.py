@@ -4,6 +4,7 @@ the 2-core machine).
 
     nice -n 10 python benchmarks/scale.py [--cases LM5-10um LM5-2um LM8-2um LM9-2um]
                                           [--solver auto] [--cache figures/_cache]
+                                          [--damping-factor C]
 
 Each case runs in a fresh process (so its peak memory is its own): the global analysis
 on GM1, the local model and the stabilised post-buckling solve with exactly the settings
@@ -44,10 +45,11 @@ def _problem(thickness):
     return CornerMembrane() if thickness == 0.01 else CornerMembrane.thin()
 
 
-def run_one(name: str, solver_name: str, cache: str, checkpoint: str | None, queue) -> None:
+def run_one(name: str, solver_name: str, cache: str, checkpoint: str | None, queue,
+            damping_factor: float | None = None) -> None:
     """Child process: one case, measured; puts a dict (or an error) on ``queue``."""
     try:
-        queue.put(_run_one(name, solver_name, cache, checkpoint))
+        queue.put(_run_one(name, solver_name, cache, checkpoint, damping_factor))
     except Exception as err:                                   # reported, not raised
         queue.put({"case": name, "error": f"{type(err).__name__}: {err}"})
 
@@ -65,9 +67,9 @@ def _helpers():
     return module
 
 
-def _run_one(name, solver_name, cache, checkpoint):
+def _run_one(name, solver_name, cache, checkpoint, damping_factor=None):
     from skwrinkle.globallocal import LocalOptions
-    from skwrinkle.solvers import LinearSolver, print_progress
+    from skwrinkle.solvers import LinearSolver, Stabilisation, print_progress
     from skwrinkle.studies import Case, _cache_file
 
     index, density, thickness = CASES[name]
@@ -83,7 +85,9 @@ def _run_one(name, solver_name, cache, checkpoint):
         ckpt = Path(checkpoint) / f"{name}.npz"
         ckpt.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt)
+    stabilisation = None if damping_factor is None else Stabilisation(damping_factor=damping_factor)
+    r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt,
+                              stabilisation=stabilisation)
     total = time.perf_counter() - t0
     summary = r.summary
     local = summary["local"]
@@ -92,6 +96,7 @@ def _run_one(name, solver_name, cache, checkpoint):
     return {
         "case": name, "mesh": f"GM1 x LM{index}", "density": density,
         "thickness_mm": thickness, "T1_N": case.problem.T1, "T2_N": case.problem.T2,
+        "damping_factor_given": damping_factor,
         "unknowns": counts["dofs"], "shell_elements": counts["shell_elements"],
         "nodes": counts["nodes"], "solver": solver.name,
         "wall_time_s": {"total": total, **summary["timings_s"]},
@@ -158,6 +163,9 @@ def main(argv=None):
     parser.add_argument("--checkpoint", type=Path, default=None,
                         help="folder for checkpoints of the load stepping")
     parser.add_argument("--out", type=Path, default=HERE / "results" / "scale.json")
+    parser.add_argument("--damping-factor", type=float, default=None,
+                        help="give the damping factor c instead of choosing it from the "
+                             "first increment (recorded with the result)")
     parser.add_argument("--note", action="append", default=[],
                         help="CASE=text: why a case was not run (kept in the JSON)")
     args = parser.parse_args(argv)
@@ -174,7 +182,7 @@ def main(argv=None):
         queue = ctx.Queue()
         proc = ctx.Process(target=run_one, args=(name, args.solver, str(args.cache),
                                                  str(args.checkpoint) if args.checkpoint else None,
-                                                 queue))
+                                                 queue, args.damping_factor))
         proc.start()
         row = queue.get()
         proc.join()

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import dataclasses
 import json
 from pathlib import Path
 
@@ -98,11 +99,14 @@ def add_common_options(parser, quick_help: str, full_help: str):
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
 
 
-def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None):
+def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
+               stabilisation=None):
     """:func:`skwrinkle.studies.run_case` (same solve, same cache file and format), with
     a progress table, a solver object and a checkpoint if wanted, and two fallbacks for
     failures of the default stabilised solve (both recorded in the summary, under
-    ``local.static_equilibrium``, ``local.stabilised`` and ``local.damping_fallback``):
+    ``local.static_equilibrium``, ``local.stabilised`` and ``local.damping_fallback``;
+    a ``stabilisation`` given replaces the default and is recorded under
+    ``local.stabilisation_given``):
 
     - the first, undamped increment fails (Newton does not converge even for a tiny
       increment, seen at T2 = 3 N) or the damping factor c cannot be chosen from it
@@ -135,7 +139,8 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None):
     solver = case.solver if solve is None else solve
     try:
         try:
-            result = solve_local(model, solve=solver, progress=progress, checkpoint=checkpoint)
+            result = solve_local(model, solve=solver, progress=progress, checkpoint=checkpoint,
+                                 stabilisation=stabilisation)
         except (ValueError, NonConvergenceError) as err:
             first = (("cannot choose the damping factor" in str(err)) if isinstance(err, ValueError)
                      else err.load_factor == 0)
@@ -160,6 +165,8 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None):
               f"c = {summary['local']['stabilised']['damping']:.3e}, undamped residual "
               f"{summary['local']['stabilised']['undamped_residual_N']:.2e} N", flush=True)
     summary["local"]["damping_fallback"] = fallback
+    summary["local"]["stabilisation_given"] = (None if stabilisation is None
+                                               else dataclasses.asdict(stabilisation))
     summary["library"] = LIBRARY
     t3 = time.perf_counter()
     summary["timings_s"] = {"global": t1 - t0, "local_build": t2 - t1, "local_solve": t3 - t2}
