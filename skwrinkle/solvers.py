@@ -511,6 +511,8 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
     x_n)` joins the residual and :math:`\mathrm{diag}(v)` the tangent.
     ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``."""
+    if not floor_rtol >= 0:
+        raise ValueError(f"floor_rtol must be a number >= 0, got {floor_rtol}")
     solve = _as_solver(solve)
     x = np.array(x, dtype=float)
     x[system.fixed] = lam * system.prescribed

@@ -289,6 +289,8 @@ def test_newton_accepts_a_residual_stagnating_at_its_floor_and_says_so():
     assert res.x[0] == pytest.approx(1.0, abs=1e-8)
     strict = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0, floor_rtol=1e-12)
     assert not strict.converged and "no convergence" in strict.reason
+    with pytest.raises(ValueError, match="floor_rtol"):
+        newton(system, np.zeros(1), 1.0, floor_rtol=-1.0)
 
 
 def test_newton_without_a_floor_converges_quadratically_with_no_note():
