@@ -70,11 +70,12 @@ def _helpers():
 def _run_one(name, solver_name, cache, checkpoint, damping_factor=None):
     from skwrinkle.globallocal import LocalOptions
     from skwrinkle.solvers import LinearSolver, Stabilisation, print_progress
-    from skwrinkle.studies import Case, _cache_file
+    from skwrinkle.studies import Case
 
     index, density, thickness = CASES[name]
     case = Case(_problem(thickness), LocalOptions(density=density), solver_name, label=f"LM{index}")
-    if _cache_file(case, Path(cache)).exists():
+    stabilisation = None if damping_factor is None else Stabilisation(damping_factor=damping_factor)
+    if _helpers().case_file(case, cache, stabilisation).exists():
         raise RuntimeError(f"{name} is already in the cache {cache}: nothing to time "
                            "(remove its case file to run it again)")
     load0 = os.getloadavg()
@@ -85,7 +86,6 @@ def _run_one(name, solver_name, cache, checkpoint, damping_factor=None):
         ckpt = Path(checkpoint) / f"{name}.npz"
         ckpt.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    stabilisation = None if damping_factor is None else Stabilisation(damping_factor=damping_factor)
     r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt,
                               stabilisation=stabilisation)
     total = time.perf_counter() - t0

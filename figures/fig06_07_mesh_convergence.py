@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import dataclasses
+import hashlib
 import json
 from pathlib import Path
 
@@ -99,14 +100,25 @@ def add_common_options(parser, quick_help: str, full_help: str):
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
 
 
+def case_file(case, cache=CACHE, stabilisation=None) -> Path:
+    """The cache file of ``case``: that of :mod:`skwrinkle.studies`, or with a
+    stabilisation given, a file of its own (the default case stays apart)."""
+    path = studies._cache_file(case, Path(cache))
+    if stabilisation is None:
+        return path
+    tag = hashlib.sha1(json.dumps(dataclasses.asdict(stabilisation), sort_keys=True)
+                       .encode()).hexdigest()[:8]
+    return path.with_name(f"{path.stem}-stabilisation-{tag}{path.suffix}")
+
+
 def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
                stabilisation=None):
     """:func:`skwrinkle.studies.run_case` (same solve, same cache file and format), with
     a progress table, a solver object and a checkpoint if wanted, and two fallbacks for
     failures of the default stabilised solve (both recorded in the summary, under
     ``local.static_equilibrium``, ``local.stabilised`` and ``local.damping_fallback``;
-    a ``stabilisation`` given replaces the default and is recorded under
-    ``local.stabilisation_given``):
+    a ``stabilisation`` given replaces the default, is recorded under
+    ``local.stabilisation_given`` and cached in a file of its own):
 
     - the first, undamped increment fails (Newton does not converge even for a tiny
       increment, seen at T2 = 3 N) or the damping factor c cannot be chosen from it
@@ -125,7 +137,7 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
     from skwrinkle.problems.corner import solve_global
     from skwrinkle.solvers import NonConvergenceError, Stabilisation
 
-    path = studies._cache_file(case, Path(cache))
+    path = case_file(case, cache, stabilisation)
     if path.exists():
         return studies._load(case, path)
     t0 = time.perf_counter()
