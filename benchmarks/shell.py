@@ -42,8 +42,8 @@ def cells_for(target: int, in_plane: str) -> int:
 
 
 def sheared_sheet(target: int, in_plane: str):
-    """The sheared sheet with about ``target`` unknowns: (mesh, model, free dofs, x with
-    the boundary values at load factor 0.01, the wrinkling onset)."""
+    """The sheared sheet with about ``target`` unknowns: (model, free dofs, x with the
+    boundary values at load factor 0.01, the wrinkling onset)."""
     n = cells_for(target, in_plane)
     grid = np.linspace(0.0, SIDE, n + 1)
     mesh = MeshTri.init_tensor(grid, grid).with_defaults()
@@ -58,13 +58,14 @@ def sheared_sheet(target: int, in_plane: str):
     free = np.setdiff1d(np.arange(model.ndofs), fixed)
     x = model.zeros()
     x[fixed] = 0.01 * values
-    return mesh, model, free, x
+    return model, free, x
 
 
 def one_size(target: int, in_plane: str, solver: str) -> dict:
     t0 = time.perf_counter()
-    mesh, model, free, x = sheared_sheet(target, in_plane)
+    model, free, x = sheared_sheet(target, in_plane)
     setup = time.perf_counter() - t0
+    mesh = model.mesh
     solve = linear_solver(solver)
     for _ in range(2):                      # time the second iteration
         t1 = time.perf_counter()

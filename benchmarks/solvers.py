@@ -88,8 +88,8 @@ def shell_tangent(unknowns: int) -> sp.csr_matrix:
                                                   Path(__file__).parent / "shell.py")
     shell = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(shell)
-    mesh, model, free, x = shell.sheared_sheet(unknowns, "P1")
-    y = mesh.p[1] / shell.SIDE
+    model, free, x = shell.sheared_sheet(unknowns, "P1")
+    y = model.mesh.p[1] / shell.SIDE
     x[model.dofs.u], x[model.dofs.v] = 0.01 * y, 0.002 * y
     _, K = model.internal(x)
     A = sp.csr_matrix(K)[free][:, free]

@@ -42,9 +42,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from skwrinkle import io  # noqa: E402
-from skwrinkle.globallocal import (EDGE_BAND, LocalOptions, ShellResult,  # noqa: E402
-                                   local_model)
-from skwrinkle.postprocess import interior_height  # noqa: E402
+from skwrinkle.globallocal import LocalOptions, ShellResult, local_model  # noqa: E402
 from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
 from skwrinkle.solvers import LinearSolver, Stabilisation, load_stepping, print_progress  # noqa: E402
 
@@ -68,14 +66,14 @@ def measure(model, path, index, seconds) -> dict:
     line = model.boundary.region.aa_line()
     result = ShellResult(model.parts, x, path, line,
                          shell.deflection_at(x[:shell.ndofs], line.points), seconds)
-    interior, near_edges = interior_height(shell.mesh, result.w, result.edge_facets, EDGE_BAND)
-    m = result.metrics()
-    system = model.system
+    summary = result.summary()          # interior: farther than EDGE_BAND from the edges
     return {"state": index, "damping": float(path.damping[index]),
-            "interior_max_height_um": interior * 1e3, "near_edges_max_height_um": near_edges * 1e3,
-            "AA_max_height_um": m.max_height * 1e3, "AA_wrinkle_count": m.count,
-            "undamped_residual_over_load": system.residual_norm(x)
-            / float(np.linalg.norm(system.external)),
+            "interior_max_height_um": summary["max_wrinkle_height_interior_um"],
+            "near_edges_max_height_um": summary["max_height_near_edges_um"],
+            "AA_max_height_um": summary["max_wrinkle_height_AA_um"],
+            "AA_wrinkle_count": summary["wrinkle_count_AA"],
+            "undamped_residual_over_load": model.system.residual_norm(x)
+            / float(np.linalg.norm(model.system.external)),
             "s": line.s, "w_line_um": result.w_line * 1e3}
 
 

@@ -502,10 +502,11 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
     reactions) or below ``atol``. Does not raise: the result says whether it converged.
 
-    Round-off floor: on large, stiff models (a steel pin beside a 2 um shell, 10^5-10^6
-    unknowns) the residual can stop falling above ``rtol`` times a small load. When it
-    has not halved in three iterations and is below ``floor_rtol`` times the force
-    scale, the state is accepted and ``reason`` says so.
+    Floor: on large, stiff models (a steel pin beside a 2 um shell, ~5e5 unknowns) the
+    residual was seen to stop falling just above ``rtol`` times a small load (the limit
+    of the arithmetic, of assembly or solve). When it has not halved in three
+    iterations and is below ``floor_rtol`` times the force scale, the state is accepted
+    and ``reason`` says so.
 
     With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof) and the state
     ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
@@ -536,12 +537,13 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         residuals.append(norm)
         if not np.isfinite(norm):
             return NewtonResult(x, False, residuals, "residual is not finite")
-        stagnated = (len(residuals) >= 4 and norm <= floor_rtol * scale
+        met = norm <= max(rtol * scale, atol)
+        stagnated = (not met and len(residuals) >= 4 and norm <= floor_rtol * scale
                      and min(residuals[-3:]) > 0.5 * residuals[-4])
-        if norm <= max(rtol * scale, atol) or stagnated:
+        if met or stagnated:
             negative = getattr(solve, "inertia", None) if len(residuals) > 1 else None
-            reason = (f"converged at the round-off floor ({norm / scale:.1e} of the force "
-                      f"scale, rtol {rtol:g})" if norm > max(rtol * scale, atol) else "")
+            reason = (f"converged where the residual stopped falling ({norm / scale:.1e} of "
+                      f"the force scale, rtol {rtol:g})" if stagnated else "")
             return NewtonResult(x, True, residuals, reason, internal_force=f,
                                 negative_pivots=negative)
         if len(residuals) > max_iter:

@@ -284,7 +284,7 @@ def test_newton_accepts_a_residual_stagnating_at_its_floor_and_says_so():
     residual has stopped halving, below floor_rtol, with the state at the solution."""
     system = noisy_spring(2e-9)
     res = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0)
-    assert res.converged and "round-off floor" in res.reason
+    assert res.converged and "residual stopped falling" in res.reason
     assert res.residuals[-1] == pytest.approx(4e-9, rel=0.01) and res.iterations < 12
     assert res.x[0] == pytest.approx(1.0, abs=1e-8)
     strict = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0, floor_rtol=1e-12)
