@@ -488,6 +488,7 @@ class NewtonResult:
     reason: str = ""
     internal_force: np.ndarray | None = None    # f_int(x) of the converged x
     negative_pivots: int | None = None          # of the last tangent factorised
+    stalled: int = 0                            # final iterations spent at the floor
 
     @property
     def iterations(self) -> int:
@@ -497,7 +498,8 @@ class NewtonResult:
 def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-8,
            atol: float = 1e-12, max_iter: int = 25, solve=None,
            viscosity: np.ndarray | None = None,
-           reference: np.ndarray | None = None, floor_rtol: float = 1e-6) -> NewtonResult:
+           reference: np.ndarray | None = None, floor_rtol: float = 1e-6,
+           min_iter: int = 0) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free dofs,
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
     reactions) or below ``atol``. Does not raise: the result says whether it converged.
@@ -511,7 +513,9 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof) and the state
     ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
     x_n)` joins the residual and :math:`\mathrm{diag}(v)` the tangent.
-    ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``."""
+    ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``.
+    ``min_iter``: updates made even when the residual already meets the tolerance (a
+    damped step from a state at rest on an unstable equilibrium must still be taken)."""
     if not floor_rtol >= 0:
         raise ValueError(f"floor_rtol must be a number >= 0, got {floor_rtol}")
     solve = _as_solver(solve)
@@ -537,7 +541,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         residuals.append(norm)
         if not np.isfinite(norm):
             return NewtonResult(x, False, residuals, "residual is not finite")
-        met = norm <= max(rtol * scale, atol)
+        met = norm <= max(rtol * scale, atol) and len(residuals) > min_iter
         stagnated = (not met and len(residuals) >= 4 and norm <= floor_rtol * scale
                      and min(residuals[-3:]) > 0.5 * residuals[-4])
         if met or stagnated:
@@ -545,7 +549,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             reason = (f"converged where the residual stopped falling ({norm / scale:.1e} of "
                       f"the force scale, rtol {rtol:g})" if stagnated else "")
             return NewtonResult(x, True, residuals, reason, internal_force=f,
-                                negative_pivots=negative)
+                                negative_pivots=negative, stalled=3 if stagnated else 0)
         if len(residuals) > max_iter:
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0]:
@@ -658,12 +662,24 @@ class Stabilisation:
       the increment is cut back. A snap-through dissipates the energy it releases
       whatever c is: there the ratio can exceed the tolerance, and the table says so.
     - Instabilities: an increment whose damped tangent :math:`K + (c/\Delta\tau)M^*` has
-      negative pivots is cut back (it would converge onto the unstable branch).
+      negative pivots is cut back (it would converge onto the unstable branch), unless
+      it is no longer than ``accept_indefinite_below``; then it is accepted and flagged
+      (0, the default: always cut back, down to ``min_increment``; ``math.inf``: never,
+      as ABAQUS does). Where instabilities follow one another without end (a thin sheet
+      wrinkling ever finer) the strict rule holds the increments at the growth time
+      :math:`c/\mu` of the fastest mode; accepted lags are left to the settle stage and
+      the stability check of the final state.
     - Settle: at the final load, stabilised steps in pseudo time (at most
       ``max_settle_steps``) while the undamped tangent has negative pivots and the
       state still moves, so a state that lags behind an instability reaches the
-      stable branch; an exact unstable equilibrium (a perfect structure) does not move
-      and is left to the stability check.
+      stable branch. An unstable equilibrium (a perfect structure, or a state that
+      accepted increments carried onto an unstable branch) does not move: it is left
+      to the stability check, or, with ``saddle_kick`` :math:`\kappa > 0`, pushed off
+      by a seeded random :math:`\delta x` with
+      :math:`\|\delta x\|_{M^*} = \kappa\|x\|_{M^*}` (``saddle_kick_seed``) and
+      settled again. Settling also goes on while the undamped residual (the viscous
+      force) exceeds ``settle_tolerance`` of the force scale, so that the release
+      starts near the equilibrium it releases to.
     - Release: then ``release_steps`` steps with :math:`c \cdot`
       ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium; if
       that fails, a gradual release (c halved, :math:`\Delta\tau` doubled per step,
@@ -679,12 +695,21 @@ class Stabilisation:
     max_settle_steps: int = 100
     release_steps: int = 3
     release_factor: float = 0.1
+    accept_indefinite_below: float = 0.0
+    saddle_kick: float = 0.0
+    saddle_kick_seed: int = 0
+    settle_tolerance: float = 1e-3
 
     def __post_init__(self):
-        for name in ("dissipated_energy_fraction", "energy_tolerance"):
+        for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a number > 0, got {value}")
+        if not self.accept_indefinite_below >= 0:       # also refuses nan
+            raise ValueError(f"accept_indefinite_below must be a load increment >= 0 "
+                             f"(math.inf accepts all), got {self.accept_indefinite_below}")
+        if not (np.isfinite(self.saddle_kick) and 0 <= self.saddle_kick < 1):
+            raise ValueError(f"saddle_kick must lie in [0, 1) (0: no kick), got {self.saddle_kick}")
         if self.damping_factor is not None and not (np.isfinite(self.damping_factor)
                                                     and self.damping_factor > 0):
             raise ValueError(f"damping_factor must be None (automatic) or > 0, "
@@ -864,7 +889,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     r"""Step the load factor from 0 to ``target`` with Newton at each step.
 
     The increment grows by 1.5 after a step that needed at most ``easy_iterations``
-    iterations and is quartered after a failure; below ``min_increment`` the run stops
+    iterations (not counting those spent at Newton's floor, see :func:`newton`) and is quartered after a failure; below ``min_increment`` the run stops
     with :class:`NonConvergenceError` carrying the last converged state.
 
     ``stabilisation`` (a :class:`Stabilisation`; needs ``system.mass``) adds the
@@ -993,13 +1018,14 @@ class _Run:
         self.save()
         raise NonConvergenceError(message, self.state.x, self.state.lam, self.state.rows)
 
-    def attempt(self, lam, c, dtau):
-        """Newton from the state to load factor lam with damping c over pseudo time dtau."""
+    def attempt(self, lam, c, dtau, min_iter=0):
+        """Newton from the state to load factor lam with damping c over pseudo time dtau
+        (at least ``min_iter`` updates)."""
         viscosity = None if c == 0 else (c / dtau) * self.mass
         t0 = time.perf_counter()
         res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                      max_iter=self.settings["max_iter"], solve=self.solve,
-                     viscosity=viscosity, reference=self.state.x)
+                     viscosity=viscosity, reference=self.state.x, min_iter=min_iter)
         energies = (_energies(self.system, self.state, res.x, res.internal_force, lam, viscosity)
                     if res.converged else (np.nan,) * 3)
         return res, energies, time.perf_counter() - t0
@@ -1038,8 +1064,9 @@ class _Run:
             # the first, undamped increment must stay below the first instability too:
             # the damping factor is calibrated on it
             first = stab is not None and not state.damping_chosen
+            accepted_lag = c > 0 and dlam <= stab.accept_indefinite_below
             too_long = (res.converged and (c > 0 or first) and bool(res.negative_pivots)
-                        and 0.25 * dlam >= s["min_increment"])
+                        and 0.25 * dlam >= s["min_increment"] and not accepted_lag)
             if first and too_long and past_instability is None:
                 past_instability = (res, energies, dlam)
             if first and not res.converged and past_instability is not None:
@@ -1054,8 +1081,10 @@ class _Run:
                             "past the instability, redone damped")
                 continue
             if not res.converged or too_long:
-                if fallback is not None and not too_long:
-                    self.record(lam, dlam, res, c, seconds, False, "failed with lower c")
+                if fallback is not None:
+                    self.record(lam, dlam, res, c, seconds, False,
+                                "damped tangent indefinite with lower c" if too_long
+                                else "failed with lower c")
                     res, energies, c = fallback
                     state.damping, note = c, "ratio over tolerance"
                     self.record(lam, dlam, res, c, 0.0, True, note + " (earlier attempt)",
@@ -1091,12 +1120,14 @@ class _Run:
                     if over:
                         note = "ratio over tolerance"
                 if c > 0 and res.negative_pivots:
-                    note = (note + "; " if note else "") + "lags the instability"
+                    note = (note + "; " if note else "") + (
+                        "damped tangent indefinite, accepted" if accepted_lag
+                        else "lags the instability")
                 self.record(lam, dlam, res, c, seconds, True, note, energies)
             self.accept(res, lam, c, energies)
             state.last_dtau, state.accepted = dlam, state.accepted + 1
             state.dlam = (min(1.5 * dlam, s["max_increment"])
-                          if res.iterations <= s["easy_iterations"] else dlam)
+                          if res.iterations - res.stalled <= s["easy_iterations"] else dlam)
             reductions = increases = 0
             fallback = None
             if state.accepted % checkpoint_every == 0:
@@ -1104,16 +1135,22 @@ class _Run:
 
     def settle(self):
         r"""At the final load, go on in pseudo time with the damping until the state
-        leaves any unstable equilibrium it lags behind: while the undamped tangent has
-        negative pivots and the state still moves, take stabilised steps (doubling
-        :math:`\Delta\tau`, quartered when the damped tangent turns indefinite). Skipped
-        when the solver reports no inertia."""
+        leaves any unstable equilibrium it lags behind and comes near a static one: while
+        the undamped tangent has negative pivots and the state still moves, or the
+        undamped residual is over ``settle_tolerance`` of the force scale, take stabilised
+        steps (doubling :math:`\Delta\tau`, quartered when the damped tangent turns
+        indefinite); a state that no longer moves gets the saddle kick, if one is set.
+        Skipped when the solver reports no inertia."""
         state, stab = self.state, self.stabilisation
         lam, c, dtau = state.lam, state.damping, state.last_dtau
+        rng = np.random.default_rng(stab.saddle_kick_seed)
         for _ in range(stab.max_settle_steps):
-            if not self._undamped_negative_pivots():
+            negative, residual = self._undamped(lam)
+            if negative is None or (negative == 0 and residual <= stab.settle_tolerance):
                 return
-            res, energies, seconds = self.attempt(lam, c, dtau)
+            if stab.saddle_kick > 0 and negative and residual <= 10 * self.settings["rtol"]:
+                self._kick(rng, lam, c)           # at rest on an unstable equilibrium
+            res, energies, seconds = self.attempt(lam, c, dtau, min_iter=1)
             if not res.converged or res.negative_pivots:
                 self.record(lam, 0.0, res, c, seconds, False, f"settle: dtau {dtau:.3e} too long")
                 dtau *= 0.25
@@ -1127,20 +1164,42 @@ class _Run:
                 note += "; ratio over tolerance"
             self.record(lam, 0.0, res, c, seconds, True, note, energies)
             self.accept(res, lam, c, energies)
-            if motion <= 1e-26 * size:          # nothing grows: an exact equilibrium
-                return
+            if motion <= 1e-26 * size and stab.saddle_kick == 0:
+                return                          # nothing grows: an exact equilibrium
             dtau *= 2.0
 
-    def _undamped_negative_pivots(self) -> int | None:
-        """Negative pivots of the undamped tangent on the free dofs (None if unknown)."""
+    def _kick(self, rng, lam, c):
+        """Push the state off the unstable equilibrium it rests on: a random motion of
+        the free dofs that carry mass, of M*-norm ``saddle_kick`` times the state's."""
+        state, system, mass = self.state, self.system, self.mass
+        z = np.zeros(system.ndofs)
+        moving = system.free[mass[system.free] > 0]
+        z[moving] = rng.standard_normal(moving.size)
+        size = float(mass @ state.x**2)
+        z *= self.stabilisation.saddle_kick * np.sqrt((size if size > 0 else 1.0) / (mass @ z**2))
+        state.x = state.x + z
+        state.f = np.asarray(system.internal(state.x)[0], dtype=float)
+        kicked = NewtonResult(state.x, True, [], negative_pivots=None)
+        self.record(lam, 0.0, kicked, c, 0.0, True,
+                    f"settle: kicked off an unstable equilibrium (saddle_kick "
+                    f"{self.stabilisation.saddle_kick:g})", iterations=0)
+
+    def _undamped(self, lam) -> tuple[int | None, float]:
+        """Negative pivots of the undamped tangent on the free dofs (None if unknown) and
+        the undamped residual relative to the force scale (load and reactions)."""
+        system = self.system
+        f, K = system.internal(self.state.x)
+        r = np.asarray(f, dtype=float) - lam * system.external
+        scale = max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]))
+        norm = float(np.linalg.norm(r[system.free]))
+        residual = norm / scale if scale > 0 else (0.0 if norm == 0 else np.inf)
         if not isinstance(self.solve, LinearSolver):
-            return None
-        _, K = self.system.internal(self.state.x)
-        free = self.system.free
+            return None, residual
+        free = system.free
         try:
-            return self.solve.factorize(sp.csr_matrix(K)[free][:, free]).negative_pivots
+            return self.solve.factorize(sp.csr_matrix(K)[free][:, free]).negative_pivots, residual
         except np.linalg.LinAlgError:
-            return None
+            return None, residual
 
     def release(self):
         r"""Release the damping at the final load: :math:`c\,r^k` for k = 1..release_steps,

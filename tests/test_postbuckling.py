@@ -231,6 +231,25 @@ def test_stabilisation_energy_stays_under_its_tolerance(imperfect):
     assert not any("ratio over tolerance" in row.note for row in path.table)
 
 
+def test_accepting_indefinite_increments_reaches_the_same_buckled_state(imperfect):
+    """ABAQUS's way (no cut back for an indefinite damped tangent): the long increments
+    carry the plate past buckling on its flat, unstable branch; the settle stage lets the
+    mode grow at the final load and the plate ends in the state the cut-back run
+    follows to (1e-5 of the deflection), with fewer loading increments."""
+    plate, strict = imperfect
+    path = load_stepping(plate.system, stabilisation=Stabilisation(accept_indefinite_below=np.inf),
+                         solve=LinearSolver("scipy"), **STEPPING)
+    notes = [row.note for row in path.table]
+    assert any("damped tangent indefinite, accepted" in n for n in notes)
+    assert not any(n == "cut back: damped tangent indefinite" for n in notes)
+    assert any(n.startswith("cut back: damped tangent indefinite") for n in
+               [row.note for row in strict.table])
+    loading = [r for r in path.table if r.increment > 0]
+    assert len(loading) < len([r for r in strict.table if r.increment > 0])
+    assert path.stable and path.table[-1].note == "static"
+    assert relative_difference(plate, strict.x, path.x) < 1e-5
+
+
 # ---------------------------------------------------------------------------- the flat trap
 
 def test_perfect_plate_past_buckling_is_reported_unstable():

@@ -244,6 +244,12 @@ def test_bad_inputs_get_errors_naming_the_parameter():
         Stabilisation(dissipated_energy_fraction=0.0)
     with pytest.raises(ValueError, match="release_factor must lie in \\(0, 1\\)"):
         Stabilisation(release_factor=1.5)
+    with pytest.raises(ValueError, match="accept_indefinite_below must be a load increment >= 0"):
+        Stabilisation(accept_indefinite_below=float("nan"))
+    with pytest.raises(ValueError, match="saddle_kick must lie in \\[0, 1\\)"):
+        Stabilisation(saddle_kick=-1e-3)
+    with pytest.raises(ValueError, match="settle_tolerance must be a number > 0"):
+        Stabilisation(settle_tolerance=0.0)
     with pytest.raises(ValueError, match="rtol must be a number > 0"):
         load_stepping(system, rtol=-1e-8)
     with pytest.raises(ValueError, match="linear solver 'mumps' is not known"):
@@ -286,7 +292,7 @@ def test_newton_accepts_a_residual_stagnating_at_its_floor_and_says_so():
     res = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0)
     assert res.converged and "residual stopped falling" in res.reason
     assert res.residuals[-1] == pytest.approx(4e-9, rel=0.01) and res.iterations < 12
-    assert res.x[0] == pytest.approx(1.0, abs=1e-8)
+    assert res.x[0] == pytest.approx(1.0, abs=1e-8) and res.stalled == 3
     strict = newton(system, np.zeros(1), 1.0, rtol=1e-10, atol=0.0, floor_rtol=1e-12)
     assert not strict.converged and "no convergence" in strict.reason
     with pytest.raises(ValueError, match="floor_rtol"):
@@ -296,6 +302,7 @@ def test_newton_accepts_a_residual_stagnating_at_its_floor_and_says_so():
 def test_newton_without_a_floor_converges_quadratically_with_no_note():
     res = newton(noisy_spring(0.0), np.zeros(1), 1.0, rtol=1e-12, atol=0.0)
     assert res.converged and res.reason == "" and res.x[0] == pytest.approx(1.0, rel=1e-12)
+    assert res.stalled == 0
     r = np.array(res.residuals)
     assert np.all(r[-2:] <= 10 * r[-3:-1] ** 2)      # quadratic: r_{k+1} <= C r_k^2
 
@@ -388,8 +395,8 @@ def test_no_stable_first_increment_takes_c_from_the_one_past_the_instability(mon
     column, P, system = column_system(phi0=1e-4, phi=0.4)
     attempt = solvers._Run.attempt
 
-    def undamped_short_attempts_fail(self, lam, c, dtau):
-        res, energies, seconds = attempt(self, lam, c, dtau)
+    def undamped_short_attempts_fail(self, lam, c, dtau, **options):
+        res, energies, seconds = attempt(self, lam, c, dtau, **options)
         if not self.state.damping_chosen and dtau < 1.0:
             res, energies = dataclasses.replace(res, converged=False), (np.nan,) * 3
         return res, energies, seconds
@@ -404,6 +411,62 @@ def test_no_stable_first_increment_takes_c_from_the_one_past_the_instability(mon
     assert c > 0 and accepted[0].damping == pytest.approx(c, rel=1e-3)   # redone damped
     phi, _ = column.angle_and_length(path.x)
     assert phi == pytest.approx(0.4, abs=1e-8) and path.stable
+
+
+def test_accepted_indefinite_increments_skip_the_path_but_end_in_a_stable_state():
+    """With c small (1e-4) the damped tangent turns indefinite as the column passes its
+    buckling load. Cut back (the default), the run follows the imperfection onto the
+    buckled branch it favours (phi > 0); accepted (ABAQUS's way), the long increments
+    jump past the bifurcation on the unstable near-straight branch and the settle
+    stage leaves it for the mirror state, a stable equilibrium just as exact."""
+    runs = {}
+    for accept in (0.0, 0.05, np.inf):
+        column, P, system = column_system(phi0=1e-4, phi=0.5)
+        stab = Stabilisation(damping_factor=1e-4, accept_indefinite_below=accept)
+        runs[accept] = path = load_stepping(system, stabilisation=stab, **STEPPING)
+        phi, length = column.angle_and_length(path.x)
+        assert path.stable and system.residual_norm(path.x) <= 1e-10 * P
+        moment = column.k * (phi - column.phi0)                          # an equilibrium
+        assert moment == pytest.approx(P * length * np.sin(phi), rel=1e-9)
+        assert length == pytest.approx(column.length_at(phi, P), rel=1e-12)
+        notes = [r.note for r in path.table]
+        cut = [r.increment for r in path.table if r.note == "cut back: damped tangent indefinite"]
+        taken = [r.increment for r in path.table if "damped tangent indefinite, accepted" in r.note]
+        assert all(dlam > accept for dlam in cut) and all(dlam <= accept for dlam in taken)
+        if accept == 0.0:
+            assert phi == pytest.approx(0.5, abs=1e-8) and cut and not taken
+        if accept == np.inf:
+            assert phi < -0.4 and taken and not cut
+            assert any(n.startswith("settle") for n in notes)
+
+
+def test_settling_to_near_the_static_state_lets_the_damping_be_released():
+    """c = 1e-3: the damped tangent stays positive definite, the column lags behind
+    its buckled state. Settling only until the undamped tangent is positive definite
+    (settle_tolerance huge, the former rule) leaves it half way (phi ~ 0.3 of 0.5) and
+    plain Newton from there diverges; settling until the viscous force is 1e-3 of the
+    load releases to the buckled state."""
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    with pytest.raises(NonConvergenceError, match="could not release the damping") as err:
+        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3,
+                                                          settle_tolerance=1e9), **STEPPING)
+    assert 0.2 < column.angle_and_length(err.value.x)[0] < 0.45
+    path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3), **STEPPING)
+    assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8) and path.stable
+    assert path.table[-1].note == "static"
+
+
+def test_saddle_kick_takes_a_perfect_column_off_its_unstable_equilibrium():
+    column, P, system = column_system(phi0=0.0, phi=0.5)
+    kicked = [load_stepping(system, stabilisation=Stabilisation(saddle_kick=1e-6,
+                                                                saddle_kick_seed=seed),
+                            **STEPPING) for seed in (0, 0, 1)]
+    for path in kicked:
+        phi, _ = column.angle_and_length(path.x)
+        assert abs(phi) == pytest.approx(0.5, abs=1e-8) and path.stable
+        assert any("kicked off an unstable equilibrium" in r.note for r in path.table)
+    assert np.array_equal(kicked[0].x, kicked[1].x)                  # seeded
+    assert numbers(kicked[0].table) == numbers(kicked[1].table)
 
 
 def test_energy_bookkeeping_balances_on_a_smooth_path():
