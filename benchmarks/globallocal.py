@@ -3,6 +3,7 @@ and peak memory of GM1 + LMd and of CMd at equal mesh density d.
 
     python benchmarks/globallocal.py [--densities 2 3] [--full] [--local-only 5] [--merge]
                                      [--solver auto] [--estimate 5] [--cache DIR | --no-cache]
+                                     [--stabilisation NAME=VALUE ...]
 
 Each case runs in its own process so that its peak memory (ru_maxrss) is its own. The
 solved cases go into the cache of figures/fig04_05_global_local_vs_conventional.py, so
@@ -36,12 +37,15 @@ def figure_module():
     return module
 
 
-def run_case(kind: str, density: int, solver: str, cache: Path | None) -> dict:
+def run_case(kind: str, density: int, solver: str, cache: Path | None,
+             stabilisation: list[str] = ()) -> dict:
     """Solve one case in a child process; its numbers (with its own peak memory)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "numbers.json"
         command = [sys.executable, __file__, "--case", kind, "--density", str(density),
                    "--solver", solver, "--numbers", str(out)]
+        if stabilisation:
+            command += ["--stabilisation", *stabilisation]
         if cache is not None:
             command += ["--cache", str(cache)]
         t0 = time.perf_counter()
@@ -52,10 +56,12 @@ def run_case(kind: str, density: int, solver: str, cache: Path | None) -> dict:
     return numbers
 
 
-def child(kind: str, density: int, solver: str, cache: str | None, numbers_path: str):
+def child(kind: str, density: int, solver: str, cache: str | None, numbers_path: str,
+          stabilisation: list[str] = ()):
     """Inside the child: solve, cache, write the numbers."""
     fig = figure_module()
-    settings = fig.case_settings(kind, density, fig.paper_problem())
+    settings = fig.case_settings(kind, density, fig.paper_problem(),
+                                 stabilisation=fig.stabilisation_options(stabilisation))
     numbers, arrays = fig.solve_case(settings, solver)
     if cache is not None:
         fig.save_case(fig.cache_path(Path(cache), settings), numbers, arrays)
@@ -77,7 +83,8 @@ def row_of(kind: str, numbers: dict) -> dict:
            "memory_at_start_mb": numbers["memory_at_start_mb"],
            "stable": numbers["stable"], "max_height_AA_um": numbers["aa_metrics"]["max_height_um"],
            "linear_solver": numbers["linear_solver"],
-           "load_average_after": numbers.get("load_average_after")}
+           "load_average_after": numbers.get("load_average_after"),
+           "stabilisation_given": numbers["settings"].get("stabilisation")}
     if kind == "local":
         g = numbers["global"]
         row.update({"global_unknowns": g["dofs"], "global_elements": g["membrane_elements"],
@@ -150,6 +157,9 @@ def main(argv=None):
                         help="the figure's cache folder to fill")
     parser.add_argument("--no-cache", action="store_true", help="do not write the cache")
     parser.add_argument("--out", type=Path, default=HERE / "results" / "globallocal.json")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="Stabilisation options replacing the defaults, e.g. "
+                             "accept_indefinite_below=inf saddle_kick=1e-4 (cached apart)")
     parser.add_argument("--case", choices=("local", "conventional"), help=argparse.SUPPRESS)
     parser.add_argument("--density", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--numbers", help=argparse.SUPPRESS)
@@ -157,7 +167,7 @@ def main(argv=None):
     cache = None if args.no_cache else args.cache
     if args.case:
         child(args.case, args.density, args.solver, None if cache is None else str(cache),
-              args.numbers)
+              args.numbers, args.stabilisation)
         return
 
     densities = sorted(set(args.densities + ([5] if args.full else [])))
@@ -168,7 +178,7 @@ def main(argv=None):
           f"{'peak MB':>8} {'max|w| AA µm':>13}", flush=True)
     rows = []
     for d, kind in sorted(cases):
-        row = row_of(kind, run_case(kind, d, args.solver, cache))
+        row = row_of(kind, run_case(kind, d, args.solver, cache, args.stabilisation))
         rows.append(row)
         extra = (f"  (+ GM1: {row['global_unknowns']} unknowns, "
                  f"{row['global_newton_iterations']} iterations, "

@@ -19,6 +19,7 @@ the same cache.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import resource
@@ -37,7 +38,7 @@ from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model
                                    solve_conventional, solve_local)
 from skwrinkle.postprocess import wrinkle_metrics  # noqa: E402
 from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
-from skwrinkle.solvers import linear_solver, print_progress  # noqa: E402
+from skwrinkle.solvers import Stabilisation, linear_solver, print_progress  # noqa: E402
 
 HERE = Path(__file__).parent
 CACHE_NAME = "cache_fig04_05"
@@ -56,13 +57,31 @@ def paper_problem() -> CornerMembrane:
 
 
 def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection: float = 1e-4,
-                  seed: int = 0, lbc: str = "LBC1") -> dict:
-    """Everything a solved case depends on (the cache key is its hash)."""
+                  seed: int = 0, lbc: str = "LBC1", stabilisation: dict | None = None) -> dict:
+    """Everything a solved case depends on (the cache key is its hash).
+    ``stabilisation``: keyword arguments of a Stabilisation replacing the default (kept
+    in the settings only when given, so the default cases keep their keys)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is not known: choose one of {KINDS}")
-    return {"format": CACHE_FORMAT, "kind": kind, "density": int(density),
-            "problem": problem.as_dict(), "imperfection": imperfection, "seed": seed,
-            "lbc": lbc, "corner": 3}
+    settings = {"format": CACHE_FORMAT, "kind": kind, "density": int(density),
+                "problem": problem.as_dict(), "imperfection": imperfection, "seed": seed,
+                "lbc": lbc, "corner": 3}
+    if stabilisation:
+        settings["stabilisation"] = dataclasses.asdict(Stabilisation(**stabilisation))
+    return settings
+
+
+def stabilisation_options(items: list[str]) -> dict:
+    """NAME=VALUE pairs (numbers; inf allowed) as Stabilisation keyword arguments."""
+    options = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"--stabilisation takes NAME=VALUE pairs, got {item!r}")
+        number = float(value)
+        options[name] = int(number) if name.endswith(("_seed", "_steps", "_reductions",
+                                                      "_increases")) else number
+    return options
 
 
 def cache_path(cache_dir: Path, settings: dict) -> Path:
@@ -90,6 +109,8 @@ def solve_case(settings: dict, solver: str = "auto", progress=None) -> tuple[dic
     model takes its AA' line and region from the same local region). The local wall
     time includes the global analysis; the conventional one does not."""
     problem = CornerMembrane(**settings["problem"])
+    stabilisation = (Stabilisation(**settings["stabilisation"]) if "stabilisation" in settings
+                     else None)
     solve = linear_solver(solver)
     memory_start = peak_memory_mb()
     t0 = time.perf_counter()
@@ -108,14 +129,15 @@ def solve_case(settings: dict, solver: str = "auto", progress=None) -> tuple[dic
         model = local_model(global_result, options)
         numbers["gamma_segments"] = [list(s) for s in model.boundary.segments]
         t2 = time.perf_counter()
-        result = solve_local(model, solve=solve, progress=progress)
+        result = solve_local(model, solve=solve, progress=progress, stabilisation=stabilisation)
         system = model.system
     else:
         t1 = time.perf_counter()               # the conventional model needs no global run
         model = conventional_model(problem, settings["density"], settings["imperfection"],
                                    settings["seed"])
         t2 = time.perf_counter()
-        result = solve_conventional(model, line, solve=solve, progress=progress)
+        result = solve_conventional(model, line, solve=solve, progress=progress,
+                                    stabilisation=stabilisation)
         system = model.system
     t3 = time.perf_counter()
     metrics = result.metrics()
@@ -362,7 +384,17 @@ def main(argv=None):
                         help=f"cache folder of solved cases (default: <out>/{CACHE_NAME})")
     parser.add_argument("--refresh", action="store_true", help="re-solve cached cases")
     parser.add_argument("--quiet", action="store_true", help="no progress table")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="Stabilisation options replacing the defaults for every case, e.g. "
+                             "accept_indefinite_below=inf; cached apart, and the outputs get "
+                             "the suffix -stabilisation-<hash>")
     args = parser.parse_args(argv)
+    options = stabilisation_options(args.stabilisation)
+    suffix = ""
+    if options:
+        given = case_settings("local", 1, paper_problem(), stabilisation=options)["stabilisation"]
+        suffix = "-stabilisation-" + hashlib.sha1(json.dumps(given, sort_keys=True)
+                                                  .encode()).hexdigest()[:8]
     densities = [1, 2] if args.quick else sorted(set(args.densities + ([5] if args.full else [])))
     problem = paper_problem()
     cache_dir = args.out / CACHE_NAME if args.cache is None else args.cache
@@ -371,7 +403,7 @@ def main(argv=None):
     for d in densities:
         cases = []
         for kind in KINDS:
-            settings = case_settings(kind, d, problem)
+            settings = case_settings(kind, d, problem, stabilisation=options)
             cached = cache_path(cache_dir, settings).exists() and not args.refresh
             print(f"{'LM' if kind == 'local' else 'CM'}{d}: "
                   f"{'from ' + str(cache_path(cache_dir, settings)) if cached else 'solving'}",
@@ -392,12 +424,12 @@ def main(argv=None):
               f"{c['wall_time_s']['conventional']:.0f} s",
               flush=True)
         written.append(plotting.save_figure(fig04(d, local, conventional, problem),
-                                            args.out / f"fig04_d{d}.png"))
+                                            args.out / f"fig04_d{d}{suffix}.png"))
         written.append(plotting.save_figure(fig05(d, local, conventional, comparison),
-                                            args.out / f"fig05_d{d}.png"))
+                                            args.out / f"fig05_d{d}{suffix}.png"))
         written.append(plotting.save_figure(fig05_edges(d, local, conventional, problem),
-                                            args.out / f"fig05_edges_d{d}.png"))
-    written.append(str(io.save_json(args.out / "fig04_05.json", {
+                                            args.out / f"fig05_edges_d{d}{suffix}.png"))
+    written.append(str(io.save_json(args.out / f"fig04_05{suffix}.json", {
         "figure": "Woo & Jenkins 2006 Figs. 4-5: global/local vs conventional at equal density",
         "paper_difference_percent": PAPER_DIFFERENCE_PERCENT, "problem": problem.as_dict(),
         "lbc": "LBC1", "imperfection_fraction_of_t": 1e-4, "seed": 0, "pairs": pairs,
