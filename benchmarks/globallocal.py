@@ -3,7 +3,7 @@ and peak memory of GM1 + LMd and of CMd at equal mesh density d.
 
     python benchmarks/globallocal.py [--densities 2 3] [--full] [--local-only 5] [--merge]
                                      [--solver auto] [--estimate 5] [--cache DIR | --no-cache]
-                                     [--stabilisation NAME=VALUE ...]
+                                     [--stabilisation NAME=VALUE ...] [--checkpoint]
 
 Each case runs in its own process so that its peak memory (ru_maxrss) is its own. The
 solved cases go into the cache of figures/fig04_05_global_local_vs_conventional.py, so
@@ -38,7 +38,7 @@ def figure_module():
 
 
 def run_case(kind: str, density: int, solver: str, cache: Path | None,
-             stabilisation: list[str] = ()) -> dict:
+             stabilisation: list[str] = (), checkpoint: bool = False) -> dict:
     """Solve one case in a child process; its numbers (with its own peak memory)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "numbers.json"
@@ -46,6 +46,8 @@ def run_case(kind: str, density: int, solver: str, cache: Path | None,
                    "--solver", solver, "--numbers", str(out)]
         if stabilisation:
             command += ["--stabilisation", *stabilisation]
+        if checkpoint:
+            command += ["--checkpoint"]
         if cache is not None:
             command += ["--cache", str(cache)]
         t0 = time.perf_counter()
@@ -57,12 +59,17 @@ def run_case(kind: str, density: int, solver: str, cache: Path | None,
 
 
 def child(kind: str, density: int, solver: str, cache: str | None, numbers_path: str,
-          stabilisation: list[str] = ()):
+          stabilisation: list[str] = (), checkpoint: bool = False):
     """Inside the child: solve, cache, write the numbers."""
     fig = figure_module()
     settings = fig.case_settings(kind, density, fig.paper_problem(),
                                  stabilisation=fig.stabilisation_options(stabilisation))
-    numbers, arrays = fig.solve_case(settings, solver)
+    ckpt = None
+    if checkpoint:
+        if cache is None:
+            raise SystemExit("--checkpoint needs the cache folder (it writes beside the case)")
+        ckpt = fig.checkpoint_path(fig.cache_path(Path(cache), settings))
+    numbers, arrays = fig.solve_case(settings, solver, fig.print_progress, ckpt)
     if cache is not None:
         fig.save_case(fig.cache_path(Path(cache), settings), numbers, arrays)
     numbers["peak_memory_mb"] = fig.peak_memory_mb()
@@ -160,6 +167,9 @@ def main(argv=None):
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
                         help="Stabilisation options replacing the defaults, e.g. "
                              "accept_indefinite_below=inf saddle_kick=1e-4 (cached apart)")
+    parser.add_argument("--checkpoint", action="store_true",
+                        help="write a load-stepping checkpoint beside each case in the cache "
+                             "and resume from it if one is there")
     parser.add_argument("--case", choices=("local", "conventional"), help=argparse.SUPPRESS)
     parser.add_argument("--density", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--numbers", help=argparse.SUPPRESS)
@@ -167,7 +177,7 @@ def main(argv=None):
     cache = None if args.no_cache else args.cache
     if args.case:
         child(args.case, args.density, args.solver, None if cache is None else str(cache),
-              args.numbers, args.stabilisation)
+              args.numbers, args.stabilisation, args.checkpoint)
         return
 
     densities = sorted(set(args.densities + ([5] if args.full else [])))
@@ -178,7 +188,8 @@ def main(argv=None):
           f"{'peak MB':>8} {'max|w| AA µm':>13}", flush=True)
     rows = []
     for d, kind in sorted(cases):
-        row = row_of(kind, run_case(kind, d, args.solver, cache, args.stabilisation))
+        row = row_of(kind, run_case(kind, d, args.solver, cache, args.stabilisation,
+                                    args.checkpoint))
         rows.append(row)
         extra = (f"  (+ GM1: {row['global_unknowns']} unknowns, "
                  f"{row['global_newton_iterations']} iterations, "

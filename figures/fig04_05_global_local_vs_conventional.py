@@ -90,6 +90,11 @@ def cache_path(cache_dir: Path, settings: dict) -> Path:
     return Path(cache_dir) / f"{settings['kind']}_d{settings['density']}_{digest}.npz"
 
 
+def checkpoint_path(case_path: Path) -> Path:
+    """The load-stepping checkpoint of a case: <case>.checkpoint.npz."""
+    return case_path.with_name(case_path.stem + ".checkpoint.npz")
+
+
 def peak_memory_mb() -> float:
     """Peak resident memory of this process so far [MB] (Linux ru_maxrss is in kB)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -102,8 +107,11 @@ def _path_numbers(path) -> dict:
             "stabilisation_energy_ratio_max": float(np.nanmax(ratio)) if ratio.size else None}
 
 
-def solve_case(settings: dict, solver: str = "auto", progress=None) -> tuple[dict, dict]:
-    """Solve one case from scratch: (numbers, arrays) for the cache.
+def solve_case(settings: dict, solver: str = "auto", progress=None,
+               checkpoint: Path | None = None) -> tuple[dict, dict]:
+    """Solve one case: (numbers, arrays) for the cache. ``checkpoint``: a file the load
+    stepping writes as it goes; if it exists, the run resumes from it (a long CM5 run
+    can go on in a later session) and the solve time counts all sessions.
 
     Both kinds run the global analysis first (the local model needs it; the conventional
     model takes its AA' line and region from the same local region). The local wall
@@ -111,7 +119,10 @@ def solve_case(settings: dict, solver: str = "auto", progress=None) -> tuple[dic
     problem = CornerMembrane(**settings["problem"])
     stabilisation = (Stabilisation(**settings["stabilisation"]) if "stabilisation" in settings
                      else None)
-    solve = linear_solver(solver)
+    resume = checkpoint if checkpoint is not None and Path(checkpoint).exists() else None
+    stepping = dict(solve=None, progress=progress, stabilisation=stabilisation,
+                    checkpoint=checkpoint, resume=resume)
+    solve = stepping["solve"] = linear_solver(solver)
     memory_start = peak_memory_mb()
     t0 = time.perf_counter()
     global_result = solve_global(problem, max_iter=30, solve=solve)
@@ -129,17 +140,21 @@ def solve_case(settings: dict, solver: str = "auto", progress=None) -> tuple[dic
         model = local_model(global_result, options)
         numbers["gamma_segments"] = [list(s) for s in model.boundary.segments]
         t2 = time.perf_counter()
-        result = solve_local(model, solve=solve, progress=progress, stabilisation=stabilisation)
+        result = solve_local(model, **stepping)
         system = model.system
     else:
         t1 = time.perf_counter()               # the conventional model needs no global run
         model = conventional_model(problem, settings["density"], settings["imperfection"],
                                    settings["seed"])
         t2 = time.perf_counter()
-        result = solve_conventional(model, line, solve=solve, progress=progress,
-                                    stabilisation=stabilisation)
+        result = solve_conventional(model, line, **stepping)
         system = model.system
     t3 = time.perf_counter()
+    if resume is not None:                     # the load stepping's clock spans the sessions
+        setup, global_seconds = t2 - t1, t1 - t0
+        t2 = t3 - result.path.seconds
+        t1, t0 = t2 - setup, t2 - setup - global_seconds
+        numbers["resumed_from"] = str(resume)
     metrics = result.metrics()
     numbers.update({
         "counts": result.parts.counts(), "unknowns": int(result.parts.ndofs),
@@ -179,12 +194,14 @@ def load_case(path: Path) -> tuple[dict, dict]:
 
 
 def cached_case(settings: dict, cache_dir: Path, solver: str = "auto", progress=None,
-                refresh: bool = False) -> tuple[dict, dict]:
-    """The case from the cache, solved (and cached) if it is not there."""
+                refresh: bool = False, checkpoint: bool = False) -> tuple[dict, dict]:
+    """The case from the cache, solved (and cached) if it is not there; with
+    ``checkpoint``, the solve writes (and resumes from) <case>.checkpoint.npz beside it."""
     path = cache_path(cache_dir, settings)
     if path.exists() and not refresh:
         return load_case(path)
-    numbers, arrays = solve_case(settings, solver, progress)
+    numbers, arrays = solve_case(settings, solver, progress,
+                                 checkpoint_path(path) if checkpoint else None)
     save_case(path, numbers, arrays)
     return numbers, arrays
 

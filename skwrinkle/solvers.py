@@ -645,6 +645,10 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
 
 # ============================================================================ load stepping
 
+#: energy_extrapolation -> the power p of the first increment's pseudo time in c
+_EXTRAPOLATION = {"none": 0, "linear": 1, "quadratic": 2}
+
+
 @dataclass(frozen=True)
 class Stabilisation:
     r"""Viscous stabilisation in the manner of ABAQUS ``*STATIC, STABILIZE``.
@@ -654,6 +658,12 @@ class Stabilisation:
       increment's motion, the dissipated energy is ``dissipated_energy_fraction``
       :math:`\eta` of its strain energy:
       :math:`c = \eta\,\Delta E_1\,\Delta\tau_1 / (\Delta x_1^T M^* \Delta x_1)`.
+      For a linear first response that c is proportional to :math:`\Delta\tau_1` (a
+      cut-back first increment gives a smaller c). ``energy_extrapolation`` "linear"
+      or "quadratic" compares the dissipation instead with the strain energy
+      extrapolated over the whole step, :math:`\Delta E_1/\Delta\tau_1^p` with p = 1 or 2
+      (ABAQUS extrapolates; its manual does not say how), which multiplies c by
+      :math:`1/\Delta\tau_1^p`; "linear" makes c independent of :math:`\Delta\tau_1`.
     - Stabilisation energy :math:`E_s = \sum (c/\Delta\tau)\,\Delta x^T M^* \Delta x`.
       ``adaptive``: when :math:`E_s / E` exceeds ``energy_tolerance`` (ABAQUS ALLSDTOL)
       because of the last increment, the increment is redone with a smaller c (at most
@@ -699,6 +709,7 @@ class Stabilisation:
     saddle_kick: float = 0.0
     saddle_kick_seed: int = 0
     settle_tolerance: float = 1e-3
+    energy_extrapolation: str = "none"
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -708,6 +719,9 @@ class Stabilisation:
         if not self.accept_indefinite_below >= 0:       # also refuses nan
             raise ValueError(f"accept_indefinite_below must be a load increment >= 0 "
                              f"(math.inf accepts all), got {self.accept_indefinite_below}")
+        if self.energy_extrapolation not in _EXTRAPOLATION:
+            raise ValueError(f"energy_extrapolation must be one of {list(_EXTRAPOLATION)}, "
+                             f"got {self.energy_extrapolation!r}")
         if not (np.isfinite(self.saddle_kick) and 0 <= self.saddle_kick < 1):
             raise ValueError(f"saddle_kick must lie in [0, 1) (0: no kick), got {self.saddle_kick}")
         if self.damping_factor is not None and not (np.isfinite(self.damping_factor)
@@ -1248,7 +1262,8 @@ def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
     """c from the first (undamped) increment: its dissipation would be the fraction
     eta of its energy, the larger of its strain-energy gain and its external work (a
     prestressed part relaxing in the first increment can make the gain negative), or
-    else the strain energy at its end."""
+    else the strain energy at its end; extrapolated over the step, that energy is
+    divided by dtau**p (``energy_extrapolation``)."""
     dx = x - state.x
     motion = float(system.mass @ dx**2)
     energy = max(energies[0] - state.strain_energy, energies[1] - state.external_work)
@@ -1259,7 +1274,8 @@ def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
             "cannot choose the damping factor from the first increment: it has "
             f"energy {energy:.3g} and mass-weighted motion {motion:.3g} (both must be "
             "> 0); give Stabilisation(damping_factor=...)")
-    return stabilisation.dissipated_energy_fraction * energy * dtau / motion
+    p = _EXTRAPOLATION[stabilisation.energy_extrapolation]
+    return stabilisation.dissipated_energy_fraction * energy * dtau**(1 - p) / motion
 
 
 def _over_tolerance(stabilisation, state, energies) -> tuple[bool, float]:

@@ -469,6 +469,28 @@ def test_saddle_kick_takes_a_perfect_column_off_its_unstable_equilibrium():
     assert numbers(kicked[0].table) == numbers(kicked[1].table)
 
 
+def test_extrapolated_energy_makes_c_independent_of_the_first_increment():
+    """c = eta dE_1 dtau_1 / |dx_1|^2 shrinks with the first increment; compared with
+    the energy extrapolated over the step (dE_1 / dtau_1^p) it is dtau_1^-p times
+    larger, and for a linear first response (dE_1 ~ dtau_1^2, dx_1 ~ dtau_1) the
+    linear rule gives the same c whatever dtau_1."""
+    def chosen(extrapolation, first):
+        _, _, system = column_system(phi0=0.05, load=0.5 * Column().critical_load)
+        path = load_stepping(system, stabilisation=Stabilisation(
+            energy_extrapolation=extrapolation), **dict(STEPPING, increment=first))
+        rows = path.table
+        first_row = next(i for i, r in enumerate(rows) if r.note.startswith("c chosen"))
+        return rows[first_row + 1].damping                  # the next attempt's c
+    for first in (0.1, 0.01):
+        c = {e: chosen(e, first) for e in ("none", "linear", "quadratic")}
+        assert c["linear"] == pytest.approx(c["none"] / first, rel=1e-12)
+        assert c["quadratic"] == pytest.approx(c["none"] / first**2, rel=1e-12)
+    assert chosen("linear", 0.01) == pytest.approx(chosen("linear", 0.1), rel=0.05)
+    assert chosen("none", 0.01) == pytest.approx(0.1 * chosen("none", 0.1), rel=0.05)
+    with pytest.raises(ValueError, match="energy_extrapolation must be one of"):
+        Stabilisation(energy_extrapolation="cubic")
+
+
 def test_energy_bookkeeping_balances_on_a_smooth_path():
     column, P, system = column_system(phi0=0.05, load=0.5 * Column().critical_load)
     steps = dict(increment=0.02, max_increment=0.02, rtol=1e-10)   # trapezoidal work: O(dlam^2)
