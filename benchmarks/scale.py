@@ -6,6 +6,7 @@ the 2-core machine).
                                           [--solver auto] [--cache figures/_cache]
                                           [--damping-factor C]
                                           [--accept-indefinite-below DLAM] [--saddle-kick K]
+                                          [--gradient-length L] [--energy-extrapolation E]
 
 Each case runs in a fresh process (so its peak memory is its own): the global analysis
 on GM1, the local model and the stabilised post-buckling solve with exactly the settings
@@ -175,6 +176,10 @@ def main(argv=None):
     parser.add_argument("--saddle-kick", type=float, default=None,
                         help="Stabilisation.saddle_kick: random push off an unstable "
                              "equilibrium in the settle stage (relative M*-norm)")
+    parser.add_argument("--gradient-length", type=float, default=None,
+                        help="Stabilisation.gradient_length [mm]: damping M* + l^2 G")
+    parser.add_argument("--energy-extrapolation", choices=("none", "linear", "quadratic"),
+                        default=None, help="Stabilisation.energy_extrapolation (the c rule)")
     parser.add_argument("--note", action="append", default=[],
                         help="CASE=text: why a case was not run (kept in the JSON)")
     args = parser.parse_args(argv)
@@ -189,7 +194,9 @@ def main(argv=None):
     options = {key: value for key, value in
                (("damping_factor", args.damping_factor),
                 ("accept_indefinite_below", args.accept_indefinite_below),
-                ("saddle_kick", args.saddle_kick)) if value is not None}
+                ("saddle_kick", args.saddle_kick),
+                ("gradient_length", args.gradient_length),
+                ("energy_extrapolation", args.energy_extrapolation)) if value is not None}
     ctx = mp.get_context("spawn")
     for name in args.cases:
         queue = ctx.Queue()

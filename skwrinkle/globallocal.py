@@ -19,6 +19,7 @@ import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from . import lines, meshes
 from .assembly import Coupled
@@ -98,6 +99,12 @@ class ShellParts:
         m = np.zeros(self.ndofs)
         m[:self.shell.ndofs] = self.shell.lumped_mass()
         return m
+
+    def gradient(self) -> sp.csr_matrix:
+        """The shell's deflection gradient form (``System.gradient``), zero on the pins
+        and cables."""
+        G = self.shell.deflection_gradient().tocoo()
+        return sp.csr_matrix((G.data, (G.row, G.col)), shape=(self.ndofs,) * 2)
 
     def initial_state(self) -> np.ndarray:
         """Zero, but with the cables slightly taut (a cable at zero tension has no
@@ -182,7 +189,8 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
     fixed = np.concatenate([d.u[gamma], d.v[gamma], w_zero])
     values = np.concatenate([uv[0], uv[1], np.zeros(w_zero.size)])
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, values,
-                    mass=parts.mass(), energy=parts.coupled.strain_energy)
+                    mass=parts.mass(), energy=parts.coupled.strain_energy,
+                    gradient=parts.gradient())
     return LocalModel(options, boundary, parts, system, uv)
 
 
@@ -296,7 +304,7 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
     fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]], parts.tip_dofs()[2::3]])
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
-                    energy=parts.coupled.strain_energy)
+                    energy=parts.coupled.strain_energy, gradient=parts.gradient())
     return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T)
 
 

@@ -482,6 +482,20 @@ class ShellModel:
         np.add.at(mass, g.element_dofs[2 * ns + 6], area / 3.0)
         return mass
 
+    def deflection_gradient(self, thickness: float | None = None) -> sp.csr_matrix:
+        r"""The gradient form :math:`G = t\int\nabla w\cdot\nabla\hat w\,dA` of the
+        deflection (the DKT field, so slopes count as well as vertex heights: a wave
+        with w = 0 at the vertices is still damped) on the bending dofs, zero on the
+        in-plane ones: with ``lumped_mass`` the damping :math:`M^* + \ell^2 G` of
+        ``Stabilisation.gradient_length``. It is t times the geometric stiffness of the
+        unit isotropic membrane force, restricted to the bending dofs."""
+        t = self.material.t if thickness is None else float(thickness)
+        G = (t * self.geometric_stiffness(uniform_stress(self, 1.0, 1.0))).tocoo()
+        bending = np.zeros(self.ndofs, dtype=bool)
+        bending[self.dofs.bending] = True
+        keep = bending[G.row] & bending[G.col]
+        return sp.csr_matrix((G.data[keep], (G.row[keep], G.col[keep])), shape=(self.ndofs,) * 2)
+
     # -------------------------------------------------------------- loads
 
     def pressure(self, q, kind: str = "lumped") -> np.ndarray:

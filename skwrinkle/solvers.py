@@ -352,7 +352,11 @@ class System:
     ``mass``, the lumped unit-density mass :math:`M^*_{ii}` per dof (zero on rotations
     and other non-translational unknowns; see :func:`lumped_mass`), and ``energy(x)``,
     the strain energy (without it the strain energy is the trapezoidal work of the
-    internal forces along the path)."""
+    internal forces along the path). ``gradient``: a symmetric positive semi-definite
+    matrix G (e.g. :math:`t\int\nabla w\cdot\nabla\hat w\,dA` of the deflections,
+    :meth:`skwrinkle.shell.ShellModel.deflection_gradient`) for a damping
+    :math:`M^* + \ell^2 G` that weighs short waves more
+    (``Stabilisation.gradient_length`` :math:`\ell`)."""
 
     ndofs: int
     internal: Callable[[np.ndarray], tuple[np.ndarray, sp.spmatrix]]
@@ -361,6 +365,7 @@ class System:
     prescribed: np.ndarray | None = None
     mass: np.ndarray | None = None
     energy: Callable[[np.ndarray], float] | None = None
+    gradient: sp.spmatrix | None = None
 
     def __post_init__(self):
         self.external = np.asarray(self.external, dtype=float)
@@ -387,6 +392,13 @@ class System:
                                  f"got {self.mass.shape}")
             if not np.all(np.isfinite(self.mass)) or np.any(self.mass < 0):
                 raise ValueError("mass must be finite and >= 0 at every dof")
+        if self.gradient is not None:
+            self.gradient = sp.csr_matrix(self.gradient, dtype=float)
+            if self.gradient.shape != (self.ndofs, self.ndofs):
+                raise ValueError(f"gradient must be a ({self.ndofs}, {self.ndofs}) matrix, "
+                                 f"got {self.gradient.shape}")
+            if abs(self.gradient - self.gradient.T).max() > 1e-12 * abs(self.gradient).max():
+                raise ValueError("gradient must be symmetric")
         if self.energy is not None and not callable(self.energy):
             raise TypeError(f"energy must be a function energy(x) -> float, got "
                             f"{type(self.energy).__name__}")
@@ -510,9 +522,10 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     iterations and is below ``floor_rtol`` times the force scale, the state is accepted
     and ``reason`` says so.
 
-    With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof) and the state
-    ``reference`` :math:`x_n` of the last increment, the viscous force :math:`v\odot(x -
-    x_n)` joins the residual and :math:`\mathrm{diag}(v)` the tangent.
+    With ``viscosity`` :math:`v = (c/\Delta\tau) M^*` (one value per dof, or a sparse
+    symmetric matrix V) and the state ``reference`` :math:`x_n` of the last increment,
+    the viscous force :math:`v\odot(x - x_n)` (or :math:`V(x - x_n)`) joins the residual
+    and :math:`\mathrm{diag}(v)` (or V) the tangent.
     ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``.
     ``min_iter``: updates made even when the residual already meets the tolerance (a
     damped step from a state at rest on an unstable equilibrium must still be taken)."""
@@ -525,7 +538,8 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     if viscosity is not None:
         if reference is None:
             raise ValueError("viscosity needs the reference state x_n (reference=...)")
-        damped = np.asarray(viscosity, dtype=float)[free]
+        damped = (sp.csr_matrix(viscosity)[free][:, free] if sp.issparse(viscosity)
+                  else sp.diags(np.asarray(viscosity, dtype=float)[free]).tocsr())
         reference_free = np.asarray(reference, dtype=float)[free]
     residuals = []
     for _ in range(max_iter + 1):
@@ -534,7 +548,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         except FloatingPointError as err:
             return NewtonResult(x, False, residuals, str(err))
         r = f - lam * system.external
-        r_free = r[free] if viscosity is None else r[free] + damped * (x[free] - reference_free)
+        r_free = r[free] if viscosity is None else r[free] + damped @ (x[free] - reference_free)
         norm = float(np.linalg.norm(r_free))
         scale = max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]),
                     np.linalg.norm(f[free]) if norm == 0 else 0.0)
@@ -557,7 +571,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         K = sp.csr_matrix(K)
         A = K[free][:, free]
         if viscosity is not None:
-            A = A + sp.diags(damped)
+            A = A + damped
         try:
             dx = solve(A, -r_free)
         except np.linalg.LinAlgError as err:
@@ -665,6 +679,13 @@ class Stabilisation:
       (ABAQUS extrapolates; its manual does not say how), which multiplies c by
       :math:`1/\Delta\tau_1^p`; "linear" makes c independent of :math:`\Delta\tau_1`.
     - Stabilisation energy :math:`E_s = \sum (c/\Delta\tau)\,\Delta x^T M^* \Delta x`.
+    - ``gradient_length`` :math:`\ell > 0` damps with :math:`M^* + \ell^2 G` instead of
+      :math:`M^*` (``System.gradient`` G, a gradient form of the deflections). A
+      compressed sheet's unstable modes grow at :math:`(Nk^2 - Dk^4)/c` under
+      :math:`M^*`, fastest at the shortest wave the mesh holds when the sheet is thin,
+      so the stable pseudo-time step shrinks with the mesh size; with the gradient
+      term the rate is :math:`(Nk^2 - Dk^4)/(c(1 + \ell^2k^2)) < N/(c\ell^2)` whatever
+      the mesh.
       ``adaptive``: when :math:`E_s / E` exceeds ``energy_tolerance`` (ABAQUS ALLSDTOL)
       because of the last increment, the increment is redone with a smaller c (at most
       ``max_damping_reductions`` times; then it is accepted and flagged). When Newton
@@ -710,6 +731,7 @@ class Stabilisation:
     saddle_kick_seed: int = 0
     settle_tolerance: float = 1e-3
     energy_extrapolation: str = "none"
+    gradient_length: float = 0.0
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -722,6 +744,9 @@ class Stabilisation:
         if self.energy_extrapolation not in _EXTRAPOLATION:
             raise ValueError(f"energy_extrapolation must be one of {list(_EXTRAPOLATION)}, "
                              f"got {self.energy_extrapolation!r}")
+        if not (np.isfinite(self.gradient_length) and self.gradient_length >= 0):
+            raise ValueError(f"gradient_length must be a length >= 0 (mm), got "
+                             f"{self.gradient_length}")
         if not (np.isfinite(self.saddle_kick) and 0 <= self.saddle_kick < 1):
             raise ValueError(f"saddle_kick must lie in [0, 1) (0: no kick), got {self.saddle_kick}")
         if self.damping_factor is not None and not (np.isfinite(self.damping_factor)
@@ -877,7 +902,7 @@ def _energies(system, state: _State, x, f, lam, viscosity) -> tuple[float, float
     r"""Totals after a step from the state: strain energy (``system.energy`` or
     :math:`E_n + \tfrac12(f_n + f)\cdot\Delta x`), external work :math:`W_n +
     \tfrac12(p_n + p)\cdot\Delta x` and stabilisation energy :math:`E_{s,n} +
-    \Delta x^T \mathrm{diag}(v)\,\Delta x`."""
+    \Delta x^T V\,\Delta x` (V the viscous matrix, or diag(v))."""
     dx = x - state.x
     if system.energy is not None:
         strain = float(system.energy(x))
@@ -885,8 +910,13 @@ def _energies(system, state: _State, x, f, lam, viscosity) -> tuple[float, float
         strain = state.strain_energy + 0.5 * float((state.f + f) @ dx)
     p0, p1 = _external_forces(system, state.f, state.lam), _external_forces(system, f, lam)
     work = state.external_work + 0.5 * float((p0 + p1) @ dx)
-    stab = state.stabilisation_energy + (0.0 if viscosity is None else float(viscosity @ dx**2))
+    stab = state.stabilisation_energy + (0.0 if viscosity is None else _quadratic(viscosity, dx))
     return strain, work, stab
+
+
+def _quadratic(D, v) -> float:
+    """:math:`v^T D v` for a diagonal (a vector) or a sparse matrix D."""
+    return float(v @ (D @ v)) if sp.issparse(D) else float(D @ v**2)
 
 
 def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: float = 0.25,
@@ -938,6 +968,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                                       or not np.any(system.mass[system.free] > 0)):
         raise ValueError("stabilisation needs system.mass, the lumped unit-density mass, "
                          "> 0 on some free dofs (see skwrinkle.solvers.lumped_mass)")
+    if stabilisation is not None and stabilisation.gradient_length > 0 and system.gradient is None:
+        raise ValueError("Stabilisation.gradient_length > 0 needs system.gradient (e.g. "
+                         "ShellModel.deflection_gradient())")
     metadata = dict(metadata or {})
     try:
         json.dumps(metadata)
@@ -975,6 +1008,9 @@ class _Run:
         self.checkpoint, self.metadata = checkpoint, metadata
         self.settings = settings
         self.mass = system.mass
+        length = 0.0 if stabilisation is None else stabilisation.gradient_length
+        self.damping = (system.mass if length == 0 else
+                        (sp.diags(system.mass) + length**2 * system.gradient).tocsr())
 
     # ----------------------------------------------------------------- bookkeeping
     def start(self, x0, resume):
@@ -1035,7 +1071,7 @@ class _Run:
     def attempt(self, lam, c, dtau, min_iter=0):
         """Newton from the state to load factor lam with damping c over pseudo time dtau
         (at least ``min_iter`` updates)."""
-        viscosity = None if c == 0 else (c / dtau) * self.mass
+        viscosity = None if c == 0 else (c / dtau) * self.damping
         t0 = time.perf_counter()
         res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                      max_iter=self.settings["max_iter"], solve=self.solve,
@@ -1087,7 +1123,7 @@ class _Run:
                 # no stable first increment converges (at 2 um every load is past the
                 # free edges' buckling): c from the converged one, not its state
                 first_res, first_energies, first_dlam = past_instability
-                state.damping = _initial_damping(stab, self.system, state, first_res.x,
+                state.damping = _initial_damping(stab, self.damping, state, first_res.x,
                                                  first_energies, first_dlam)
                 state.damping_chosen, state.dlam, past_instability = True, first_dlam, None
                 self.record(lam, dlam, res, c, seconds, False,
@@ -1121,7 +1157,7 @@ class _Run:
                     continue
             else:
                 if stab is not None and not state.damping_chosen:
-                    state.damping = _initial_damping(stab, self.system, state, res.x, energies,
+                    state.damping = _initial_damping(stab, self.damping, state, res.x, energies,
                                                      dlam)
                     state.damping_chosen, note = True, f"c chosen: {state.damping:.3e}"
                 elif stab is not None and stab.adaptive and c > 0:
@@ -1171,8 +1207,8 @@ class _Run:
                 if dtau < self.settings["min_increment"]:
                     return
                 continue
-            motion = float(self.mass @ (res.x - state.x) ** 2)
-            size = float(self.mass @ res.x ** 2)
+            motion = _quadratic(self.damping, res.x - state.x)
+            size = _quadratic(self.damping, res.x)
             note = f"settle: dtau {dtau:.3e}"
             if energies[2] > stab.energy_tolerance * energies[0]:
                 note += "; ratio over tolerance"
@@ -1258,14 +1294,14 @@ class _Run:
         return res.converged
 
 
-def _initial_damping(stabilisation, system, state, x, energies, dtau) -> float:
+def _initial_damping(stabilisation, damping, state, x, energies, dtau) -> float:
     """c from the first (undamped) increment: its dissipation would be the fraction
     eta of its energy, the larger of its strain-energy gain and its external work (a
     prestressed part relaxing in the first increment can make the gain negative), or
     else the strain energy at its end; extrapolated over the step, that energy is
     divided by dtau**p (``energy_extrapolation``)."""
     dx = x - state.x
-    motion = float(system.mass @ dx**2)
+    motion = _quadratic(damping, dx)
     energy = max(energies[0] - state.strain_energy, energies[1] - state.external_work)
     if not energy > 0:
         energy = energies[0]

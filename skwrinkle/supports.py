@@ -61,6 +61,8 @@ def in_rotated_frame(system, T: sp.spmatrix):
         if abs(M - sp.diags(M.diagonal())).max() > 1e-12 * max(system.mass.max(), 1e-300):
             raise ValueError("lumped masses differ within a rotated pair of dofs")
         changes["mass"] = M.diagonal()
+    if getattr(system, "gradient", None) is not None:
+        changes["gradient"] = (Tt @ system.gradient @ T).tocsr()
     if getattr(system, "energy", None) is not None:
         energy = system.energy
         changes["energy"] = lambda y: energy(T @ y)

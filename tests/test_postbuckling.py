@@ -43,10 +43,12 @@ random heights, leaves the buckled state unchanged up to the side it buckles to
 the eigenmode; tolerance 1e-3, as the imperfection perturbs the stable branch by
 O(w0/W) ~ 1e-4).
 """
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from skfem import MeshTri
 
 from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
@@ -248,6 +250,57 @@ def test_accepting_indefinite_increments_reaches_the_same_buckled_state(imperfec
     assert len(loading) < len([r for r in strict.table if r.increment > 0])
     assert path.stable and path.table[-1].note == "static"
     assert relative_difference(plate, strict.x, path.x) < 1e-5
+
+
+def stable_damping_rate(K, D, free, solver) -> float:
+    """The least s >= 0 with K + s D positive definite on the free dofs (bisection on
+    the inertia, to 1 %); inf if even s = 1e9 leaves a negative pivot."""
+    def definite(s):
+        return solver.factorize((K + s * D)[free][:, free].tocsc()).negative_pivots == 0
+    if not definite(1e9):
+        return np.inf
+    lo, hi = 0.0, 1e9
+    while lo == 0.0 or hi / lo > 1.01:
+        mid = 1e-3 * hi if lo == 0.0 else np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if definite(mid) else (mid, hi)
+    return hi
+
+
+def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
+    """A flat 10 um plate under biaxial compression N (far past buckling): the damped
+    step (c/dtau) D + K is stable for c/dtau above the fastest growth rate. With the
+    lumped M* alone it is never stable when N > ~D/h^2 (waves of the slopes, which carry
+    no mass, grow undamped); with M* + l^2 G the rate is N/(t l^2) (the bound of the
+    continuum, (N k^2 - D k^4)/(t (1 + l^2 k^2)) < N/(t l^2)) on both meshes."""
+    thin, N, solver = Elastic(3500.0, 0.3, 0.01), 0.1, LinearSolver("scipy")
+    rates = {}
+    for refinements in (3, 4):
+        model = shell_model(plate_mesh(refinements), thin)
+        K = (model.material_stiffness()
+             + model.geometric_stiffness(uniform_stress(model, -N, -N))).tocsr()
+        free = np.setdiff1d(model.dofs.bending, model.dofs.w[model.mesh.boundary_nodes()])
+        M, G = sp.diags(model.lumped_mass()).tocsr(), model.deflection_gradient()
+        for length in (0.0, 5.0, 20.0):
+            rates[refinements, length] = stable_damping_rate(K, M + length**2 * G, free, solver)
+    print({k: f"{v:.4g}" for k, v in rates.items()})
+    assert rates[3, 0.0] == rates[4, 0.0] == np.inf
+    for length in (5.0, 20.0):
+        bound = N / (thin.t * length**2)
+        for refinements in (3, 4):
+            assert rates[refinements, length] == pytest.approx(bound, rel=0.03)
+
+
+def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
+    plate, strict = imperfect
+    T = plate.tied.T
+    system = dataclasses.replace(plate.system,
+                                 gradient=T.T @ plate.model.deflection_gradient() @ T)
+    path = load_stepping(system, stabilisation=Stabilisation(gradient_length=10.0),
+                         solve=LinearSolver("scipy"), **STEPPING)
+    assert path.stable and path.table[-1].note == "static"
+    assert relative_difference(plate, strict.x, path.x) < 1e-5
+    with pytest.raises(ValueError, match="gradient_length > 0 needs system.gradient"):
+        load_stepping(plate.system, stabilisation=Stabilisation(gradient_length=10.0))
 
 
 # ---------------------------------------------------------------------------- the flat trap

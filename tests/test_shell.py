@@ -204,6 +204,23 @@ def test_lumped_mass_carries_the_mass_on_the_translations():
         assert np.all(mass[d.w_x] == 0) and np.all(mass[np.concatenate([d.u, d.u_mid])] > 0)
 
 
+def test_deflection_gradient_is_t_times_the_dirichlet_form_of_the_deflection():
+    """x^T G x = t int |grad w|^2 dA, exact for a quadratic w (its DKT field and
+    gradient are exact); zero on the in-plane dofs; symmetric."""
+    model = shell_model(distorted_mesh(), MATERIAL, "P2")
+    a, b, c = 0.3, -0.2, 0.5
+    p, d = model.mesh.p, model.dofs
+    x = model.zeros()
+    x[d.w] = a * p[0]**2 + b * p[0] * p[1] + c * p[1]**2
+    x[d.w_x], x[d.w_y] = 2 * a * p[0] + b * p[1], b * p[0] + 2 * c * p[1]
+    X, Y = model.quadrature_points()
+    exact = MATERIAL.t * float(np.sum(((2 * a * X + b * Y)**2 + (b * X + 2 * c * Y)**2) * model.dx))
+    G = model.deflection_gradient()
+    assert float(x @ (G @ x)) == pytest.approx(exact, rel=1e-12)
+    membrane = np.concatenate([d.u, d.v, d.u_mid, d.v_mid])
+    assert abs(G[membrane]).max() == 0 and abs(G - G.T).max() <= 1e-14 * abs(G).max()
+
+
 # ------------------------------------------------------------------ boundary conditions
 
 def test_supports_by_boundary_name():

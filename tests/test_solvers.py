@@ -250,6 +250,12 @@ def test_bad_inputs_get_errors_naming_the_parameter():
         Stabilisation(saddle_kick=-1e-3)
     with pytest.raises(ValueError, match="settle_tolerance must be a number > 0"):
         Stabilisation(settle_tolerance=0.0)
+    with pytest.raises(ValueError, match="gradient_length must be a length >= 0"):
+        Stabilisation(gradient_length=-1.0)
+    with pytest.raises(ValueError, match="gradient must be a \\(2, 2\\) matrix"):
+        System(2, system.internal, system.external, gradient=sp.identity(3))
+    with pytest.raises(ValueError, match="gradient must be symmetric"):
+        System(2, system.internal, system.external, gradient=sp.csr_matrix([[1.0, 1.0], [0, 1]]))
     with pytest.raises(ValueError, match="rtol must be a number > 0"):
         load_stepping(system, rtol=-1e-8)
     with pytest.raises(ValueError, match="linear solver 'mumps' is not known"):
@@ -271,6 +277,11 @@ def test_newton_with_viscosity_solves_the_damped_equations():
     expected = np.linalg.solve(K.toarray() + np.diag(viscosity), f + viscosity * reference)
     assert res.converged and np.allclose(res.x, expected, rtol=1e-13)
     assert res.negative_pivots == 0 and np.allclose(res.internal_force, K @ res.x)
+    as_matrix = newton(system, np.zeros(2), 1.0, rtol=1e-14, reference=reference,
+                       viscosity=sp.csr_matrix(np.array([[0.5, 0.2], [0.2, 2.0]])))
+    coupled = np.linalg.solve(K.toarray() + [[0.5, 0.2], [0.2, 2.0]],
+                              f + np.array([[0.5, 0.2], [0.2, 2.0]]) @ reference)
+    assert as_matrix.converged and np.allclose(as_matrix.x, coupled, rtol=1e-13)
 
 
 def noisy_spring(noise):

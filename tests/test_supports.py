@@ -1,6 +1,7 @@
 """Skew supports by a rotated frame give the same solution as the unrotated problem."""
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from skfem import MeshTri
 
 from skwrinkle.materials import Elastic
@@ -37,3 +38,15 @@ def test_rotation_matrix_is_orthogonal_and_checks_input():
     assert np.allclose((T.T @ T).toarray(), np.eye(6))
     with pytest.raises(ValueError, match="once"):
         rotation_matrix(4, [0], [0], 0.1)
+
+
+def test_rotated_frame_carries_the_damping_gradient_form():
+    """A damping gradient form G becomes T^T G T: the same quadratic form of the motion."""
+    T = rotation_matrix(4, [0], [1], 0.7)
+    G = sp.csr_matrix(np.array([[2.0, -1, 0, 0], [-1, 2, -1, 0], [0, -1, 2, -1], [0, 0, -1, 1]]))
+    system = System(4, lambda x: (x, sp.identity(4, format="csr")), np.ones(4), mass=np.ones(4),
+                    gradient=G)
+    rotated = in_rotated_frame(system, T)
+    y = np.array([0.3, -1.2, 0.5, 2.0])
+    x = T @ y
+    assert float(y @ (rotated.gradient @ y)) == pytest.approx(float(x @ (G @ x)), rel=1e-14)
