@@ -14,6 +14,7 @@ Prints a table and writes benchmarks/results/globallocal.json.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import json
 import os
@@ -24,6 +25,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from skwrinkle.solvers import Stabilisation
 
 HERE = Path(__file__).parent
 FIGURE = HERE.parent / "figures" / "fig04_05_global_local_vs_conventional.py"
@@ -63,7 +66,8 @@ def child(kind: str, density: int, solver: str, cache: str | None, numbers_path:
     """Inside the child: solve, cache, write the numbers."""
     fig = figure_module()
     settings = fig.case_settings(kind, density, fig.paper_problem(),
-                                 stabilisation=fig.stabilisation_options(stabilisation))
+                                 stabilisation=dataclasses.asdict(Stabilisation.from_strings(
+                                     stabilisation)) if stabilisation else None)
     ckpt = None
     if checkpoint:
         if cache is None:

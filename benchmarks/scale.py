@@ -4,9 +4,7 @@ the 2-core machine).
 
     nice -n 10 python benchmarks/scale.py [--cases LM5-10um LM5-2um LM8-2um LM9-2um]
                                           [--solver auto] [--cache figures/_cache]
-                                          [--damping-factor C]
-                                          [--accept-indefinite-below DLAM] [--saddle-kick K]
-                                          [--gradient-length L] [--energy-extrapolation E]
+                                          [--damping-factor C] [--stabilisation NAME=VALUE ...]
 
 Each case runs in a fresh process (so its peak memory is its own): the global analysis
 on GM1, the local model and the stabilised post-buckling solve with exactly the settings
@@ -22,6 +20,7 @@ prediction from the measured ones (time per Newton iteration ~ unknowns^alpha).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import multiprocessing as mp
 import os
@@ -48,9 +47,9 @@ def _problem(thickness):
 
 
 def run_one(name: str, solver_name: str, cache: str, checkpoint: str | None, queue,
-            stabilisation: dict | None = None) -> None:
+            stabilisation: list[str] = ()) -> None:
     """Child process: one case, measured; puts a dict (or an error) on ``queue``.
-    ``stabilisation``: keyword arguments of a Stabilisation replacing the default."""
+    ``stabilisation``: NAME=VALUE options of a Stabilisation replacing the default."""
     try:
         queue.put(_run_one(name, solver_name, cache, checkpoint, stabilisation))
     except Exception as err:                                   # reported, not raised
@@ -70,14 +69,14 @@ def _helpers():
     return module
 
 
-def _run_one(name, solver_name, cache, checkpoint, options=None):
+def _run_one(name, solver_name, cache, checkpoint, options=()):
     from skwrinkle.globallocal import LocalOptions
     from skwrinkle.solvers import LinearSolver, Stabilisation, print_progress
     from skwrinkle.studies import Case
 
     index, density, thickness = CASES[name]
     case = Case(_problem(thickness), LocalOptions(density=density), solver_name, label=f"LM{index}")
-    stabilisation = Stabilisation(**options) if options else None
+    stabilisation = Stabilisation.from_strings(options) if options else None
     if _helpers().case_file(case, cache, stabilisation).exists():
         raise RuntimeError(f"{name} is already in the cache {cache}: nothing to time "
                            "(remove its case file to run it again)")
@@ -99,8 +98,8 @@ def _run_one(name, solver_name, cache, checkpoint, options=None):
     return {
         "case": name, "mesh": f"GM1 x LM{index}", "density": density,
         "thickness_mm": thickness, "T1_N": case.problem.T1, "T2_N": case.problem.T2,
-        "damping_factor_given": (options or {}).get("damping_factor"),
-        "stabilisation_given": options or None,
+        "damping_factor_given": None if stabilisation is None else stabilisation.damping_factor,
+        "stabilisation_given": None if stabilisation is None else dataclasses.asdict(stabilisation),
         "unknowns": counts["dofs"], "shell_elements": counts["shell_elements"],
         "nodes": counts["nodes"], "solver": solver.name,
         "wall_time_s": {"total": total, **summary["timings_s"]},
@@ -170,16 +169,9 @@ def main(argv=None):
     parser.add_argument("--damping-factor", type=float, default=None,
                         help="give the damping factor c instead of choosing it from the "
                              "first increment (recorded with the result)")
-    parser.add_argument("--accept-indefinite-below", type=float, default=None,
-                        help="accept damped increments with an indefinite tangent up to this "
-                             "load increment (Stabilisation.accept_indefinite_below; inf: all)")
-    parser.add_argument("--saddle-kick", type=float, default=None,
-                        help="Stabilisation.saddle_kick: random push off an unstable "
-                             "equilibrium in the settle stage (relative M*-norm)")
-    parser.add_argument("--gradient-length", type=float, default=None,
-                        help="Stabilisation.gradient_length [mm]: damping M* + l^2 G")
-    parser.add_argument("--energy-extrapolation", choices=("none", "linear", "quadratic"),
-                        default=None, help="Stabilisation.energy_extrapolation (the c rule)")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="Stabilisation options replacing the defaults (recorded), e.g. "
+                             "gradient_length=2 energy_extrapolation=linear")
     parser.add_argument("--note", action="append", default=[],
                         help="CASE=text: why a case was not run (kept in the JSON)")
     args = parser.parse_args(argv)
@@ -191,12 +183,8 @@ def main(argv=None):
     for item in args.note:
         case, _, text = item.partition("=")
         notes[case] = text
-    options = {key: value for key, value in
-               (("damping_factor", args.damping_factor),
-                ("accept_indefinite_below", args.accept_indefinite_below),
-                ("saddle_kick", args.saddle_kick),
-                ("gradient_length", args.gradient_length),
-                ("energy_extrapolation", args.energy_extrapolation)) if value is not None}
+    options = list(args.stabilisation) + ([] if args.damping_factor is None
+                                           else [f"damping_factor={args.damping_factor!r}"])
     ctx = mp.get_context("spawn")
     for name in args.cases:
         queue = ctx.Queue()

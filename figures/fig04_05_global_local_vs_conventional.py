@@ -71,19 +71,6 @@ def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection
     return settings
 
 
-def stabilisation_options(items: list[str]) -> dict:
-    """NAME=VALUE pairs (numbers; inf allowed) as Stabilisation keyword arguments."""
-    options = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise SystemExit(f"--stabilisation takes NAME=VALUE pairs, got {item!r}")
-        number = float(value)
-        options[name] = int(number) if name.endswith(("_seed", "_steps", "_reductions",
-                                                      "_increases")) else number
-    return options
-
-
 def cache_path(cache_dir: Path, settings: dict) -> Path:
     """<cache>/<kind>_d<density>_<hash of the settings>.npz"""
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
@@ -406,7 +393,8 @@ def main(argv=None):
                              "accept_indefinite_below=inf; cached apart, and the outputs get "
                              "the suffix -stabilisation-<hash>")
     args = parser.parse_args(argv)
-    options = stabilisation_options(args.stabilisation)
+    options = (dataclasses.asdict(Stabilisation.from_strings(args.stabilisation))
+               if args.stabilisation else None)
     suffix = ""
     if options:
         given = case_settings("local", 1, paper_problem(), stabilisation=options)["stabilisation"]

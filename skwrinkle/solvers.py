@@ -761,6 +761,30 @@ class Stabilisation:
         if not 0 < self.release_factor < 1:
             raise ValueError(f"release_factor must lie in (0, 1), got {self.release_factor}")
 
+    @classmethod
+    def from_strings(cls, items) -> "Stabilisation":
+        """From NAME=VALUE strings (command lines): numbers (inf allowed), integers,
+        true/false, names; e.g. ``["gradient_length=2", "energy_extrapolation=linear"]``."""
+        kinds = {f.name: str(f.type) for f in dataclasses.fields(cls)}
+        options = {}
+        for item in items:
+            name, sep, text = str(item).partition("=")
+            if not sep or name not in kinds:
+                raise ValueError(f"stabilisation option {item!r}: give NAME=VALUE with NAME "
+                                 f"one of {sorted(kinds)}")
+            kind = kinds[name]
+            if kind == "str":
+                options[name] = text
+            elif kind == "bool":
+                if text.lower() not in ("true", "false"):
+                    raise ValueError(f"{name} must be true or false, got {text!r}")
+                options[name] = text.lower() == "true"
+            elif kind == "int":
+                options[name] = int(text)
+            else:
+                options[name] = None if text.lower() == "none" else float(text)
+        return cls(**options)
+
 
 @dataclass(frozen=True)
 class Increment:

@@ -250,6 +250,15 @@ def test_bad_inputs_get_errors_naming_the_parameter():
         Stabilisation(saddle_kick=-1e-3)
     with pytest.raises(ValueError, match="settle_tolerance must be a number > 0"):
         Stabilisation(settle_tolerance=0.0)
+    given = Stabilisation.from_strings(["gradient_length=2", "energy_extrapolation=linear",
+                                        "accept_indefinite_below=inf", "adaptive=false",
+                                        "release_steps=4", "damping_factor=none"])
+    assert given == Stabilisation(gradient_length=2.0, energy_extrapolation="linear",
+                                  accept_indefinite_below=np.inf, adaptive=False, release_steps=4)
+    with pytest.raises(ValueError, match="give NAME=VALUE with NAME one of"):
+        Stabilisation.from_strings(["gradient=2"])
+    with pytest.raises(ValueError, match="adaptive must be true or false"):
+        Stabilisation.from_strings(["adaptive=maybe"])
     with pytest.raises(ValueError, match="gradient_length must be a length >= 0"):
         Stabilisation(gradient_length=-1.0)
     with pytest.raises(ValueError, match="gradient must be a \\(2, 2\\) matrix"):
