@@ -98,6 +98,9 @@ def add_common_options(parser, quick_help: str, full_help: str):
     parser.add_argument("--cached-only", action="store_true",
                         help="plot the cases already in the cache, solve nothing")
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="Stabilisation options replacing the defaults, e.g. "
+                             "gradient_length=2 energy_extrapolation=linear (cached apart)")
 
 
 def case_file(case, cache=CACHE, stabilisation=None) -> Path:
@@ -235,11 +238,16 @@ def run(cases, args) -> list:
     many processes)."""
     from skwrinkle.solvers import print_progress
 
+    from skwrinkle.solvers import Stabilisation
+
+    given = getattr(args, "stabilisation", [])
+    stabilisation = Stabilisation.from_strings(given) if given else None
     results = []
     todo = []
     for i, case in enumerate(cases):
-        if studies._cache_file(case, args.cache).exists():
-            results.append(studies._load(case, studies._cache_file(case, args.cache)))
+        path = case_file(case, args.cache, stabilisation)
+        if path.exists():
+            results.append(studies._load(case, path))
             print(f"{case.label}: cached")
         else:
             results.append(None)
@@ -262,13 +270,15 @@ def run(cases, args) -> list:
 
     if args.workers > 1 and len(todo) > 1:
         with cf.ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = {pool.submit(solve_case, cases[i], args.cache): i for i in todo}
+            futures = {pool.submit(solve_case, cases[i], args.cache,
+                                   stabilisation=stabilisation): i for i in todo}
             for future in cf.as_completed(futures):
                 report(futures[future], future.result)
     else:
         for i in todo:
             print(f"{cases[i].label}: solving ...", flush=True)
-            report(i, lambda: solve_case(cases[i], args.cache, progress=progress))
+            report(i, lambda: solve_case(cases[i], args.cache, progress=progress,
+                                         stabilisation=stabilisation))
     return results
 
 

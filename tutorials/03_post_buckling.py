@@ -34,6 +34,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+import scipy.sparse as sp
 from skfem import MeshTri
 
 from skwrinkle import plotting
@@ -335,6 +336,61 @@ axes[1].grid(alpha=0.3, which="both")
 plotting.save_figure(fig, OUT / "03_energies.png")
 
 # %% [markdown]
+# ## 7. Thin sheets: damping the short waves
+#
+# The damping of §4 acts on the vertex translations only. For a plate 1 mm thick that
+# is enough; for a sheet of a few micrometres it is not. A flat sheet under a
+# compressive membrane force N has unstable waves of every wavenumber k with
+# $N k^2 > D k^4$, growing under the damping at the rate (per unit $c$)
+#
+# $$ s(k) = \frac{N k^2 - D k^4}{t}, $$
+#
+# largest at the shortest waves when D is small, down to the mesh, and waves of the
+# DKT *slopes* (w = 0 at the vertices) carry no mass at all: no $c/\Delta\tau$ makes
+# the damped tangent positive definite. `Stabilisation(gradient_length=l)` damps with
+# $M^* + \ell^2 G$, $G = t\int\nabla w\cdot\nabla\hat w\,dA$ of the DKT deflection
+# (`ShellModel.deflection_gradient`), so the rate becomes
+# $(N k^2 - D k^4)/(t(1 + \ell^2 k^2)) < N/(t\ell^2)$ on any mesh.
+#
+# Below: a flat sheet 10 µm thick under N = 0.1 N/mm each way; the least $c/\Delta\tau$
+# that makes $K + (c/\Delta\tau)D$ positive definite, by bisection on the inertia of
+# its factorisation.
+
+# %%
+def stable_rate(K, D, free, solver=LinearSolver("scipy")):
+    """Least s with K + s D positive definite on the free dofs (to 1 %), or inf."""
+    def definite(s):
+        return solver.factorize((K + s * D)[free][:, free].tocsc()).negative_pivots == 0
+    if not definite(1e9):
+        return np.inf
+    lo, hi = 0.0, 1e9
+    while lo == 0.0 or hi / lo > 1.01:
+        mid = 1e-3 * hi if lo == 0.0 else np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if definite(mid) else (mid, hi)
+    return hi
+
+
+sheet, N = Elastic(3500.0, 0.3, 0.01), 0.1
+for refinements in ((2, 3) if SMALL else (3, 4)):
+    mesh_k = MeshTri.init_sqsymmetric().refined(refinements).scaled((side, side)).with_defaults()
+    flat = shell_model(mesh_k, sheet)
+    K = (flat.material_stiffness() + flat.geometric_stiffness(uniform_stress(flat, -N, -N))).tocsr()
+    free = np.setdiff1d(flat.dofs.bending, flat.dofs.w[mesh_k.boundary_nodes()])
+    M, G = sp.diags(flat.lumped_mass()).tocsr(), flat.deflection_gradient()
+    rates = [stable_rate(K, M + ell**2 * G, free) for ell in (0.0, 5.0, 20.0)]
+    print(f"{2**(refinements + 1):3d} squares a side: c/dtau needed with M*: {rates[0]:.3g}; "
+          f"M* + l^2 G, l = 5 mm: {rates[1]:.4g} (N/(t l^2) = {N / (sheet.t * 25):.4g}); "
+          f"l = 20 mm: {rates[2]:.4g} ({N / (sheet.t * 400):.4g})")
+
+# %% [markdown]
+# On the corner-loaded membrane at t = 2 µm this is the difference between a local
+# model whose increments stay at 1e-4 of the load and one that finishes: GM1 × LM5
+# with `gradient_length=2` (mm) and `energy_extrapolation="linear"` (c no longer
+# shrinks with a cut-back first increment) gives an interior height 0.7 % from the
+# run with the default damping that did finish, in 53 increments
+# (`figures/README.md`, *Scale*).
+
+# %% [markdown]
 # ## Summary
 #
 # * Newton converges to whatever equilibrium is nearest; past buckling the flat one is
@@ -346,3 +402,6 @@ plotting.save_figure(fig, OUT / "03_energies.png")
 #   equilibrium.
 # * The result agrees with Koiter's initial post-buckling (half the stiffness) and does
 #   not depend on the seed. `tests/test_postbuckling.py` checks all of this.
+# * For sheets a few micrometres thick, damp the short waves too
+#   (`Stabilisation(gradient_length=...)`): the stable pseudo-time step then no longer
+#   shrinks with the mesh.
