@@ -14,7 +14,9 @@ factorisations and their seconds, the peak resident memory, the solver used and 
 machine load; the result is also stored in the figure cache (same key and format as
 ``skwrinkle.studies``), so the figure scripts re-plot it without solving again.
 
-Results are merged case by case into benchmarks/results/scale.json. Cases not run get a
+With ``--checkpoint DIR`` the load stepping writes DIR/<case>.npz as it goes and a
+later run of the same case resumes from it (the row then says how many seconds the
+earlier session spent). Results are merged case by case into benchmarks/results/scale.json. Cases not run get a
 prediction from the measured ones (time per Newton iteration ~ unknowns^alpha).
 """
 from __future__ import annotations
@@ -83,13 +85,17 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
     load0 = os.getloadavg()
     solver = LinearSolver(solver_name)
     print(f"{name}: solver {solver.name}", flush=True)
-    ckpt = None
+    ckpt = resume = None
     if checkpoint:
         ckpt = Path(checkpoint) / f"{name}.npz"
         ckpt.parent.mkdir(parents=True, exist_ok=True)
+        if ckpt.exists():
+            resume = Path(checkpoint) / f"{name}.resumed-from.npz"
+            ckpt.replace(resume)
+            print(f"{name}: resuming from its checkpoint (kept as {resume})", flush=True)
     t0 = time.perf_counter()
     r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt,
-                              stabilisation=stabilisation)
+                              stabilisation=stabilisation, resume=resume)
     total = time.perf_counter() - t0
     summary = r.summary
     local = summary["local"]
@@ -103,6 +109,7 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
         "unknowns": counts["dofs"], "shell_elements": counts["shell_elements"],
         "nodes": counts["nodes"], "solver": solver.name,
         "wall_time_s": {"total": total, **summary["timings_s"]},
+        "resumed_from": local.get("resumed_from"),
         "newton": {"increments": local["newton"]["increments"],
                    "iterations": local["newton"]["iterations"],
                    "final_residual": local["newton"]["final_residual"]},

@@ -115,7 +115,7 @@ def case_file(case, cache=CACHE, stabilisation=None) -> Path:
 
 
 def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
-               stabilisation=None):
+               stabilisation=None, resume=None):
     """:func:`skwrinkle.studies.run_case` (same solve, same cache file and format), with
     a progress table, a solver object and a checkpoint if wanted, and two fallbacks for
     failures of the default stabilised solve (both recorded in the summary, under
@@ -132,7 +132,10 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
       equilibrium (plain Newton diverges from the stabilised state: a soft,
       still-creeping mode, see figures/README.md): the last stabilised state at the
       full load is kept, as ABAQUS *STATIC, STABILIZE reports it, with the damping c
-      kept, the undamped residual and the stabilisation energy ratio."""
+      kept, the undamped residual and the stabilisation energy ratio.
+
+    ``resume``: a checkpoint of this case's load stepping to go on from (same settings);
+    the summary then records it and the seconds its earlier session(s) spent."""
     import time
 
     from skwrinkle.globallocal import GlobalLocalResult, local_model, solve_local
@@ -155,7 +158,7 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
     try:
         try:
             result = solve_local(model, solve=solver, progress=progress, checkpoint=checkpoint,
-                                 stabilisation=stabilisation)
+                                 stabilisation=stabilisation, resume=resume)
         except (ValueError, NonConvergenceError) as err:
             first = (("cannot choose the damping factor" in str(err)) if isinstance(err, ValueError)
                      else err.load_factor == 0)
@@ -180,6 +183,10 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
               f"c = {summary['local']['stabilised']['damping']:.3e}, undamped residual "
               f"{summary['local']['stabilised']['undamped_residual_N']:.2e} N", flush=True)
     summary["local"]["damping_fallback"] = fallback
+    if resume is not None:
+        from skwrinkle.solvers import read_checkpoint
+        summary["local"]["resumed_from"] = {"checkpoint": str(resume),
+                                            "seconds_before": read_checkpoint(resume)[0]["seconds"]}
     summary["local"]["stabilisation_given"] = (None if stabilisation is None
                                                else dataclasses.asdict(stabilisation))
     summary["library"] = LIBRARY

@@ -566,7 +566,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
                                 negative_pivots=negative, stalled=3 if stagnated else 0)
         if len(residuals) > max_iter:
             break
-        if len(residuals) > 3 and norm > 1e3 * residuals[0]:
+        if len(residuals) > 3 and norm > 1e3 * residuals[0] and norm > scale:
             return NewtonResult(x, False, residuals, "diverging")
         K = sp.csr_matrix(K)
         A = K[free][:, free]
@@ -1212,12 +1212,15 @@ class _Run:
         leaves any unstable equilibrium it lags behind and comes near a static one: while
         the undamped tangent has negative pivots and the state still moves, or the
         undamped residual is over ``settle_tolerance`` of the force scale, take stabilised
-        steps (doubling :math:`\Delta\tau`, quartered when the damped tangent turns
-        indefinite); a state that no longer moves gets the saddle kick, if one is set.
+        steps (doubling :math:`\Delta\tau`, but not past half the last step that failed,
+        a bound raised 1.5x per success; quartered when the damped tangent turns
+        indefinite or Newton fails); a state that no longer moves gets the saddle kick,
+        if one is set.
         Skipped when the solver reports no inertia."""
         state, stab = self.state, self.stabilisation
         lam, c, dtau = state.lam, state.damping, state.last_dtau
         rng = np.random.default_rng(stab.saddle_kick_seed)
+        ceiling = np.inf                # half the last step that failed, raised 1.5x per success
         for _ in range(stab.max_settle_steps):
             negative, residual = self._undamped(lam)
             if negative is None or (negative == 0 and residual <= stab.settle_tolerance):
@@ -1227,6 +1230,7 @@ class _Run:
             res, energies, seconds = self.attempt(lam, c, dtau, min_iter=1)
             if not res.converged or res.negative_pivots:
                 self.record(lam, 0.0, res, c, seconds, False, f"settle: dtau {dtau:.3e} too long")
+                ceiling = 0.5 * dtau
                 dtau *= 0.25
                 if dtau < self.settings["min_increment"]:
                     return
@@ -1240,7 +1244,7 @@ class _Run:
             self.accept(res, lam, c, energies)
             if motion <= 1e-26 * size and stab.saddle_kick == 0:
                 return                          # nothing grows: an exact equilibrium
-            dtau *= 2.0
+            dtau, ceiling = min(2.0 * dtau, max(ceiling, dtau)), 1.5 * ceiling
 
     def _kick(self, rng, lam, c):
         """Push the state off the unstable equilibrium it rests on: a random motion of
