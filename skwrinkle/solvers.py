@@ -657,6 +657,42 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
     return Stability(np.asarray(eigenvalues), negative, stable, scale, tolerance, method)
 
 
+def least_stable_damping(K, D, free=None, *, solve=None, upper: float = 1e9,
+                         rtol: float = 0.01) -> float:
+    r"""The least :math:`s \ge 0` with :math:`K + sD` positive definite on the ``free``
+    dofs (all if None): the smallest :math:`c/\Delta\tau` at which a damped step with
+    the damping matrix D stays stable at the state of K, i.e. the fastest growth rate of
+    its unstable modes. Bisection on the inertia of symmetric factorisations (``solve``:
+    a :class:`LinearSolver`, default scipy), to ``rtol``; ``inf`` if even ``upper``
+    leaves a negative pivot (a mode D does not damp)."""
+    solver = solve if isinstance(solve, LinearSolver) else LinearSolver(solve or "scipy")
+    K, D = sp.csr_matrix(K), sp.csr_matrix(D)
+    if free is not None:
+        K, D = K[free][:, free], D[free][:, free]
+
+    def definite(s):
+        A = (K + s * D).tocsc()
+        try:
+            negative = solver.factorize(A).negative_pivots
+        except np.linalg.LinAlgError:                      # exactly singular: not definite
+            return False
+        if negative is None and A.shape[0] <= 4000:        # pivoted off the diagonal: count
+            negative = int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
+        if negative is None:
+            raise ValueError(f"the inertia of a {A.shape[0]}-dof matrix is not known to solver "
+                             f"{solver.name!r}: use solve='pardiso' (LDL^T) or a smaller problem")
+        return negative == 0
+    if definite(0.0):
+        return 0.0
+    if not definite(upper):
+        return np.inf
+    lo, hi = 0.0, upper
+    while lo == 0.0 or hi / lo > 1 + rtol:
+        mid = 1e-3 * hi if lo == 0.0 else np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if definite(mid) else (mid, hi)
+    return hi
+
+
 # ============================================================================ load stepping
 
 #: energy_extrapolation -> the power p of the first increment's pseudo time in c

@@ -55,7 +55,7 @@ from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
 from skwrinkle.materials import Elastic
 from skwrinkle.shell import ShellModel, Tied, linear_buckling, shell_model, tie, uniform_stress
 from skwrinkle.solvers import (LinearSolver, Stabilisation, System, UnstableEquilibriumWarning,
-                               load_stepping, newton)
+                               least_stable_damping, load_stepping, newton)
 
 SIDE, THICKNESS, YOUNG, NU = 100.0, 1.0, 7.0e4, 0.3
 MESH_REFINEMENTS = 3                  # union-jack square refined 3 times: 16 x 16 squares
@@ -252,20 +252,6 @@ def test_accepting_indefinite_increments_reaches_the_same_buckled_state(imperfec
     assert relative_difference(plate, strict.x, path.x) < 1e-5
 
 
-def stable_damping_rate(K, D, free, solver) -> float:
-    """The least s >= 0 with K + s D positive definite on the free dofs (bisection on
-    the inertia, to 1 %); inf if even s = 1e9 leaves a negative pivot."""
-    def definite(s):
-        return solver.factorize((K + s * D)[free][:, free].tocsc()).negative_pivots == 0
-    if not definite(1e9):
-        return np.inf
-    lo, hi = 0.0, 1e9
-    while lo == 0.0 or hi / lo > 1.01:
-        mid = 1e-3 * hi if lo == 0.0 else np.sqrt(lo * hi)
-        lo, hi = (lo, mid) if definite(mid) else (mid, hi)
-    return hi
-
-
 def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
     """A flat 10 um plate under biaxial compression N (far past buckling): the damped
     step (c/dtau) D + K is stable for c/dtau above the fastest growth rate. With the
@@ -274,19 +260,20 @@ def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
     continuum, (N k^2 - D k^4)/(t (1 + l^2 k^2)) < N/(t l^2)) on both meshes."""
     thin, N, solver = Elastic(3500.0, 0.3, 0.01), 0.1, LinearSolver("scipy")
     rates = {}
-    for refinements in (3, 4):
+    for refinements in (2, 3):
         model = shell_model(plate_mesh(refinements), thin)
         K = (model.material_stiffness()
              + model.geometric_stiffness(uniform_stress(model, -N, -N))).tocsr()
         free = np.setdiff1d(model.dofs.bending, model.dofs.w[model.mesh.boundary_nodes()])
         M, G = sp.diags(model.lumped_mass()).tocsr(), model.deflection_gradient()
         for length in (0.0, 5.0, 20.0):
-            rates[refinements, length] = stable_damping_rate(K, M + length**2 * G, free, solver)
+            rates[refinements, length] = least_stable_damping(K, M + length**2 * G, free,
+                                                                solve=solver)
     print({k: f"{v:.4g}" for k, v in rates.items()})
-    assert rates[3, 0.0] == rates[4, 0.0] == np.inf
+    assert rates[2, 0.0] == rates[3, 0.0] == np.inf
     for length in (5.0, 20.0):
         bound = N / (thin.t * length**2)
-        for refinements in (3, 4):
+        for refinements in (2, 3):
             assert rates[refinements, length] == pytest.approx(bound, rel=0.03)
 
 

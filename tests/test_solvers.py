@@ -11,7 +11,7 @@ from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementV
 
 from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
                                UnstableEquilibriumWarning, available_linear_solvers,
-                               linear_solver, load_stepping,
+                               least_stable_damping, linear_solver, load_stepping,
                                lumped_mass, newton, read_checkpoint, stability)
 
 
@@ -291,6 +291,16 @@ def test_newton_with_viscosity_solves_the_damped_equations():
     coupled = np.linalg.solve(K.toarray() + [[0.5, 0.2], [0.2, 2.0]],
                               f + np.array([[0.5, 0.2], [0.2, 2.0]]) @ reference)
     assert as_matrix.converged and np.allclose(as_matrix.x, coupled, rtol=1e-13)
+
+
+def test_least_stable_damping_is_the_fastest_growth_rate():
+    """K = diag(-1, -4, 2), D = diag(1, 2, 1): K + sD is definite for s > max(1/1, 4/2)."""
+    K, D = sp.diags([-1.0, -4.0, 2.0]), sp.diags([1.0, 2.0, 1.0])
+    assert least_stable_damping(K, D) == pytest.approx(2.0, rel=0.011) and \
+        least_stable_damping(K, D) >= 2.0
+    assert least_stable_damping(K, D, free=np.array([0, 2])) == pytest.approx(1.0, rel=0.011)
+    assert least_stable_damping(K, sp.diags([1.0, 0.0, 1.0])) == np.inf     # an undamped mode
+    assert least_stable_damping(-K + 5 * sp.identity(3), D) == 0.0
 
 
 def noisy_spring(noise):

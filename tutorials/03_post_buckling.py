@@ -43,7 +43,8 @@ from skwrinkle.imperfections import (eigenmode_imperfection, plot_imperfection,
 from skwrinkle.materials import Elastic
 from skwrinkle.shell import linear_buckling, shell_model, tie, uniform_stress
 from skwrinkle.solvers import (TABLE_HEADER, LinearSolver, Stabilisation, System,
-                               UnstableEquilibriumWarning, load_stepping, newton, stability)
+                               UnstableEquilibriumWarning, least_stable_damping, load_stepping,
+                               newton, stability)
 
 SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
 OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
@@ -354,22 +355,9 @@ plotting.save_figure(fig, OUT / "03_energies.png")
 #
 # Below: a flat sheet 10 µm thick under N = 0.1 N/mm each way; the least $c/\Delta\tau$
 # that makes $K + (c/\Delta\tau)D$ positive definite, by bisection on the inertia of
-# its factorisation.
+# its factorisation (`least_stable_damping`).
 
 # %%
-def stable_rate(K, D, free, solver=LinearSolver("scipy")):
-    """Least s with K + s D positive definite on the free dofs (to 1 %), or inf."""
-    def definite(s):
-        return solver.factorize((K + s * D)[free][:, free].tocsc()).negative_pivots == 0
-    if not definite(1e9):
-        return np.inf
-    lo, hi = 0.0, 1e9
-    while lo == 0.0 or hi / lo > 1.01:
-        mid = 1e-3 * hi if lo == 0.0 else np.sqrt(lo * hi)
-        lo, hi = (lo, mid) if definite(mid) else (mid, hi)
-    return hi
-
-
 sheet, N = Elastic(3500.0, 0.3, 0.01), 0.1
 for refinements in ((2, 3) if SMALL else (3, 4)):
     mesh_k = MeshTri.init_sqsymmetric().refined(refinements).scaled((side, side)).with_defaults()
@@ -377,7 +365,7 @@ for refinements in ((2, 3) if SMALL else (3, 4)):
     K = (flat.material_stiffness() + flat.geometric_stiffness(uniform_stress(flat, -N, -N))).tocsr()
     free = np.setdiff1d(flat.dofs.bending, flat.dofs.w[mesh_k.boundary_nodes()])
     M, G = sp.diags(flat.lumped_mass()).tocsr(), flat.deflection_gradient()
-    rates = [stable_rate(K, M + ell**2 * G, free) for ell in (0.0, 5.0, 20.0)]
+    rates = [least_stable_damping(K, M + ell**2 * G, free) for ell in (0.0, 5.0, 20.0)]
     print(f"{2**(refinements + 1):3d} squares a side: c/dtau needed with M*: {rates[0]:.3g}; "
           f"M* + l^2 G, l = 5 mm: {rates[1]:.4g} (N/(t l^2) = {N / (sheet.t * 25):.4g}); "
           f"l = 20 mm: {rates[2]:.4g} ({N / (sheet.t * 400):.4g})")
