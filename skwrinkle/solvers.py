@@ -717,11 +717,12 @@ class Stabilisation:
     - Stabilisation energy :math:`E_s = \sum (c/\Delta\tau)\,\Delta x^T M^* \Delta x`.
     - ``gradient_length`` :math:`\ell > 0` damps with :math:`M^* + \ell^2 G` instead of
       :math:`M^*` (``System.gradient`` G, a gradient form of the deflections). A
-      compressed sheet's unstable modes grow at :math:`(Nk^2 - Dk^4)/c` under
-      :math:`M^*`, fastest at the shortest wave the mesh holds when the sheet is thin,
-      so the stable pseudo-time step shrinks with the mesh size; with the gradient
-      term the rate is :math:`(Nk^2 - Dk^4)/(c(1 + \ell^2k^2)) < N/(c\ell^2)` whatever
-      the mesh.
+      compressed sheet's unstable modes grow at :math:`(Nk^2 - Dk^4)/(ct)` under
+      :math:`M^*`, fastest at the shortest wave the mesh holds when the sheet is thin
+      (and waves of the DKT slopes, which carry no mass, are not damped at all), so the
+      stable pseudo-time step shrinks with the mesh size; with the gradient term the
+      rate is :math:`(Nk^2 - Dk^4)/(ct(1 + \ell^2k^2)) < N/(ct\ell^2)` whatever the
+      mesh (see :func:`least_stable_damping`).
       ``adaptive``: when :math:`E_s / E` exceeds ``energy_tolerance`` (ABAQUS ALLSDTOL)
       because of the last increment, the increment is redone with a smaller c (at most
       ``max_damping_reductions`` times; then it is accepted and flagged). When Newton
