@@ -1265,8 +1265,10 @@ class _Run:
             if stab.saddle_kick > 0 and negative and residual <= 10 * self.settings["rtol"]:
                 self._kick(rng, lam, c)           # at rest on an unstable equilibrium
             res, energies, seconds = self.attempt(lam, c, dtau, min_iter=1)
+            why = f"undamped: {negative} negative pivots, residual {residual:.1e} of the force scale"
             if not res.converged or res.negative_pivots:
-                self.record(lam, 0.0, res, c, seconds, False, f"settle: dtau {dtau:.3e} too long")
+                self.record(lam, 0.0, res, c, seconds, False,
+                            f"settle: dtau {dtau:.3e} too long ({why})")
                 ceiling = 0.5 * dtau
                 dtau *= 0.25
                 if dtau < self.settings["min_increment"]:
@@ -1274,7 +1276,7 @@ class _Run:
                 continue
             motion = _quadratic(self.damping, res.x - state.x)
             size = _quadratic(self.damping, res.x)
-            note = f"settle: dtau {dtau:.3e}"
+            note = f"settle: dtau {dtau:.3e} ({why})"
             if energies[2] > stab.energy_tolerance * energies[0]:
                 note += "; ratio over tolerance"
             self.record(lam, 0.0, res, c, seconds, True, note, energies)
