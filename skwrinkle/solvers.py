@@ -1005,7 +1005,8 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     :class:`UnstableEquilibriumWarning` if it is unstable; the result keeps the check.
 
     ``checkpoint``: a .npz file written atomically every ``checkpoint_every`` accepted
-    increments, at the end, and before a :class:`NonConvergenceError`, with the state
+    increments, when the loading reaches the target (before settling), at the end, and
+    before a :class:`NonConvergenceError`, with the state
     and metadata (format, version, load factor, c, the table, timings, ``metadata``;
     see :func:`read_checkpoint`). ``resume``: such a file to go on from; with the same
     settings the result is bit-for-bit that of an uninterrupted run (``x0`` must then
@@ -1049,6 +1050,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     run.load(target, checkpoint_every)
     if run.state.stage == "loading":
         if stabilisation is not None and run.state.damping > 0:
+            run.save()                       # a resumed run goes straight on to the settle
             run.settle()
             run.release()
         if check_stability:
