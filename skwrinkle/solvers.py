@@ -507,6 +507,16 @@ class NewtonResult:
         return len(self.residuals) - 1 if self.converged else len(self.residuals)
 
 
+#: iterations without the residual halving after which Newton accepts its floor
+_STALL = 3
+
+
+def _force_scale(system: System, r: np.ndarray, lam: float) -> float:
+    """The forces a residual r = f_int - lam f_ext is measured against: the applied
+    load and the support reactions."""
+    return max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]))
+
+
 def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-8,
            atol: float = 1e-12, max_iter: int = 25, solve=None,
            viscosity: np.ndarray | None = None,
@@ -550,20 +560,19 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         r = f - lam * system.external
         r_free = r[free] if viscosity is None else r[free] + damped @ (x[free] - reference_free)
         norm = float(np.linalg.norm(r_free))
-        scale = max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]),
-                    np.linalg.norm(f[free]) if norm == 0 else 0.0)
+        scale = max(_force_scale(system, r, lam), np.linalg.norm(f[free]) if norm == 0 else 0.0)
         residuals.append(norm)
         if not np.isfinite(norm):
             return NewtonResult(x, False, residuals, "residual is not finite")
         met = norm <= max(rtol * scale, atol) and len(residuals) > min_iter
-        stagnated = (not met and len(residuals) >= 4 and norm <= floor_rtol * scale
-                     and min(residuals[-3:]) > 0.5 * residuals[-4])
+        stagnated = (not met and len(residuals) > _STALL and norm <= floor_rtol * scale
+                     and min(residuals[-_STALL:]) > 0.5 * residuals[-_STALL - 1])
         if met or stagnated:
             negative = getattr(solve, "inertia", None) if len(residuals) > 1 else None
             reason = (f"converged where the residual stopped falling ({norm / scale:.1e} of "
                       f"the force scale, rtol {rtol:g})" if stagnated else "")
             return NewtonResult(x, True, residuals, reason, internal_force=f,
-                                negative_pivots=negative, stalled=3 if stagnated else 0)
+                                negative_pivots=negative, stalled=_STALL if stagnated else 0)
         if len(residuals) > max_iter:
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0] and norm > scale:
@@ -994,8 +1003,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     r"""Step the load factor from 0 to ``target`` with Newton at each step.
 
     The increment grows by 1.5 after a step that needed at most ``easy_iterations``
-    iterations (not counting those spent at Newton's floor, see :func:`newton`) and is quartered after a failure; below ``min_increment`` the run stops
-    with :class:`NonConvergenceError` carrying the last converged state.
+    iterations (not counting those spent at Newton's floor, see :func:`newton`) and is
+    quartered after a failure; below ``min_increment`` the run stops with
+    :class:`NonConvergenceError` carrying the last converged state.
 
     ``stabilisation`` (a :class:`Stabilisation`; needs ``system.mass``) adds the
     viscous forces :math:`(c/\Delta\lambda) M^*(x - x_n)`, lets the state settle at the
@@ -1006,9 +1016,8 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
 
     ``checkpoint``: a .npz file written atomically every ``checkpoint_every`` accepted
     increments, when the loading reaches the target (before settling), at the end, and
-    before a :class:`NonConvergenceError`, with the state
-    and metadata (format, version, load factor, c, the table, timings, ``metadata``;
-    see :func:`read_checkpoint`). ``resume``: such a file to go on from; with the same
+    before a :class:`NonConvergenceError`, with the state and metadata (format, version,
+    load factor, c, the table, timings, ``metadata``; see :func:`read_checkpoint`). ``resume``: such a file to go on from; with the same
     settings the result is bit-for-bit that of an uninterrupted run (``x0`` must then
     be None). ``solve``: a :class:`LinearSolver`, a solver name or a function
     ``solve(A, b)``; only a :class:`LinearSolver` reports the inertia that the
@@ -1309,7 +1318,7 @@ class _Run:
         system = self.system
         f, K = system.internal(self.state.x)
         r = np.asarray(f, dtype=float) - lam * system.external
-        scale = max(abs(lam) * np.linalg.norm(system.external), np.linalg.norm(r[system.fixed]))
+        scale = _force_scale(system, r, lam)
         norm = float(np.linalg.norm(r[system.free]))
         residual = norm / scale if scale > 0 else (0.0 if norm == 0 else np.inf)
         if not isinstance(self.solve, LinearSolver):
