@@ -14,7 +14,6 @@ Prints a table and writes benchmarks/results/globallocal.json.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib.util
 import json
 import os
@@ -65,9 +64,8 @@ def child(kind: str, density: int, solver: str, cache: str | None, numbers_path:
           stabilisation: list[str] = (), checkpoint: bool = False):
     """Inside the child: solve, cache, write the numbers."""
     fig = figure_module()
-    settings = fig.case_settings(kind, density, fig.paper_problem(),
-                                 stabilisation=dataclasses.asdict(Stabilisation.from_strings(
-                                     stabilisation)) if stabilisation else None)
+    settings = fig.case_settings(kind, density, fig.paper_problem(), stabilisation=(
+        Stabilisation.from_strings(stabilisation) if stabilisation else None))
     ckpt = None
     if checkpoint:
         if cache is None:

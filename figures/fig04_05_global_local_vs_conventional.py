@@ -57,17 +57,18 @@ def paper_problem() -> CornerMembrane:
 
 
 def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection: float = 1e-4,
-                  seed: int = 0, lbc: str = "LBC1", stabilisation: dict | None = None) -> dict:
+                  seed: int = 0, lbc: str = "LBC1",
+                  stabilisation: Stabilisation | None = None) -> dict:
     """Everything a solved case depends on (the cache key is its hash).
-    ``stabilisation``: keyword arguments of a Stabilisation replacing the default (kept
-    in the settings only when given, so the default cases keep their keys)."""
+    ``stabilisation``: a Stabilisation replacing the default (kept in the settings only
+    when given, so the default cases keep their keys)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is not known: choose one of {KINDS}")
     settings = {"format": CACHE_FORMAT, "kind": kind, "density": int(density),
                 "problem": problem.as_dict(), "imperfection": imperfection, "seed": seed,
                 "lbc": lbc, "corner": 3}
-    if stabilisation:
-        settings["stabilisation"] = dataclasses.asdict(Stabilisation(**stabilisation))
+    if stabilisation is not None:
+        settings["stabilisation"] = dataclasses.asdict(stabilisation)
     return settings
 
 
@@ -107,9 +108,9 @@ def solve_case(settings: dict, solver: str = "auto", progress=None,
     stabilisation = (Stabilisation(**settings["stabilisation"]) if "stabilisation" in settings
                      else None)
     resume = checkpoint if checkpoint is not None and Path(checkpoint).exists() else None
-    stepping = dict(solve=None, progress=progress, stabilisation=stabilisation,
+    solve = linear_solver(solver)
+    stepping = dict(solve=solve, progress=progress, stabilisation=stabilisation,
                     checkpoint=checkpoint, resume=resume)
-    solve = stepping["solve"] = linear_solver(solver)
     memory_start = peak_memory_mb()
     t0 = time.perf_counter()
     global_result = solve_global(problem, max_iter=30, solve=solve)
@@ -393,13 +394,8 @@ def main(argv=None):
                              "accept_indefinite_below=inf; cached apart, and the outputs get "
                              "the suffix -stabilisation-<hash>")
     args = parser.parse_args(argv)
-    options = (dataclasses.asdict(Stabilisation.from_strings(args.stabilisation))
-               if args.stabilisation else None)
-    suffix = ""
-    if options:
-        given = case_settings("local", 1, paper_problem(), stabilisation=options)["stabilisation"]
-        suffix = "-stabilisation-" + hashlib.sha1(json.dumps(given, sort_keys=True)
-                                                  .encode()).hexdigest()[:8]
+    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
+    suffix = "" if options is None else f"-stabilisation-{options.key()}"
     densities = [1, 2] if args.quick else sorted(set(args.densities + ([5] if args.full else [])))
     problem = paper_problem()
     cache_dir = args.out / CACHE_NAME if args.cache is None else args.cache

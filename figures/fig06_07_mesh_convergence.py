@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import dataclasses
-import hashlib
 import json
 from pathlib import Path
 
@@ -109,9 +108,7 @@ def case_file(case, cache=CACHE, stabilisation=None) -> Path:
     path = studies._cache_file(case, Path(cache))
     if stabilisation is None:
         return path
-    tag = hashlib.sha1(json.dumps(dataclasses.asdict(stabilisation), sort_keys=True)
-                       .encode()).hexdigest()[:8]
-    return path.with_name(f"{path.stem}-stabilisation-{tag}{path.suffix}")
+    return path.with_name(f"{path.stem}-stabilisation-{stabilisation.key()}{path.suffix}")
 
 
 def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,

@@ -31,6 +31,7 @@ analysis reused while the sparsity pattern stays the same.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import importlib.util
 import json
 import os
@@ -806,6 +807,11 @@ class Stabilisation:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         if not 0 < self.release_factor < 1:
             raise ValueError(f"release_factor must lie in (0, 1), got {self.release_factor}")
+
+    def key(self) -> str:
+        """A short hash of every setting, for the names of cached results."""
+        text = json.dumps(dataclasses.asdict(self), sort_keys=True)
+        return hashlib.sha1(text.encode()).hexdigest()[:8]
 
     @classmethod
     def from_strings(cls, items) -> "Stabilisation":

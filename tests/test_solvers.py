@@ -255,6 +255,9 @@ def test_bad_inputs_get_errors_naming_the_parameter():
                                         "release_steps=4", "damping_factor=none"])
     assert given == Stabilisation(gradient_length=2.0, energy_extrapolation="linear",
                                   accept_indefinite_below=np.inf, adaptive=False, release_steps=4)
+    assert given.key() == Stabilisation.from_strings(["gradient_length=2.0", "release_steps=4",
+        "energy_extrapolation=linear", "accept_indefinite_below=inf", "adaptive=false"]).key()
+    assert given.key() != Stabilisation().key()
     with pytest.raises(ValueError, match="give NAME=VALUE with NAME one of"):
         Stabilisation.from_strings(["gradient=2"])
     with pytest.raises(ValueError, match="adaptive must be true or false"):
