@@ -90,9 +90,8 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
         ckpt = Path(checkpoint) / f"{name}.npz"
         ckpt.parent.mkdir(parents=True, exist_ok=True)
         if ckpt.exists():
-            resume = Path(checkpoint) / f"{name}.resumed-from.npz"
-            ckpt.replace(resume)
-            print(f"{name}: resuming from its checkpoint (kept as {resume})", flush=True)
+            resume = ckpt
+            print(f"{name}: resuming from its checkpoint {ckpt}", flush=True)
     t0 = time.perf_counter()
     r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt,
                               stabilisation=stabilisation, resume=resume)

@@ -138,11 +138,13 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
     from skwrinkle.globallocal import GlobalLocalResult, local_model, solve_local
     from skwrinkle.io import atomic_write
     from skwrinkle.problems.corner import solve_global
-    from skwrinkle.solvers import NonConvergenceError, Stabilisation
+    from skwrinkle.solvers import NonConvergenceError, Stabilisation, read_checkpoint
 
     path = case_file(case, cache, stabilisation)
     if path.exists():
         return studies._load(case, path)
+    # read now: the resumed run writes its own checkpoints over the same file
+    seconds_before = None if resume is None else read_checkpoint(resume)[0]["seconds"]
     t0 = time.perf_counter()
     global_result = solve_global(case.problem, max_iter=30)
     t1 = time.perf_counter()
@@ -181,9 +183,8 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
               f"{summary['local']['stabilised']['undamped_residual_N']:.2e} N", flush=True)
     summary["local"]["damping_fallback"] = fallback
     if resume is not None:
-        from skwrinkle.solvers import read_checkpoint
         summary["local"]["resumed_from"] = {"checkpoint": str(resume),
-                                            "seconds_before": read_checkpoint(resume)[0]["seconds"]}
+                                            "seconds_before": seconds_before}
     summary["local"]["stabilisation_given"] = (None if stabilisation is None
                                                else dataclasses.asdict(stabilisation))
     summary["library"] = LIBRARY
