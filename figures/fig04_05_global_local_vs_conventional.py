@@ -389,6 +389,9 @@ def main(argv=None):
                         help=f"cache folder of solved cases (default: <out>/{CACHE_NAME})")
     parser.add_argument("--refresh", action="store_true", help="re-solve cached cases")
     parser.add_argument("--quiet", action="store_true", help="no progress table")
+    parser.add_argument("--checkpoint", action="store_true",
+                        help="write <case>.checkpoint.npz beside each cached case as it solves, "
+                             "and resume from it (a long CM5 run can go on in a later session)")
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
                         help="Stabilisation options replacing the defaults for every case, e.g. "
                              "accept_indefinite_below=inf; cached apart, and the outputs get "
@@ -409,7 +412,8 @@ def main(argv=None):
             print(f"{'LM' if kind == 'local' else 'CM'}{d}: "
                   f"{'from ' + str(cache_path(cache_dir, settings)) if cached else 'solving'}",
                   flush=True)
-            cases.append(cached_case(settings, cache_dir, args.solver, progress, args.refresh))
+            cases.append(cached_case(settings, cache_dir, args.solver, progress, args.refresh,
+                                     args.checkpoint))
         local, conventional = cases
         comparison = compare(local, conventional, problem)
         pairs.append({"density": d, "local": local[0], "conventional": conventional[0],

@@ -502,6 +502,7 @@ class NewtonResult:
     internal_force: np.ndarray | None = None    # f_int(x) of the converged x
     negative_pivots: int | None = None          # of the last tangent factorised
     stalled: int = 0                            # final iterations spent at the floor
+    line_searches: int = 0                      # updates the line search shortened
 
     @property
     def iterations(self) -> int:
@@ -522,7 +523,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
            atol: float = 1e-12, max_iter: int = 25, solve=None,
            viscosity: np.ndarray | None = None,
            reference: np.ndarray | None = None, floor_rtol: float = 1e-6,
-           min_iter: int = 0) -> NewtonResult:
+           min_iter: int = 0, line_search: bool = False) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free dofs,
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
     reactions) or below ``atol``. Does not raise: the result says whether it converged.
@@ -539,7 +540,13 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     and :math:`\mathrm{diag}(v)` (or V) the tangent.
     ``solve``: a :class:`LinearSolver`, a solver name or a function ``solve(A, b)``.
     ``min_iter``: updates made even when the residual already meets the tolerance (a
-    damped step from a state at rest on an unstable equilibrium must still be taken)."""
+    damped step from a state at rest on an unstable equilibrium must still be taken).
+
+    ``line_search``: where the full update overshoots the minimum of the energy along
+    it, :math:`|s(1)| > 0.8\,|s(0)|` with :math:`s(\alpha) = \Delta x\cdot
+    r(x + \alpha\Delta x)`, take the step :math:`\alpha` at which s vanishes instead
+    (Crisfield's line search, :func:`_line_search`). Near the solution the full step is
+    always taken."""
     if not floor_rtol >= 0:
         raise ValueError(f"floor_rtol must be a number >= 0, got {floor_rtol}")
     solve = _as_solver(solve)
@@ -552,14 +559,20 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         damped = (sp.csr_matrix(viscosity)[free][:, free] if sp.issparse(viscosity)
                   else sp.diags(np.asarray(viscosity, dtype=float)[free]).tocsr())
         reference_free = np.asarray(reference, dtype=float)[free]
-    residuals = []
-    for _ in range(max_iter + 1):
-        try:
-            f, K = system.internal(x)
-        except FloatingPointError as err:
-            return NewtonResult(x, False, residuals, str(err))
+    residuals, searches = [], 0
+
+    def evaluate(x):
+        f, K = system.internal(x)
         r = f - lam * system.external
         r_free = r[free] if viscosity is None else r[free] + damped @ (x[free] - reference_free)
+        return f, K, r, r_free
+
+    try:
+        current = evaluate(x)
+    except FloatingPointError as err:
+        return NewtonResult(x, False, residuals, str(err))
+    for _ in range(max_iter + 1):
+        f, K, r, r_free = current
         norm = float(np.linalg.norm(r_free))
         scale = max(_force_scale(system, r, lam), np.linalg.norm(f[free]) if norm == 0 else 0.0)
         residuals.append(norm)
@@ -573,7 +586,8 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             reason = (f"converged where the residual stopped falling ({norm / scale:.1e} of "
                       f"the force scale, rtol {rtol:g})" if stagnated else "")
             return NewtonResult(x, True, residuals, reason, internal_force=f,
-                                negative_pivots=negative, stalled=_STALL if stagnated else 0)
+                                negative_pivots=negative, stalled=_STALL if stagnated else 0,
+                                line_searches=searches)
         if len(residuals) > max_iter:
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0] and norm > scale:
@@ -588,8 +602,75 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             return NewtonResult(x, False, residuals, f"singular tangent ({err})")
         if not np.all(np.isfinite(dx)):
             return NewtonResult(x, False, residuals, "singular tangent")
-        x[free] += dx
-    return NewtonResult(x, False, residuals, f"no convergence in {max_iter} iterations")
+        trial = x.copy()
+        trial[free] += dx
+        try:
+            after = evaluate(trial)
+        except FloatingPointError as err:
+            if not line_search:
+                return NewtonResult(trial, False, residuals, str(err))
+            after = None
+        if line_search:
+            alpha, after = _line_search(evaluate, x, free, dx, float(dx @ r_free), after)
+            if after is None:
+                return NewtonResult(x, False, residuals, "no finite residual along the update",
+                                    line_searches=searches)
+            if alpha < 1.0:
+                searches += 1
+                trial = x.copy()
+                trial[free] += alpha * dx
+        x, current = trial, after
+    return NewtonResult(x, False, residuals, f"no convergence in {max_iter} iterations",
+                        line_searches=searches)
+
+
+def _line_search(evaluate, x, free, dx, s0, full, *, ratio: float = 0.8, trials: int = 5,
+                 smallest: float = 0.05):
+    r"""Crisfield's line search along a Newton update :math:`\Delta x` from x:
+    :math:`s(\alpha) = \Delta x\cdot r(x + \alpha\Delta x)`, the derivative of the
+    energy along the update (:math:`s(0) < 0` when the tangent is positive definite).
+    The full step is kept when :math:`|s(1)| \le` ``ratio`` :math:`|s(0)|`, or when
+    :math:`s(0) \ge 0` or :math:`s(1) < 0` (no minimum before the full step);
+    otherwise the root of s is bracketed between the last step with :math:`s < 0` and
+    the last with :math:`s > 0` (or no finite residual) and found by the Illinois
+    variant of regula falsi, at most ``trials`` times, no shorter than ``smallest``.
+    ``full``: the evaluation at :math:`\alpha = 1` (None if it failed). Returns
+    :math:`\alpha` and the evaluation there (the one of least :math:`|s|` tried)."""
+    def slope(evaluation):
+        value = np.nan if evaluation is None else float(dx @ evaluation[3])
+        return value if np.isfinite(value) else np.nan
+
+    s1 = slope(full)
+    if s0 >= 0 or s1 < 0 or abs(s1) <= ratio * abs(s0):
+        return 1.0, full
+    lo, s_lo, hi, s_hi = 0.0, s0, 1.0, s1
+    best, best_slope, side = (1.0, full), abs(s1) if np.isfinite(s1) else np.inf, 0
+    for _ in range(trials):
+        alpha = (lo + (hi - lo) * s_lo / (s_lo - s_hi) if np.isfinite(s_hi)
+                 else 0.5 * (lo + hi))                 # hi gave no finite residual: bisect
+        alpha = float(np.clip(alpha, max(smallest, lo + 0.01 * (hi - lo)), hi - 0.01 * (hi - lo)))
+        trial = x.copy()
+        trial[free] += alpha * dx
+        try:
+            evaluation = evaluate(trial)
+        except FloatingPointError:
+            evaluation = None
+        s = slope(evaluation)
+        if np.isfinite(s) and (abs(s) < best_slope or not np.isfinite(best_slope)):
+            best, best_slope = (alpha, evaluation), abs(s)
+        if np.isfinite(s) and abs(s) <= ratio * abs(s0):
+            break
+        if np.isfinite(s) and s < 0:
+            lo, s_lo = alpha, s
+            s_hi = 0.5 * s_hi if side == -1 and np.isfinite(s_hi) else s_hi   # Illinois
+            side = -1
+        else:
+            hi, s_hi = alpha, s
+            s_lo = 0.5 * s_lo if side == 1 else s_lo
+            side = 1
+        if alpha <= smallest:
+            break
+    return best
 
 
 # ============================================================================ stability
@@ -737,7 +818,14 @@ class Stabilisation:
       because of the last increment, the increment is redone with a smaller c (at most
       ``max_damping_reductions`` times; then it is accepted and flagged). When Newton
       fails, c is first raised tenfold (at most ``max_damping_increases`` times), then
-      the increment is cut back. A snap-through dissipates the energy it releases
+      the increment is cut back. A raised c stays for the rest of the run unless
+      ``restore_damping``: then each accepted increment undoes one raise (c / 10, not
+      below the c chosen or reduced for the energy ratio). A c raised a hundredfold
+      for one hard increment otherwise holds back every later instability: the modes
+      grow at :math:`\mu/c` (measured on CM5: its corner wrinkles were 0.01 µm high at
+      the full load instead of about 50 µm).
+    - ``line_search``: Newton with Crisfield's line search (see :func:`newton`), so a
+      step in which a wrinkle grows far converges instead of diverging. A snap-through dissipates the energy it releases
       whatever c is: there the ratio can exceed the tolerance, and the table says so.
     - Instabilities: an increment whose damped tangent :math:`K + (c/\Delta\tau)M^*` has
       negative pivots is cut back (it would converge onto the unstable branch), unless
@@ -779,6 +867,8 @@ class Stabilisation:
     settle_tolerance: float = 1e-3
     energy_extrapolation: str = "none"
     gradient_length: float = 0.0
+    restore_damping: bool = False
+    line_search: bool = False
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -805,6 +895,9 @@ class Stabilisation:
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        for name in ("adaptive", "restore_damping", "line_search"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not 0 < self.release_factor < 1:
             raise ValueError(f"release_factor must lie in (0, 1), got {self.release_factor}")
 
@@ -948,6 +1041,8 @@ class _State:
     dlam: float                         # next increment
     step: int = 0
     damping: float = 0.0                # current c
+    base_damping: float = 0.0           # c chosen (or reduced): what restore_damping returns to
+    settle_dtau: float = 0.0            # the next settle step's pseudo time (0: not settling)
     damping_chosen: bool = False        # c set (given, or from the first increment)
     strain_energy: float = 0.0
     external_work: float = 0.0
@@ -964,7 +1059,8 @@ class _State:
 
 _HISTORY = ("load_factors", "strain_energy", "external_work", "stabilisation_energy", "damping")
 _SCALARS = ("lam", "dlam", "step", "damping", "damping_chosen", "strain_energy", "external_work",
-            "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds")
+            "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds", "base_damping",
+            "settle_dtau")
 
 
 def _external_forces(system: System, f: np.ndarray, lam: float) -> np.ndarray:
@@ -1106,7 +1202,7 @@ class _Run:
             if system.energy is not None:
                 self.state.strain_energy = float(system.energy(x))
             if self.stabilisation is not None and self.stabilisation.damping_factor is not None:
-                self.state.damping = self.stabilisation.damping_factor
+                self.state.damping = self.state.base_damping = self.stabilisation.damping_factor
                 self.state.damping_chosen = True
         self.started = time.perf_counter() - self.state.seconds
 
@@ -1153,7 +1249,8 @@ class _Run:
         t0 = time.perf_counter()
         res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                      max_iter=self.settings["max_iter"], solve=self.solve,
-                     viscosity=viscosity, reference=self.state.x, min_iter=min_iter)
+                     viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
+                     line_search=self.stabilisation is not None and self.stabilisation.line_search)
         energies = (_energies(self.system, self.state, res.x, res.internal_force, lam, viscosity)
                     if res.converged else (np.nan,) * 3)
         return res, energies, time.perf_counter() - t0
@@ -1201,8 +1298,8 @@ class _Run:
                 # no stable first increment converges (at 2 um every load is past the
                 # free edges' buckling): c from the converged one, not its state
                 first_res, first_energies, first_dlam = past_instability
-                state.damping = _initial_damping(stab, self.damping, state, first_res.x,
-                                                 first_energies, first_dlam)
+                state.damping = state.base_damping = _initial_damping(
+                    stab, self.damping, state, first_res.x, first_energies, first_dlam)
                 state.damping_chosen, state.dlam, past_instability = True, first_dlam, None
                 self.record(lam, dlam, res, c, seconds, False,
                             f"failed; c chosen: {state.damping:.3e} from the first increment "
@@ -1215,6 +1312,7 @@ class _Run:
                                 else "failed with lower c")
                     res, energies, c = fallback
                     state.damping, note = c, "ratio over tolerance"
+                    state.base_damping = min(state.base_damping, c)
                     self.record(lam, dlam, res, c, 0.0, True, note + " (earlier attempt)",
                                 energies, iterations=0)
                 elif (not too_long and stab is not None and stab.adaptive and c > 0
@@ -1235,14 +1333,15 @@ class _Run:
                     continue
             else:
                 if stab is not None and not state.damping_chosen:
-                    state.damping = _initial_damping(stab, self.damping, state, res.x, energies,
-                                                     dlam)
+                    state.damping = state.base_damping = _initial_damping(
+                        stab, self.damping, state, res.x, energies, dlam)
                     state.damping_chosen, note = True, f"c chosen: {state.damping:.3e}"
                 elif stab is not None and stab.adaptive and c > 0:
                     over, factor = _over_tolerance(stab, state, energies)
                     if over and reductions < stab.max_damping_reductions:
                         fallback = (res, energies, c)
                         state.damping, reductions = factor * c, reductions + 1
+                        state.base_damping = min(state.base_damping, state.damping)
                         self.record(lam, dlam, res, c, seconds, False, "c reduced", energies)
                         continue
                     if over:
@@ -1258,6 +1357,8 @@ class _Run:
                           if res.iterations - res.stalled <= s["easy_iterations"] else dlam)
             reductions = increases = 0
             fallback = None
+            if stab is not None and stab.restore_damping and state.damping > state.base_damping:
+                state.damping = max(state.base_damping, 0.1 * state.damping)
             if state.accepted % checkpoint_every == 0:
                 self.save()
 
@@ -1269,10 +1370,12 @@ class _Run:
         steps (doubling :math:`\Delta\tau`, but not past half the last step that failed,
         a bound raised 1.5x per success; quartered when the damped tangent turns
         indefinite or Newton fails); a state that no longer moves gets the saddle kick,
-        if one is set.
+        if one is set. Each accepted step is checkpointed; a run resumed here goes on
+        with the step length it had (the bound from failed steps starts afresh).
         Skipped when the solver reports no inertia."""
         state, stab = self.state, self.stabilisation
-        lam, c, dtau = state.lam, state.damping, state.last_dtau
+        lam, c = state.lam, state.damping
+        dtau = state.settle_dtau if state.settle_dtau > 0 else state.last_dtau
         rng = np.random.default_rng(stab.saddle_kick_seed)
         ceiling = np.inf                # half the last step that failed, raised 1.5x per success
         for _ in range(stab.max_settle_steps):
@@ -1301,6 +1404,8 @@ class _Run:
             if motion <= 1e-26 * size and stab.saddle_kick == 0:
                 return                          # nothing grows: an exact equilibrium
             dtau, ceiling = min(2.0 * dtau, max(ceiling, dtau)), 1.5 * ceiling
+            state.settle_dtau = dtau
+            self.save()
 
     def _kick(self, rng, lam, c):
         """Push the state off the unstable equilibrium it rests on: a random motion of
@@ -1452,8 +1557,8 @@ def _load_checkpoint(path, system) -> _State:
         raise ValueError(f"checkpoint {path} has {meta['ndofs']} dofs, the system "
                          f"{system.ndofs}")
     state = _State(arrays["x"], arrays["f"], 0.0, 0.0)
-    for name in _SCALARS:
-        setattr(state, name, meta[name])
+    for name in _SCALARS:                 # checkpoints older than a field: its default
+        setattr(state, name, meta.get(name, meta["damping"] if name == "base_damping" else 0.0))
     state.rows = [Increment(**row) for row in meta["table"]]
     state.history = {k: list(arrays[f"history_{k}"]) for k in _HISTORY}
     state.states = list(arrays["states"])

@@ -623,3 +623,114 @@ def test_system_sorts_fixed_dofs_with_their_values():
     assert list(System(4, internal, np.zeros(4), [1, 1], [2.0, 2.0]).prescribed) == [2.0]
     with pytest.raises(ValueError, match="twice"):
         System(4, internal, np.zeros(4), [1, 1], [2.0, 3.0])
+
+
+# ---------------------------------------------------------------------------- line search
+
+def arctan_spring(limit=np.inf):
+    """f_int = arctan(x), no load: the root is x = 0; full Newton steps diverge from
+    |x0| > 1.3917 (x1 = x0 - (1 + x0^2) arctan x0). Beyond ``limit`` the internal
+    forces cannot be evaluated (FloatingPointError, as an element turned inside out)."""
+    def internal(x):
+        if abs(x[0]) > limit:
+            raise FloatingPointError(f"x = {x[0]:.3g} is out of range")
+        return np.arctan(x), sp.csr_matrix([[1.0 / (1.0 + x[0] ** 2)]])
+    return System(1, internal, np.zeros(1))
+
+
+def test_line_search_takes_newton_to_the_root_where_full_steps_diverge():
+    system = arctan_spring()
+    with np.errstate(over="ignore"):                 # the plain iterates run off to 1e300
+        plain = newton(system, np.array([3.0]), rtol=1e-12, atol=1e-14)
+    assert not plain.converged and plain.line_searches == 0
+    searched = newton(system, np.array([3.0]), rtol=1e-12, atol=1e-14, line_search=True)
+    assert searched.converged and abs(searched.x[0]) < 1e-14 and searched.line_searches >= 1
+    near = [newton(system, np.array([0.5]), rtol=1e-12, atol=1e-14, line_search=ls)
+            for ls in (False, True)]                 # full steps near the root: same iterates
+    assert near[1].line_searches == 0 and near[0].residuals == near[1].residuals
+    assert near[1].residuals[-1] < 1e-3 * near[1].residuals[-2] ** 2     # still quadratic
+    bounded = arctan_spring(limit=20.0)              # the full step leaves the domain
+    assert "out of range" in newton(bounded, np.array([3.0])).reason
+    assert newton(bounded, np.array([3.0]), line_search=True).converged
+
+
+def test_line_search_stops_where_the_energy_is_least_along_the_update():
+    """Along dx from x0 = 3 the energy of arctan is least at the root of
+    s(a) = dx arctan(x0 + a dx); the step found has |s| <= 0.8 |s(0)|."""
+    from skwrinkle.solvers import _line_search
+    x0 = np.array([3.0])
+    dx = -np.arctan(x0) * (1 + x0**2)
+
+    def evaluate(x):
+        return None, None, None, np.arctan(x)
+    full = evaluate(x0 + dx)
+    s0 = float(dx @ np.arctan(x0))
+    alpha, evaluation = _line_search(evaluate, x0, np.array([0]), dx, s0, full)
+    s = float(dx @ evaluation[3])
+    assert 0 < alpha < 1 and abs(s) <= 0.8 * abs(s0)
+    assert np.arctan(x0 + alpha * dx) == pytest.approx(evaluation[3])
+    assert _line_search(evaluate, x0, np.array([0]), dx, -s0, full)[0] == 1.0   # no descent
+
+
+def test_stabilised_runs_take_the_line_search_from_the_stabilisation():
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    path = load_stepping(system, stabilisation=Stabilisation(line_search=True), **STEPPING)
+    phi, _ = column.angle_and_length(path.x)
+    assert phi == pytest.approx(0.5, abs=1e-8) and path.stable
+    with pytest.raises(ValueError, match="line_search must be True or False"):
+        Stabilisation(line_search=1)
+
+
+# ---------------------------------------------------------------------------- damping
+
+def hardening_spring():
+    """f_int = x + x^5 loaded with 3: Newton needs more than four iterations per
+    increment of 0.5 unless the damping makes the step nearly linear."""
+    def internal(x):
+        return x + x**5, sp.csr_matrix([[1 + 5 * x[0] ** 4]])
+    return System(1, internal, np.array([3.0]), mass=np.ones(1),
+                  energy=lambda x: 0.5 * x[0] ** 2 + x[0] ** 6 / 6)
+
+
+def test_restore_damping_undoes_one_raise_per_accepted_increment():
+    system, c0 = hardening_spring(), 1e-3
+    runs = {}
+    for restore in (False, True):
+        stabilisation = Stabilisation(damping_factor=c0, energy_tolerance=1e9,
+                                      restore_damping=restore)
+        runs[restore] = load_stepping(system, increment=0.5, max_increment=0.5, max_iter=4,
+                                      rtol=1e-10, stabilisation=stabilisation)
+    for restore, path in runs.items():
+        loading = [r for r in path.table if not r.note.startswith(("settle", "release", "static"))]
+        assert any(r.note == "c increased" for r in loading)
+        following = [(a, b) for a, b in zip(loading, loading[1:]) if a.accepted]
+        assert following
+        for a, b in following:
+            expected = max(c0, 0.1 * a.damping) if restore else a.damping
+            assert b.damping == pytest.approx(expected, rel=1e-12)
+        x = path.x[0]
+        assert x + x**5 == pytest.approx(3.0, rel=1e-9)
+    assert max(r.damping for r in runs[False].table) > 10 * c0
+    assert runs[True].table[-1].note == "static"
+
+
+def test_a_run_interrupted_while_settling_resumes_there(tmp_path):
+    settings = dict(stabilisation=Stabilisation(), **STEPPING)
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    full = load_stepping(system, **settings)
+    settles = [r for r in full.table if r.note.startswith("settle") and r.accepted]
+    assert len(settles) >= 2
+
+    def stop_in_the_settle(row):
+        if row.note.startswith("settle") and row.accepted and row.step > settles[0].step:
+            raise Interrupt
+    target = tmp_path / "run.npz"
+    with pytest.raises(Interrupt):
+        load_stepping(system, checkpoint=target, progress=stop_in_the_settle, **settings)
+    meta, _ = read_checkpoint(target)
+    assert meta["stage"] == "loading" and meta["lam"] == 1.0 and meta["settle_dtau"] > 0
+    assert meta["table"][-1]["note"].startswith("settle")
+    resumed = load_stepping(system, resume=target, checkpoint=target, **settings)
+    assert np.array_equal(resumed.x, full.x) and numbers(resumed.table) == numbers(full.table)
+    assert column.angle_and_length(resumed.x)[0] == pytest.approx(0.5, abs=1e-8)
+    assert resumed.stable and resumed.table[-1].note == "static"
