@@ -97,9 +97,38 @@ def add_common_options(parser, quick_help: str, full_help: str):
     parser.add_argument("--cached-only", action="store_true",
                         help="plot the cases already in the cache, solve nothing")
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
-    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
-                        help="Stabilisation options replacing the defaults, e.g. "
-                             "gradient_length=2 energy_extrapolation=linear (cached apart)")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="[Tum:]NAME=VALUE",
+                        help="Stabilisation options replacing the defaults (cached apart), "
+                             "e.g. gradient_length=2 energy_extrapolation=linear; prefixed "
+                             "with a thickness (2um:gradient_length=2) for that one only")
+
+
+def save_results(path: Path, document: dict) -> Path:
+    """Write a figure's JSON; the ``results`` of thicknesses this run did not compute
+    are kept from the file already there (one thickness can be re-run on its own)."""
+    path = Path(path)
+    if path.exists():
+        earlier = json.loads(path.read_text()).get("results", {})
+        document = {**document, "results": {**earlier, **document["results"]}}
+    return io.save_json(path, document)
+
+
+def stabilisation_for(args, thickness_um: float):
+    """The Stabilisation the ``--stabilisation`` options give at one thickness [um]
+    (items ``NAME=VALUE`` for all, ``2um:NAME=VALUE`` for 2 um only), or None for the
+    default."""
+    from skwrinkle.solvers import Stabilisation
+
+    mine = []
+    for item in getattr(args, "stabilisation", []):
+        where, sep, option = item.partition(":")
+        if not sep:
+            mine.append(item)
+        elif where not in ("10um", "2um"):
+            raise ValueError(f"--stabilisation {item!r}: the prefix must be 10um: or 2um:")
+        elif float(where[:-2]) == thickness_um:
+            mine.append(option)
+    return Stabilisation.from_strings(mine) if mine else None
 
 
 def case_file(case, cache=CACHE, stabilisation=None) -> Path:
@@ -243,10 +272,10 @@ def run(cases, args) -> list:
     many processes)."""
     from skwrinkle.solvers import print_progress
 
-    from skwrinkle.solvers import Stabilisation
-
-    given = getattr(args, "stabilisation", [])
-    stabilisation = Stabilisation.from_strings(given) if given else None
+    thicknesses = {case.problem.thickness for case in cases}
+    if len(thicknesses) > 1:
+        raise ValueError("run() takes the cases of one thickness at a time")
+    stabilisation = stabilisation_for(args, round(1e3 * thicknesses.pop(), 6)) if cases else None
     results = []
     todo = []
     for i, case in enumerate(cases):
@@ -336,6 +365,7 @@ def metrics(r, band: float = EDGE_BAND) -> dict:
             "static_equilibrium": r.summary["local"].get("static_equilibrium"),
             "kept_damping": (r.summary["local"].get("stabilised") or {}).get("damping"),
             "damping_given": (r.summary["local"].get("damping_fallback") or {}).get("damping_factor"),
+            "stabilisation_given": r.summary["local"].get("stabilisation_given"),
             "library_commit": (r.summary.get("library") or {}).get("commit"),
             "wall_time_s": r.summary["local"]["wall_time_s"]}
 
@@ -459,7 +489,7 @@ def main(argv=None):
                     f"the dotted line\n(region {m['region_w_min_um']:.1f} .. "
                     f"{m['region_w_max_um']:.1f} µm: free-edge band saturated)")
         plotting.save_figure(fig, args.out / "fig07_thickness_contours.png", dpi=110)
-    io.save_json(args.out / "fig06_07.json", {"edge_band_mm": EDGE_BAND, "meshes": meshes,
+    save_results(args.out / "fig06_07.json", {"edge_band_mm": EDGE_BAND, "meshes": meshes,
                                                "results": numbers})
 
 

@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skwrinkle import io, plotting, studies  # noqa: E402
+from skwrinkle import plotting, studies  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -102,7 +102,8 @@ def main(argv=None):
         axs[1].set_title(f"Fig. {fp}: second quarter of AA', s = {0.25 * L:.0f} .. "
                          f"{0.5 * L:.0f} mm", fontsize=9)
         plotting.save_figure(fig, args.out / f"fig{fp:02d}_lbc_profiles_{t}um.png", dpi=110)
-    io.save_json(args.out / "fig09_12.json", {"edge_band_mm": common.EDGE_BAND, "results": numbers})
+    common.save_results(args.out / "fig09_12.json", {"edge_band_mm": common.EDGE_BAND,
+                                                     "results": numbers})
 
 
 if __name__ == "__main__":

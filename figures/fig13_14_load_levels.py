@@ -27,7 +27,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from skwrinkle import io, plotting  # noqa: E402
+from skwrinkle import plotting  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 from skwrinkle.meshes import DEFAULT_PATCH_SIZE  # noqa: E402
 from skwrinkle.studies import Case  # noqa: E402
@@ -91,7 +91,7 @@ def main(argv=None):
                      f"({ms[0]['unknowns']} unknowns), each panel on its own colour scale",
                      fontsize=10)
         plotting.save_figure(fig, args.out / f"fig{FIGURE[t]}_load_levels_{t}um.png", dpi=100)
-    io.save_json(args.out / "fig13_14.json", {"edge_band_mm": common.EDGE_BAND,
+    common.save_results(args.out / "fig13_14.json", {"edge_band_mm": common.EDGE_BAND,
                                                "loads": {f"{t}um": LOADS[t] for t in LOADS},
                                                "paper": {f"{t}um": PAPER[t] for t in PAPER},
                                                "results": numbers})

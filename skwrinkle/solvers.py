@@ -1222,6 +1222,9 @@ class _Run:
         iterations = len(res.residuals) - 1 if iterations is None else iterations
         if res.converged and res.reason:
             note = f"{note}; {res.reason}" if note else res.reason
+        if res.line_searches:
+            searched = f"{res.line_searches} line searches"
+            note = f"{note}; {searched}" if note else searched
         row = Increment(state.step, lam, dlam, iterations,
                         res.residuals[-1] if res.residuals else np.nan, res.converged,
                         seconds, c, *energies, res.negative_pivots, accepted, note)

@@ -55,3 +55,25 @@ def test_paper_study_builders():
     assert [c.options.lbc for c in boundary_condition_study()] == ["LBC1", "LBC2", "LBC3"]
     thin = thickness_study()[1].problem
     assert (thin.thickness, thin.T1, thin.T2) == pytest.approx((0.002, 4.5, 6.0))
+
+
+def test_figure_scripts_take_stabilisation_options_per_thickness():
+    import argparse
+    import importlib.util
+    from pathlib import Path
+
+    from skwrinkle.solvers import Stabilisation
+
+    path = Path(__file__).parents[1] / "figures" / "fig06_07_mesh_convergence.py"
+    spec = importlib.util.spec_from_file_location("fig06_07", path)
+    figure = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(figure)
+    args = argparse.Namespace(stabilisation=["line_search=true", "2um:gradient_length=2",
+                                             "2um:energy_extrapolation=linear"])
+    assert figure.stabilisation_for(args, 10.0) == Stabilisation(line_search=True)
+    assert figure.stabilisation_for(args, 2.0) == Stabilisation(
+        line_search=True, gradient_length=2.0, energy_extrapolation="linear")
+    assert figure.stabilisation_for(argparse.Namespace(stabilisation=["2um:line_search=true"]),
+                                    10.0) is None
+    with pytest.raises(ValueError, match="prefix must be 10um: or 2um:"):
+        figure.stabilisation_for(argparse.Namespace(stabilisation=["5um:line_search=true"]), 5.0)
