@@ -818,12 +818,10 @@ class Stabilisation:
       because of the last increment, the increment is redone with a smaller c (at most
       ``max_damping_reductions`` times; then it is accepted and flagged). When Newton
       fails, c is first raised tenfold (at most ``max_damping_increases`` times), then
-      the increment is cut back. A raised c stays for the rest of the run unless
-      ``restore_damping``: then each accepted increment undoes one raise (c / 10, not
-      below the c chosen or reduced for the energy ratio). A c raised a hundredfold
-      for one hard increment otherwise holds back every later instability: the modes
-      grow at :math:`\mu/c` (measured on CM5: its corner wrinkles were 0.01 µm high at
-      the full load instead of about 50 µm).
+      the increment is cut back. A raised c stays for the rest of the run and holds
+      back every later instability (the modes grow at :math:`\mu/c`): on CM5 at 10 µm,
+      c raised a hundredfold left its corner wrinkles 0.01 µm high at the full load
+      instead of about 50 µm. ``max_damping_increases=0`` cuts back at once instead.
     - ``line_search``: Newton with Crisfield's line search (see :func:`newton`), so a
       step in which a wrinkle grows far converges instead of diverging. A snap-through dissipates the energy it releases
       whatever c is: there the ratio can exceed the tolerance, and the table says so.
@@ -867,7 +865,6 @@ class Stabilisation:
     settle_tolerance: float = 1e-3
     energy_extrapolation: str = "none"
     gradient_length: float = 0.0
-    restore_damping: bool = False
     line_search: bool = False
 
     def __post_init__(self):
@@ -895,7 +892,7 @@ class Stabilisation:
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        for name in ("adaptive", "restore_damping", "line_search"):
+        for name in ("adaptive", "line_search"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not 0 < self.release_factor < 1:
@@ -1041,7 +1038,6 @@ class _State:
     dlam: float                         # next increment
     step: int = 0
     damping: float = 0.0                # current c
-    base_damping: float = 0.0           # c chosen (or reduced): what restore_damping returns to
     settle_dtau: float = 0.0            # the next settle step's pseudo time (0: not settling)
     damping_chosen: bool = False        # c set (given, or from the first increment)
     strain_energy: float = 0.0
@@ -1059,7 +1055,7 @@ class _State:
 
 _HISTORY = ("load_factors", "strain_energy", "external_work", "stabilisation_energy", "damping")
 _SCALARS = ("lam", "dlam", "step", "damping", "damping_chosen", "strain_energy", "external_work",
-            "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds", "base_damping",
+            "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds",
             "settle_dtau")
 
 
@@ -1202,7 +1198,7 @@ class _Run:
             if system.energy is not None:
                 self.state.strain_energy = float(system.energy(x))
             if self.stabilisation is not None and self.stabilisation.damping_factor is not None:
-                self.state.damping = self.state.base_damping = self.stabilisation.damping_factor
+                self.state.damping = self.stabilisation.damping_factor
                 self.state.damping_chosen = True
         self.started = time.perf_counter() - self.state.seconds
 
@@ -1301,8 +1297,8 @@ class _Run:
                 # no stable first increment converges (at 2 um every load is past the
                 # free edges' buckling): c from the converged one, not its state
                 first_res, first_energies, first_dlam = past_instability
-                state.damping = state.base_damping = _initial_damping(
-                    stab, self.damping, state, first_res.x, first_energies, first_dlam)
+                state.damping = _initial_damping(stab, self.damping, state, first_res.x,
+                                                 first_energies, first_dlam)
                 state.damping_chosen, state.dlam, past_instability = True, first_dlam, None
                 self.record(lam, dlam, res, c, seconds, False,
                             f"failed; c chosen: {state.damping:.3e} from the first increment "
@@ -1315,7 +1311,6 @@ class _Run:
                                 else "failed with lower c")
                     res, energies, c = fallback
                     state.damping, note = c, "ratio over tolerance"
-                    state.base_damping = min(state.base_damping, c)
                     self.record(lam, dlam, res, c, 0.0, True, note + " (earlier attempt)",
                                 energies, iterations=0)
                 elif (not too_long and stab is not None and stab.adaptive and c > 0
@@ -1336,15 +1331,14 @@ class _Run:
                     continue
             else:
                 if stab is not None and not state.damping_chosen:
-                    state.damping = state.base_damping = _initial_damping(
-                        stab, self.damping, state, res.x, energies, dlam)
+                    state.damping = _initial_damping(stab, self.damping, state, res.x, energies,
+                                                     dlam)
                     state.damping_chosen, note = True, f"c chosen: {state.damping:.3e}"
                 elif stab is not None and stab.adaptive and c > 0:
                     over, factor = _over_tolerance(stab, state, energies)
                     if over and reductions < stab.max_damping_reductions:
                         fallback = (res, energies, c)
                         state.damping, reductions = factor * c, reductions + 1
-                        state.base_damping = min(state.base_damping, state.damping)
                         self.record(lam, dlam, res, c, seconds, False, "c reduced", energies)
                         continue
                     if over:
@@ -1360,8 +1354,6 @@ class _Run:
                           if res.iterations - res.stalled <= s["easy_iterations"] else dlam)
             reductions = increases = 0
             fallback = None
-            if stab is not None and stab.restore_damping and state.damping > state.base_damping:
-                state.damping = max(state.base_damping, 0.1 * state.damping)
             if state.accepted % checkpoint_every == 0:
                 self.save()
 
@@ -1561,7 +1553,7 @@ def _load_checkpoint(path, system) -> _State:
                          f"{system.ndofs}")
     state = _State(arrays["x"], arrays["f"], 0.0, 0.0)
     for name in _SCALARS:                 # checkpoints older than a field: its default
-        setattr(state, name, meta.get(name, meta["damping"] if name == "base_damping" else 0.0))
+        setattr(state, name, meta.get(name, 0.0))
     state.rows = [Increment(**row) for row in meta["table"]]
     state.history = {k: list(arrays[f"history_{k}"]) for k in _HISTORY}
     state.states = list(arrays["states"])

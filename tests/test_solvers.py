@@ -681,39 +681,6 @@ def test_stabilised_runs_take_the_line_search_from_the_stabilisation():
         Stabilisation(line_search=1)
 
 
-# ---------------------------------------------------------------------------- damping
-
-def hardening_spring():
-    """f_int = x + x^5 loaded with 3: Newton needs more than four iterations per
-    increment of 0.5 unless the damping makes the step nearly linear."""
-    def internal(x):
-        return x + x**5, sp.csr_matrix([[1 + 5 * x[0] ** 4]])
-    return System(1, internal, np.array([3.0]), mass=np.ones(1),
-                  energy=lambda x: 0.5 * x[0] ** 2 + x[0] ** 6 / 6)
-
-
-def test_restore_damping_undoes_one_raise_per_accepted_increment():
-    system, c0 = hardening_spring(), 1e-3
-    runs = {}
-    for restore in (False, True):
-        stabilisation = Stabilisation(damping_factor=c0, energy_tolerance=1e9,
-                                      restore_damping=restore)
-        runs[restore] = load_stepping(system, increment=0.5, max_increment=0.5, max_iter=4,
-                                      rtol=1e-10, stabilisation=stabilisation)
-    for restore, path in runs.items():
-        loading = [r for r in path.table if not r.note.startswith(("settle", "release", "static"))]
-        assert any(r.note == "c increased" for r in loading)
-        following = [(a, b) for a, b in zip(loading, loading[1:]) if a.accepted]
-        assert following
-        for a, b in following:
-            expected = max(c0, 0.1 * a.damping) if restore else a.damping
-            assert b.damping == pytest.approx(expected, rel=1e-12)
-        x = path.x[0]
-        assert x + x**5 == pytest.approx(3.0, rel=1e-9)
-    assert max(r.damping for r in runs[False].table) > 10 * c0
-    assert runs[True].table[-1].note == "static"
-
-
 def test_a_run_interrupted_while_settling_resumes_there(tmp_path):
     settings = dict(stabilisation=Stabilisation(), **STEPPING)
     column, P, system = column_system(phi0=1e-4, phi=0.5)
