@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -844,6 +845,15 @@ class Stabilisation:
       settled again. Settling also goes on while the undamped residual (the viscous
       force) exceeds ``settle_tolerance`` of the force scale, so that the release
       starts near the equilibrium it releases to.
+    - ``negative_curvature_modes`` k > 0: before each settle step whose undamped
+      tangent is indefinite, the state is pushed along up to k of its most unstable
+      modes, :math:`K\phi = \mu D\phi`, :math:`\mu < 0` (D the damping matrix),
+      each by the step that lowers the potential energy most
+      (:meth:`_Run.push_along_unstable_modes`). A damped step grows a mode only by
+      :math:`(c/\Delta\tau)/(c/\Delta\tau + \mu)` and Newton limits
+      :math:`c/\Delta\tau` from below, so slow modes otherwise take many steps (seen on
+      CM5 at 10 µm: 208 → 47 negative pivots in five settle steps of 1–4 min, the
+      corner wrinkles 22 µm high of about 50). Needs ``System.energy``.
     - Release: then ``release_steps`` steps with :math:`c \cdot`
       ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium; if
       that fails, a gradual release (c halved, :math:`\Delta\tau` doubled per step,
@@ -866,6 +876,7 @@ class Stabilisation:
     energy_extrapolation: str = "none"
     gradient_length: float = 0.0
     line_search: bool = False
+    negative_curvature_modes: int = 0
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -888,7 +899,7 @@ class Stabilisation:
             raise ValueError(f"damping_factor must be None (automatic) or > 0, "
                              f"got {self.damping_factor}")
         for name in ("max_damping_reductions", "max_damping_increases", "max_settle_steps",
-                     "release_steps"):
+                     "release_steps", "negative_curvature_modes"):
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
@@ -1137,6 +1148,10 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                                       or not np.any(system.mass[system.free] > 0)):
         raise ValueError("stabilisation needs system.mass, the lumped unit-density mass, "
                          "> 0 on some free dofs (see skwrinkle.solvers.lumped_mass)")
+    if (stabilisation is not None and stabilisation.negative_curvature_modes > 0
+            and system.energy is None):
+        raise ValueError("Stabilisation.negative_curvature_modes > 0 needs system.energy (the "
+                         "push along unstable modes minimises the potential energy)")
     if stabilisation is not None and stabilisation.gradient_length > 0 and system.gradient is None:
         raise ValueError("Stabilisation.gradient_length > 0 needs system.gradient (e.g. "
                          "ShellModel.deflection_gradient())")
@@ -1379,6 +1394,8 @@ class _Run:
                 return
             if stab.saddle_kick > 0 and negative and residual <= 10 * self.settings["rtol"]:
                 self._kick(rng, lam, c)           # at rest on an unstable equilibrium
+            if stab.negative_curvature_modes > 0 and negative:
+                self.push_along_unstable_modes(lam, c, dtau)
             res, energies, seconds = self.attempt(lam, c, dtau, min_iter=1)
             why = f"undamped: {negative} negative pivots, residual {residual:.1e} of the force scale"
             if not res.converged or res.negative_pivots:
@@ -1417,6 +1434,83 @@ class _Run:
         self.record(lam, 0.0, kicked, c, 0.0, True,
                     f"settle: kicked off an unstable equilibrium (saddle_kick "
                     f"{self.stabilisation.saddle_kick:g})", iterations=0)
+
+    def push_along_unstable_modes(self, lam, c, dtau):
+        r"""Lower the potential :math:`\Pi = E(x) - \lambda f_{ext}\cdot x` along the
+        most unstable modes of the undamped tangent: the k lowest :math:`\mu` of
+        :math:`K\phi = \mu D\phi` (shift-invert ARPACK on the positive definite
+        :math:`K + sD`, s = c/Δτ doubled until definite, k = ``negative_curvature_modes``),
+        and for each with :math:`\mu < 0` in turn the step :math:`x \pm \alpha\phi`
+        (sign downhill, :math:`\alpha` doubled from :math:`10^{-3}\|x\|_D` while
+        :math:`\Pi` falls) of least :math:`\Pi`. One table row says what was done."""
+        state, system, stab = self.state, self.system, self.stabilisation
+        t0 = time.perf_counter()
+        free = system.free
+        _, K = system.internal(state.x)
+        K = sp.csr_matrix(K)[free][:, free]
+        K = ((K + K.T) * 0.5).tocsr()
+        D = (sp.csr_matrix(self.damping) if sp.issparse(self.damping)
+             else sp.diags(np.asarray(self.damping, dtype=float))).tocsr()[free][:, free]
+        solver = self.solve if isinstance(self.solve, LinearSolver) else LinearSolver("auto")
+        shift = c / dtau
+        for _ in range(30):
+            factors = solver.factorize((K + shift * D).tocsr())
+            if factors.negative_pivots == 0:
+                break
+            shift *= 2.0
+        else:
+            return
+        n = K.shape[0]
+        try:
+            if n <= DENSE_EIGENVALUE_LIMIT:                      # all of them
+                values, modes = scipy.linalg.eigh((K + shift * D).toarray(), D.toarray())
+            else:
+                inverse = spla.LinearOperator((n, n), matvec=factors.solve, dtype=float)
+                values, modes = spla.eigsh(
+                    (K + shift * D).tocsr(), k=min(stab.negative_curvature_modes, n - 2), M=D,
+                    sigma=0.0, which="LM", OPinv=inverse, tol=1e-6,
+                    v0=np.random.default_rng(0).standard_normal(n))
+        except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError, ValueError):
+            return                                    # D singular (dense) or ARPACK failed
+        order = np.argsort(values)[:stab.negative_curvature_modes]
+        values, modes = values[order], modes[:, order]
+        mu = values - shift
+        external = lam * system.external[free]
+
+        def potential(x):
+            return float(system.energy(x)) - float(external @ x[free])
+        x = state.x.copy()
+        energy = potential(x)
+        size = np.sqrt(max(_quadratic(D, x[free]), 0.0)) or 1.0
+        pushed = []
+        for j in np.argsort(mu):
+            if mu[j] >= 0:
+                break
+            phi = np.zeros(system.ndofs)
+            phi[free] = modes[:, j]
+            f = np.asarray(system.internal(x)[0], dtype=float)
+            direction = -1.0 if float(phi @ (f - lam * system.external)) > 0 else 1.0
+            alpha, best, best_alpha = 1e-3 * size, energy, 0.0
+            for _ in range(40):
+                trial = potential(x + direction * alpha * phi)
+                if not trial < best:
+                    break
+                best, best_alpha = trial, alpha
+                alpha *= 2.0
+            if best_alpha > 0:
+                x = x + direction * best_alpha * phi
+                energy = best
+                pushed.append(float(mu[j]))
+        if not pushed:
+            return
+        f = np.asarray(system.internal(x)[0], dtype=float)
+        energies = _energies(system, state, x, f, lam, None)
+        res = NewtonResult(x, True, [], internal_force=f)
+        self.record(lam, 0.0, res, c, time.perf_counter() - t0, True,
+                    f"settle: pushed along {len(pushed)} unstable modes (mu {min(pushed):.3g} .. "
+                    f"{max(pushed):.3g}), potential energy lowered to {energy:.6g}", energies,
+                    iterations=0)
+        self.accept(res, lam, c, energies)
 
     def _undamped(self, lam) -> tuple[int | None, float]:
         """Negative pivots of the undamped tangent on the free dofs (None if unknown) and

@@ -701,3 +701,25 @@ def test_a_run_interrupted_while_settling_resumes_there(tmp_path):
     assert np.array_equal(resumed.x, full.x) and numbers(resumed.table) == numbers(full.table)
     assert column.angle_and_length(resumed.x)[0] == pytest.approx(0.5, abs=1e-8)
     assert resumed.stable and resumed.table[-1].note == "static"
+
+
+def test_push_along_the_unstable_mode_takes_a_perfect_column_to_its_buckled_state():
+    """The perfect column past bifurcation rests on its unstable trivial branch; the
+    push along its one unstable mode (the tip's sideways motion) lowers the potential
+    energy and the settle ends in the buckled state |phi| = 0.5, without a random kick."""
+    column, P, system = column_system(phi0=0.0, phi=0.5)
+    path = load_stepping(system, stabilisation=Stabilisation(negative_curvature_modes=2),
+                         keep_states=True, **STEPPING)
+    phi, _ = column.angle_and_length(path.x)
+    assert abs(phi) == pytest.approx(0.5, abs=1e-8) and path.stable
+    accepted = [r for r in path.table if r.accepted]
+    first = next(i for i, r in enumerate(accepted) if "pushed along 1 unstable modes" in r.note)
+    before, pushed = path.states[first - 1], path.states[first]
+
+    def potential(x):
+        return column.energy(x) - system.external @ x
+    assert before[0] == 0.0 and abs(column.angle_and_length(pushed)[0]) > 1e-3     # off the branch
+    assert potential(pushed) < potential(before)
+    _, _, no_energy = column_system(phi0=0.0, phi=0.5, energy=False)
+    with pytest.raises(ValueError, match="negative_curvature_modes > 0 needs system.energy"):
+        load_stepping(no_energy, stabilisation=Stabilisation(negative_curvature_modes=2))
