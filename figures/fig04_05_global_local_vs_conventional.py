@@ -19,7 +19,6 @@ the same cache.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import hashlib
 import json
 import resource
@@ -68,7 +67,7 @@ def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection
                 "problem": problem.as_dict(), "imperfection": imperfection, "seed": seed,
                 "lbc": lbc, "corner": 3}
     if stabilisation is not None:
-        settings["stabilisation"] = dataclasses.asdict(stabilisation)
+        settings["stabilisation"] = stabilisation.changed()
     return settings
 
 

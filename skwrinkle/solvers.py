@@ -909,10 +909,16 @@ class Stabilisation:
         if not 0 < self.release_factor < 1:
             raise ValueError(f"release_factor must lie in (0, 1), got {self.release_factor}")
 
+    def changed(self) -> dict:
+        """The settings that differ from the defaults (``Stabilisation(**changed())``
+        rebuilds this one)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != f.default}
+
     def key(self) -> str:
-        """A short hash of every setting, for the names of cached results."""
-        text = json.dumps(dataclasses.asdict(self), sort_keys=True)
-        return hashlib.sha1(text.encode()).hexdigest()[:8]
+        """A short hash of :meth:`changed`, for the names of cached results (a setting
+        added later, at its default, leaves the keys alone)."""
+        return hashlib.sha1(json.dumps(self.changed(), sort_keys=True).encode()).hexdigest()[:8]
 
     @classmethod
     def from_strings(cls, items) -> "Stabilisation":

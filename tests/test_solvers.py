@@ -258,6 +258,11 @@ def test_bad_inputs_get_errors_naming_the_parameter():
     assert given.key() == Stabilisation.from_strings(["gradient_length=2.0", "release_steps=4",
         "energy_extrapolation=linear", "accept_indefinite_below=inf", "adaptive=false"]).key()
     assert given.key() != Stabilisation().key()
+    assert Stabilisation(release_steps=3).key() == Stabilisation().key()    # 3 is the default
+    assert given.changed() == {"gradient_length": 2.0, "energy_extrapolation": "linear",
+                               "accept_indefinite_below": np.inf, "adaptive": False,
+                               "release_steps": 4}
+    assert Stabilisation(**given.changed()) == given
     with pytest.raises(ValueError, match="give NAME=VALUE with NAME one of"):
         Stabilisation.from_strings(["gradient=2"])
     with pytest.raises(ValueError, match="adaptive must be true or false"):
