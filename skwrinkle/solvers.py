@@ -1447,8 +1447,9 @@ class _Run:
         :math:`K\phi = \mu D\phi` (shift-invert ARPACK on the positive definite
         :math:`K + sD`, s = c/Δτ doubled until definite, k = ``negative_curvature_modes``),
         and for each with :math:`\mu < 0` in turn the step :math:`x \pm \alpha\phi`
-        (sign downhill, :math:`\alpha` doubled from :math:`10^{-3}\|x\|_D` while
-        :math:`\Pi` falls) of least :math:`\Pi`. One table row says what was done."""
+        (sign downhill; :math:`\alpha` from :math:`10^{-3}\|x\|_D`, divided by 8 until
+        :math:`\Pi` falls, then doubled while it falls) of least :math:`\Pi`. One table
+        row says what was done."""
         state, system, stab = self.state, self.system, self.stabilisation
         t0 = time.perf_counter()
         free = system.free
@@ -1497,6 +1498,10 @@ class _Run:
             f = np.asarray(system.internal(x)[0], dtype=float)
             direction = -1.0 if float(phi @ (f - lam * system.external)) > 0 else 1.0
             alpha, best, best_alpha = 1e-3 * size, energy, 0.0
+            for _ in range(8):                  # a first step that is too long: shorten it
+                if potential(x + direction * alpha * phi) < energy:
+                    break
+                alpha *= 0.125
             for _ in range(40):
                 trial = potential(x + direction * alpha * phi)
                 if not trial < best:
@@ -1508,6 +1513,9 @@ class _Run:
                 energy = best
                 pushed.append(float(mu[j]))
         if not pushed:
+            self.record(lam, 0.0, NewtonResult(x, True, []), c, time.perf_counter() - t0, False,
+                        f"settle: no push along the {int(np.count_nonzero(mu < 0))} unstable "
+                        "modes found lowered the potential energy", iterations=0)
             return
         f = np.asarray(system.internal(x)[0], dtype=float)
         energies = _energies(system, state, x, f, lam, None)
