@@ -153,7 +153,8 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
       increment, seen at T2 = 3 N) or the damping factor c cannot be chosen from it
       (its strain energy decreased, seen at t = 2 um): the solve is redone with c given,
       :data:`FALLBACK_DAMPING` scaled by t / 10 um (the value the automatic rule picks
-      for LM5 at 10 um; the adaptive rule then changes it as usual);
+      for LM5 at 10 um; the adaptive rule then changes it as usual), the other settings
+      of the ``stabilisation`` given kept;
     - the load reached factor 1 but the damping cannot be released to a static
       equilibrium (plain Newton diverges from the stabilised state: a soft,
       still-creeping mode, see figures/README.md): the last stabilised state at the
@@ -196,8 +197,9 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
             fallback = {"damping_factor": c, "reason": str(err),
                         "seconds_lost": time.perf_counter() - t2}
             print(f"{case.label}: {err}; solving again with c = {c:.3e} given", flush=True)
+            again = dataclasses.replace(stabilisation or Stabilisation(), damping_factor=c)
             result = solve_local(model, solve=solver, progress=progress, checkpoint=checkpoint,
-                                 stabilisation=Stabilisation(damping_factor=c))
+                                 stabilisation=again)
         summary = GlobalLocalResult(global_result, model, result).summary()
         summary["local"]["static_equilibrium"] = True
         x, w_line = result.x, result.w_line
