@@ -1466,7 +1466,7 @@ class _Run:
                 break
             shift *= 2.0
         else:
-            return
+            return self._no_push(lam, c, t0, f"K + sD stayed indefinite up to s = {shift:.3g}")
         n = K.shape[0]
         try:
             if n <= DENSE_EIGENVALUE_LIMIT:                      # all of them
@@ -1477,8 +1477,9 @@ class _Run:
                     (K + shift * D).tocsr(), k=min(stab.negative_curvature_modes, n - 2), M=D,
                     sigma=0.0, which="LM", OPinv=inverse, tol=1e-6,
                     v0=np.random.default_rng(0).standard_normal(n))
-        except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError, ValueError):
-            return                                    # D singular (dense) or ARPACK failed
+        except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError,
+                ValueError) as err:                  # D singular (dense) or ARPACK failed
+            return self._no_push(lam, c, t0, f"the modes were not found ({err})")
         order = np.argsort(values)[:stab.negative_curvature_modes]
         values, modes = values[order], modes[:, order]
         mu = values - shift
@@ -1513,10 +1514,8 @@ class _Run:
                 energy = best
                 pushed.append(float(mu[j]))
         if not pushed:
-            self.record(lam, 0.0, NewtonResult(x, True, []), c, time.perf_counter() - t0, False,
-                        f"settle: no push along the {int(np.count_nonzero(mu < 0))} unstable "
-                        "modes found lowered the potential energy", iterations=0)
-            return
+            return self._no_push(lam, c, t0, f"no push along the {int(np.count_nonzero(mu < 0))} "
+                                             "unstable modes found lowered the potential energy")
         f = np.asarray(system.internal(x)[0], dtype=float)
         energies = _energies(system, state, x, f, lam, None)
         res = NewtonResult(x, True, [], internal_force=f)
@@ -1525,6 +1524,11 @@ class _Run:
                     f"{max(pushed):.3g}), potential energy lowered to {energy:.6g}", energies,
                     iterations=0)
         self.accept(res, lam, c, energies)
+
+    def _no_push(self, lam, c, t0, why):
+        """A table row (not a state of the path) saying why nothing was pushed."""
+        self.record(lam, 0.0, NewtonResult(self.state.x, True, []), c, time.perf_counter() - t0,
+                    False, f"settle: {why}", iterations=0)
 
     def _undamped(self, lam) -> tuple[int | None, float]:
         """Negative pivots of the undamped tangent on the free dofs (None if unknown) and

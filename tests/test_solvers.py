@@ -728,3 +728,17 @@ def test_push_along_the_unstable_mode_takes_a_perfect_column_to_its_buckled_stat
     _, _, no_energy = column_system(phi0=0.0, phi=0.5, energy=False)
     with pytest.raises(ValueError, match="negative_curvature_modes > 0 needs system.energy"):
         load_stepping(no_energy, stabilisation=Stabilisation(negative_curvature_modes=2))
+
+
+def test_a_push_that_cannot_be_made_is_said_in_the_table():
+    """No damping on the unstable dof (the tip's sideways motion has no mass): no s makes
+    K + sD definite, no push is made, and a row (not a state of the path) says so."""
+    column, P, system = column_system(phi0=0.0, phi=0.5)
+    singular = System(2, system.internal, system.external, mass=np.array([0.0, 1.0]),
+                      energy=system.energy)
+    with pytest.warns(UnstableEquilibriumWarning):
+        path = load_stepping(singular, stabilisation=Stabilisation(negative_curvature_modes=1,
+                                                                   max_settle_steps=2),
+                             **STEPPING)
+    said = [r for r in path.table if "K + sD stayed indefinite" in r.note]
+    assert said and all(r.accepted is False for r in said)
