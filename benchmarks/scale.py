@@ -16,13 +16,13 @@ machine load; the result is also stored in the figure cache (same key and format
 
 With ``--checkpoint DIR`` the load stepping writes DIR/<case>.npz as it goes and a
 later run of the same case resumes from it (the row then says how many seconds the
-earlier session spent). Results are merged case by case into benchmarks/results/scale.json. Cases not run get a
-prediction from the measured ones (time per Newton iteration ~ unknowns^alpha).
+earlier session spent). Results are merged case by case into
+benchmarks/results/scale.json. Cases not run get a prediction from the measured ones
+(time per Newton iteration ~ unknowns^alpha).
 """
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import multiprocessing as mp
 import os
@@ -104,7 +104,7 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
         "case": name, "mesh": f"GM1 x LM{index}", "density": density,
         "thickness_mm": thickness, "T1_N": case.problem.T1, "T2_N": case.problem.T2,
         "damping_factor_given": None if stabilisation is None else stabilisation.damping_factor,
-        "stabilisation_given": None if stabilisation is None else dataclasses.asdict(stabilisation),
+        "stabilisation_given": None if stabilisation is None else stabilisation.changed(),
         "unknowns": counts["dofs"], "shell_elements": counts["shell_elements"],
         "nodes": counts["nodes"], "solver": solver.name,
         "wall_time_s": {"total": total, **summary["timings_s"]},

@@ -217,7 +217,7 @@ def solve_case(case, cache=CACHE, solve=None, progress=None, checkpoint=None,
         summary["local"]["resumed_from"] = {"checkpoint": str(resume),
                                             "seconds_before": seconds_before}
     summary["local"]["stabilisation_given"] = (None if stabilisation is None
-                                               else dataclasses.asdict(stabilisation))
+                                               else stabilisation.changed())
     summary["library"] = LIBRARY
     t3 = time.perf_counter()
     summary["timings_s"] = {"global": t1 - t0, "local_build": t2 - t1, "local_solve": t3 - t2}

@@ -722,9 +722,7 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
     if not tolerance >= 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
-    _, K = system.internal(np.asarray(x, dtype=float))
-    K = sp.csr_matrix(K)[system.free][:, system.free]
-    K = ((K + K.T) * 0.5).tocsr()
+    K = _free_hessian(system, x)
     n = K.shape[0]
     if n == 0:
         raise ValueError("stability needs at least one free dof")
@@ -747,6 +745,13 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
         negative, method = shifted.negative_pivots, f"shift-invert ({solver.name})"
     stable = bool(eigenvalues[0] > threshold and (negative is None or negative == 0))
     return Stability(np.asarray(eigenvalues), negative, stable, scale, tolerance, method)
+
+
+def _free_hessian(system: System, x) -> sp.csr_matrix:
+    """The symmetric part of the tangent at x on the free dofs."""
+    _, K = system.internal(np.asarray(x, dtype=float))
+    K = sp.csr_matrix(K)[system.free][:, system.free]
+    return ((K + K.T) * 0.5).tocsr()
 
 
 def least_stable_damping(K, D, free=None, *, solve=None, upper: float = 1e9,
@@ -823,9 +828,10 @@ class Stabilisation:
       back every later instability (the modes grow at :math:`\mu/c`): on CM5 at 10 µm,
       c raised a hundredfold left its corner wrinkles 0.01 µm high at the full load
       instead of about 50 µm. ``max_damping_increases=0`` cuts back at once instead.
-    - ``line_search``: Newton with Crisfield's line search (see :func:`newton`), so a
-      step in which a wrinkle grows far converges instead of diverging. A snap-through dissipates the energy it releases
-      whatever c is: there the ratio can exceed the tolerance, and the table says so.
+      A snap-through dissipates the energy it releases whatever c is: there the ratio
+      can exceed the tolerance, and the table says so.
+    - ``line_search``: Newton with Crisfield's line search (see :func:`newton`) in every
+      step of the run. On LM5 at 2 µm it did not prevent Newton's failures.
     - Instabilities: an increment whose damped tangent :math:`K + (c/\Delta\tau)M^*` has
       negative pivots is cut back (it would converge onto the unstable branch), unless
       it is no longer than ``accept_indefinite_below``; then it is accepted and flagged
@@ -1132,9 +1138,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     ``checkpoint``: a .npz file written atomically every ``checkpoint_every`` accepted
     increments, when the loading reaches the target (before settling), at the end, and
     before a :class:`NonConvergenceError`, with the state and metadata (format, version,
-    load factor, c, the table, timings, ``metadata``; see :func:`read_checkpoint`). ``resume``: such a file to go on from; with the same
-    settings the result is bit-for-bit that of an uninterrupted run (``x0`` must then
-    be None). ``solve``: a :class:`LinearSolver`, a solver name or a function
+    load factor, c, the table, timings, ``metadata``; see :func:`read_checkpoint`).
+    ``resume``: such a file to go on from; with the same settings the result is
+    bit-for-bit that of an uninterrupted run (``x0`` must then be None). ``solve``: a :class:`LinearSolver`, a solver name or a function
     ``solve(A, b)``; only a :class:`LinearSolver` reports the inertia that the
     stabilised stepping uses to follow instabilities."""
     for name, value in (("increment", increment), ("min_increment", min_increment),
@@ -1434,34 +1440,38 @@ class _Run:
         z[moving] = rng.standard_normal(moving.size)
         size = float(mass @ state.x**2)
         z *= self.stabilisation.saddle_kick * np.sqrt((size if size > 0 else 1.0) / (mass @ z**2))
-        state.x = state.x + z
-        state.f = np.asarray(system.internal(state.x)[0], dtype=float)
-        kicked = NewtonResult(state.x, True, [], negative_pivots=None)
-        self.record(lam, 0.0, kicked, c, 0.0, True,
-                    f"settle: kicked off an unstable equilibrium (saddle_kick "
-                    f"{self.stabilisation.saddle_kick:g})", iterations=0)
+        self._move_to(state.x + z, lam, c, 0.0, "settle: kicked off an unstable equilibrium "
+                      f"(saddle_kick {self.stabilisation.saddle_kick:g})")
+
+    def _move_to(self, x, lam, c, seconds, note):
+        """Put the state at x (a kick or a push, not a Newton solve): one accepted row
+        and one entry of the path's history, with the energies at x."""
+        f = np.asarray(self.system.internal(x)[0], dtype=float)
+        energies = _energies(self.system, self.state, x, f, lam, None)
+        moved = NewtonResult(x, True, [], internal_force=f)
+        self.record(lam, 0.0, moved, c, seconds, True, note, energies, iterations=0)
+        self.accept(moved, lam, c, energies)
 
     def push_along_unstable_modes(self, lam, c, dtau):
         r"""Lower the potential :math:`\Pi = E(x) - \lambda f_{ext}\cdot x` along the
         most unstable modes of the undamped tangent: the k lowest :math:`\mu` of
         :math:`K\phi = \mu D\phi` (shift-invert ARPACK on the positive definite
         :math:`K + sD`, s = c/Δτ doubled until definite, k = ``negative_curvature_modes``),
-        and for each with :math:`\mu < 0` in turn the step :math:`x \pm \alpha\phi`
-        (sign downhill; :math:`\alpha` from :math:`10^{-3}\|x\|_D`, divided by 8 until
-        :math:`\Pi` falls, then doubled while it falls) of least :math:`\Pi`. One table
-        row says what was done."""
+        and for each with :math:`\mu < 0` in turn the step :math:`x \pm \alpha\phi` of
+        least :math:`\Pi` (the sign whose first step lowers :math:`\Pi` more;
+        :math:`\alpha` from :math:`10^{-3}\|x\|_D`, divided by 8 until a side lowers
+        :math:`\Pi`, then doubled while it falls). One table row says what was done."""
         state, system, stab = self.state, self.system, self.stabilisation
         t0 = time.perf_counter()
         free = system.free
-        _, K = system.internal(state.x)
-        K = sp.csr_matrix(K)[free][:, free]
-        K = ((K + K.T) * 0.5).tocsr()
+        K = _free_hessian(system, state.x)
         D = (sp.csr_matrix(self.damping) if sp.issparse(self.damping)
              else sp.diags(np.asarray(self.damping, dtype=float))).tocsr()[free][:, free]
         solver = self.solve if isinstance(self.solve, LinearSolver) else LinearSolver("auto")
         shift = c / dtau
         for _ in range(30):
-            factors = solver.factorize((K + shift * D).tocsr())
+            A = (K + shift * D).tocsr()
+            factors = solver.factorize(A)
             if factors.negative_pivots == 0:
                 break
             shift *= 2.0
@@ -1470,12 +1480,12 @@ class _Run:
         n = K.shape[0]
         try:
             if n <= DENSE_EIGENVALUE_LIMIT:                      # all of them
-                values, modes = scipy.linalg.eigh((K + shift * D).toarray(), D.toarray())
+                values, modes = scipy.linalg.eigh(A.toarray(), D.toarray())
             else:
                 inverse = spla.LinearOperator((n, n), matvec=factors.solve, dtype=float)
                 values, modes = spla.eigsh(
-                    (K + shift * D).tocsr(), k=min(stab.negative_curvature_modes, n - 2), M=D,
-                    sigma=0.0, which="LM", OPinv=inverse, tol=1e-6,
+                    A, k=min(stab.negative_curvature_modes, n - 2), M=D, sigma=0.0,
+                    which="LM", OPinv=inverse, tol=1e-6,
                     v0=np.random.default_rng(0).standard_normal(n))
         except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError,
                 ValueError) as err:                  # D singular (dense) or ARPACK failed
@@ -1496,34 +1506,29 @@ class _Run:
                 break
             phi = np.zeros(system.ndofs)
             phi[free] = modes[:, j]
-            f = np.asarray(system.internal(x)[0], dtype=float)
-            direction = -1.0 if float(phi @ (f - lam * system.external)) > 0 else 1.0
-            alpha, best, best_alpha = 1e-3 * size, energy, 0.0
-            for _ in range(8):                  # a first step that is too long: shorten it
-                if potential(x + direction * alpha * phi) < energy:
+            alpha = 1e-3 * size
+            for _ in range(8):                  # a first step too long either way: shorten
+                down = min((potential(x + sign * alpha * phi), sign) for sign in (1.0, -1.0))
+                if down[0] < energy:
                     break
                 alpha *= 0.125
-            for _ in range(40):
-                trial = potential(x + direction * alpha * phi)
-                if not trial < best:
+            best, direction = down
+            if not best < energy:
+                continue
+            for _ in range(40):                 # the side of least energy (near an
+                trial = potential(x + direction * 2 * alpha * phi)   # equilibrium the slope
+                if not trial < best:            # says nothing), then doubled while it falls
                     break
-                best, best_alpha = trial, alpha
-                alpha *= 2.0
-            if best_alpha > 0:
-                x = x + direction * best_alpha * phi
-                energy = best
-                pushed.append(float(mu[j]))
+                best, alpha = trial, 2 * alpha
+            x = x + direction * alpha * phi
+            energy = best
+            pushed.append(float(mu[j]))
         if not pushed:
             return self._no_push(lam, c, t0, f"no push along the {int(np.count_nonzero(mu < 0))} "
                                              "unstable modes found lowered the potential energy")
-        f = np.asarray(system.internal(x)[0], dtype=float)
-        energies = _energies(system, state, x, f, lam, None)
-        res = NewtonResult(x, True, [], internal_force=f)
-        self.record(lam, 0.0, res, c, time.perf_counter() - t0, True,
-                    f"settle: pushed along {len(pushed)} unstable modes (mu {min(pushed):.3g} .. "
-                    f"{max(pushed):.3g}), potential energy lowered to {energy:.6g}", energies,
-                    iterations=0)
-        self.accept(res, lam, c, energies)
+        self._move_to(x, lam, c, time.perf_counter() - t0,
+                      f"settle: pushed along {len(pushed)} unstable modes (mu {min(pushed):.3g} "
+                      f".. {max(pushed):.3g}), potential energy lowered to {energy:.6g}")
 
     def _no_push(self, lam, c, t0, why):
         """A table row (not a state of the path) saying why nothing was pushed."""

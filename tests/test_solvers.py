@@ -677,11 +677,22 @@ def test_line_search_stops_where_the_energy_is_least_along_the_update():
     assert _line_search(evaluate, x0, np.array([0]), dx, -s0, full)[0] == 1.0   # no descent
 
 
-def test_stabilised_runs_take_the_line_search_from_the_stabilisation():
+def test_stabilised_runs_take_the_line_search_from_the_stabilisation(monkeypatch):
+    import skwrinkle.solvers as solvers
+    asked = []
+
+    def recording_newton(*args, **kwargs):
+        asked.append(kwargs["line_search"])
+        return newton(*args, **kwargs)
+    monkeypatch.setattr(solvers, "newton", recording_newton)
     column, P, system = column_system(phi0=1e-4, phi=0.5)
     path = load_stepping(system, stabilisation=Stabilisation(line_search=True), **STEPPING)
     phi, _ = column.angle_and_length(path.x)
     assert phi == pytest.approx(0.5, abs=1e-8) and path.stable
+    assert asked and all(asked)                        # every solve of the run searched
+    asked.clear()
+    load_stepping(system, stabilisation=Stabilisation(), **STEPPING)
+    assert asked and not any(asked)
     with pytest.raises(ValueError, match="line_search must be True or False"):
         Stabilisation(line_search=1)
 
