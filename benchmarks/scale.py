@@ -178,9 +178,14 @@ def main(argv=None):
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
                         help="Stabilisation options replacing the defaults (recorded), e.g. "
                              "gradient_length=2 energy_extrapolation=linear")
+    parser.add_argument("--label", default=None,
+                        help="store the result under this name instead of the case's (one "
+                             "case; e.g. a second stabilisation of the same case)")
     parser.add_argument("--note", action="append", default=[],
                         help="CASE=text: why a case was not run (kept in the JSON)")
     args = parser.parse_args(argv)
+    if args.label and len(args.cases) != 1:
+        parser.error("--label needs exactly one case")
     from skwrinkle.io import provenance, save_json
 
     data = json.loads(args.out.read_text()) if args.out.exists() else {}
@@ -214,7 +219,7 @@ def main(argv=None):
                   f"iterations, {row['linear_solver']['factorizations']} factorisations, peak "
                   f"{row['peak_memory_MB']:.0f} MB, max |w| {row['max_wrinkle_height_um']:.2f} µm",
                   flush=True)
-        results[name] = row
+        results[args.label or name] = row
         data = {"provenance": provenance(), "cpus": os.cpu_count(), "results": results,
                 "not_run": notes, "predicted": predict(results)}
         save_json(args.out, data)

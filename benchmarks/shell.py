@@ -9,6 +9,11 @@ imperfection of 1e-4 t; the second Newton iteration is timed. Each size runs in 
 process, so the peak resident memory (``ru_maxrss``) belongs to that size alone.
 
     python benchmarks/shell.py [--max-dofs 500000] [--in-plane P1 P2] [--solver auto]
+                               [--chunks 512 16384]
+
+``--chunks``: elements per chunk of the vectorised kernel (``skwrinkle.shell.CHUNK``),
+each size run once per value (the temporaries of a small chunk stay in the cache).
+The bending stiffness, constant, is assembled in the first iteration and reused.
 
 Prints a table and writes benchmarks/results/shell.json.
 """
@@ -27,6 +32,7 @@ from skfem import MeshTri
 
 from skwrinkle.io import provenance, save_json
 from skwrinkle.materials import Elastic
+from skwrinkle import shell
 from skwrinkle.shell import shell_model
 from skwrinkle.solvers import linear_solver
 
@@ -61,7 +67,8 @@ def sheared_sheet(target: int, in_plane: str):
     return model, free, x
 
 
-def one_size(target: int, in_plane: str, solver: str) -> dict:
+def one_size(target: int, in_plane: str, solver: str, chunk: int) -> dict:
+    shell.CHUNK = chunk
     t0 = time.perf_counter()
     model, free, x = sheared_sheet(target, in_plane)
     setup = time.perf_counter() - t0
@@ -75,7 +82,7 @@ def one_size(target: int, in_plane: str, solver: str) -> dict:
         t3 = time.perf_counter()
         x[free] += solve(A, -f[free])
         t4 = time.perf_counter()
-    return {"in_plane": in_plane, "elements": int(mesh.nelements), "vertices": int(mesh.nvertices),
+    return {"in_plane": in_plane, "chunk": chunk, "elements": int(mesh.nelements), "vertices": int(mesh.nvertices),
             "dofs": int(model.ndofs), "free_dofs": int(free.size), "intorder": model.intorder,
             "quadrature_points": int(model.dx.size), "nnz": int(K.nnz),
             "setup_s": setup, "assembly_s": t2 - t1, "condense_s": t3 - t2, "solve_s": t4 - t3,
@@ -90,28 +97,37 @@ def main(argv=None):
     parser.add_argument("--in-plane", nargs="+", default=["P1", "P2"], choices=["P1", "P2"])
     parser.add_argument("--solver", default="auto", choices=["auto", "scipy", "pardiso"])
     parser.add_argument("--out", default=Path(__file__).parent / "results" / "shell.json")
-    parser.add_argument("--single", nargs=2, metavar=("TARGET", "IN_PLANE"), help=argparse.SUPPRESS)
+    parser.add_argument("--chunks", nargs="+", type=int, default=[shell.CHUNK],
+                        help="elements per kernel chunk, each timed (default %(default)s)")
+    parser.add_argument("--single", nargs=3, metavar=("TARGET", "IN_PLANE", "CHUNK"),
+                        help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.single:
-        print(json.dumps(one_size(int(args.single[0]), args.single[1], args.solver)))
+        print(json.dumps(one_size(int(args.single[0]), args.single[1], args.solver,
+                                  int(args.single[2]))))
         return
     if args.max_dofs < min(TARGET_DOFS):
         parser.error(f"--max-dofs must be at least {min(TARGET_DOFS)}")
+    if min(args.chunks) < 1:
+        parser.error("--chunks must be positive integers")
     print(f"linear solver: {linear_solver(args.solver).name}")
-    print(f"{'in-plane':>8} {'elements':>9} {'dofs':>8} {'setup':>7} {'assembly':>9} "
+    print(f"{'in-plane':>8} {'chunk':>6} {'elements':>9} {'dofs':>8} {'setup':>7} {'assembly':>9} "
           f"{'el/s':>8} {'solve':>8} {'RSS MB':>7}", flush=True)
     rows = []
-    for in_plane in args.in_plane:
+    for in_plane, chunk in ((p, c) for p in args.in_plane for c in args.chunks):
         for target in (t for t in TARGET_DOFS if t <= args.max_dofs):
             done = subprocess.run([sys.executable, __file__, "--single", str(target), in_plane,
-                                   "--solver", args.solver], capture_output=True, text=True)
+                                   str(chunk), "--solver", args.solver],
+                                  capture_output=True, text=True)
             if done.returncode != 0:
-                print(f"{in_plane:>8} {target:>9}: failed\n{done.stderr[-2000:]}", flush=True)
-                rows.append({"in_plane": in_plane, "target_dofs": target, "failed": done.stderr[-2000:]})
+                print(f"{in_plane:>8} {chunk:6d} {target:>9}: failed\n{done.stderr[-2000:]}",
+                      flush=True)
+                rows.append({"in_plane": in_plane, "chunk": chunk, "target_dofs": target,
+                             "failed": done.stderr[-2000:]})
                 break
             r = json.loads(done.stdout.strip().splitlines()[-1])
             rows.append(r)
-            print(f"{in_plane:>8} {r['elements']:9d} {r['dofs']:8d} {r['setup_s']:7.2f} "
+            print(f"{in_plane:>8} {chunk:6d} {r['elements']:9d} {r['dofs']:8d} {r['setup_s']:7.2f} "
                   f"{r['assembly_s']:9.3f} {r['elements_per_s']:8.0f} {r['solve_s']:8.2f} "
                   f"{r['peak_rss_mb']:7.0f}", flush=True)
     save_json(args.out, {"benchmark": "shell Newton iteration (DKT, sheared sheet)",

@@ -37,10 +37,15 @@ class Scatter:
         indices = (unique % self.ndofs).astype(np.int32 if self.ndofs < 2**31 else np.int64)
         object.__setattr__(self, "_pattern", (position.ravel(), indptr, indices, unique.size))
 
-    def matrix(self, Ke: np.ndarray) -> sp.csr_matrix:
-        """Global CSR matrix from element matrices Ke of shape (nelems, nloc, nloc)."""
+    def matrix(self, Ke: np.ndarray, plus: sp.csr_matrix | None = None) -> sp.csr_matrix:
+        """Global CSR matrix from element matrices Ke of shape (nelems, nloc, nloc);
+        ``plus``: a matrix this scatter made earlier (same pattern), added to it."""
         position, indptr, indices, nnz = self._pattern
         data = np.bincount(position, weights=Ke.ravel(), minlength=nnz)
+        if plus is not None:
+            if plus.nnz != nnz or not np.array_equal(plus.indptr, indptr):
+                raise ValueError("plus must be a matrix made by this scatter (same pattern)")
+            data += plus.data
         return sp.csr_matrix((data, indices, indptr), shape=(self.ndofs, self.ndofs))
 
     def vector(self, fe: np.ndarray) -> np.ndarray:
@@ -68,19 +73,31 @@ class Coupled:
 
     def internal(self, x: np.ndarray):
         f = np.zeros(self.ndofs)
-        rows, cols, data = [], [], []
+        matrices = []
         for part in self.parts:
             n = part.ndofs
             fp, Kp = part.internal(x[:n])
             f[:n] += fp
-            Kp = Kp.tocoo()
-            rows.append(Kp.row)
-            cols.append(Kp.col)
-            data.append(Kp.data)
-        K = sp.csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))),
-                          shape=(self.ndofs, self.ndofs))
+            matrices.append(_padded(sp.csr_matrix(Kp), self.ndofs))
+        # the largest part (the 2-D field) is added once, to the sum of the small ones
+        matrices.sort(key=lambda K: K.nnz)
+        K = matrices.pop()
+        if matrices:
+            small = [M.tocoo() for M in matrices]
+            K = K + sp.csr_matrix((np.concatenate([M.data for M in small]),
+                                   (np.concatenate([M.row for M in small]),
+                                    np.concatenate([M.col for M in small]))), shape=K.shape)
         return f, K
 
     def strain_energy(self, x: np.ndarray) -> float:
         """Sum of the parts' strain energies (for ``System.energy``)."""
         return float(sum(part.strain_energy(x[:part.ndofs]) for part in self.parts))
+
+
+def _padded(K: sp.csr_matrix, n: int) -> sp.csr_matrix:
+    """K (m, m) as the leading block of an (n, n) matrix, without copying its data."""
+    m = K.shape[0]
+    if m == n:
+        return K
+    indptr = np.concatenate([K.indptr, np.full(n - m, K.indptr[-1], dtype=K.indptr.dtype)])
+    return sp.csr_matrix((K.data, K.indices, indptr), shape=(n, n))

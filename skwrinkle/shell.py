@@ -58,8 +58,9 @@ IN_PLANE = {"P1": ElementTriP1, "P2": ElementTriP2}
 DEFAULT_INTORDER = 4
 SUPPORTS = ("clamped", "simply_supported", "free")
 PRESCRIBABLE = ("u", "v", "w", "w_x", "w_y")
-#: elements per chunk of the vectorised kernel (bounds its temporary memory)
-CHUNK = 16384
+#: elements per chunk of the vectorised kernel: its temporaries stay in the cache (on
+#: this 2-core machine 512 ran 1.7x faster than 16384; benchmarks/shell.py)
+CHUNK = 512
 
 
 def _check_in_plane(in_plane):
@@ -375,15 +376,35 @@ class ShellModel:
         return self.fields(x).N
 
     def internal(self, x: np.ndarray):
-        """Internal force vector and tangent stiffness at x (vectorised kernel)."""
+        """Internal force vector and tangent stiffness at x (vectorised kernel; the
+        bending part, linear in x, from :attr:`bending_stiffness`)."""
         f, Ke = self._kernel(x, force=True, material=True, stress=None)
-        return f, self._geometry.scatter.matrix(Ke)
+        K_b = self.bending_stiffness
+        return f + K_b @ x, self._geometry.scatter.matrix(Ke, plus=K_b)
 
     def material_stiffness(self, x: np.ndarray | None = None) -> sp.csr_matrix:
         """Tangent without the initial-stress part (the linear stiffness at x = 0)."""
         x = self.zeros() if x is None else x
         _, Ke = self._kernel(x, force=False, material=True, stress=False)
-        return self._geometry.scatter.matrix(Ke)
+        return self._geometry.scatter.matrix(Ke, plus=self.bending_stiffness)
+
+    @functools.cached_property
+    def bending_stiffness(self) -> sp.csr_matrix:
+        r""":math:`K_b = \int_\Omega B_\kappa^T \tfrac{t^3}{12}\mathbb{C}\,B_\kappa\,dA`:
+        the curvature is linear in the DKT dofs, so the bending force is
+        :math:`K_b x` and :math:`K_b` is assembled once (in the scatter pattern of the
+        whole element, so that adding it to a tangent is one sum of data arrays)."""
+        g = self._geometry
+        nel, nm = self.nelements, 2 * g.grad_phi.shape[0]
+        Ke = np.zeros((nel, nm + 9, nm + 9))
+        Db = self.material.t**3 / 12.0 * self.material.D
+        for start in range(0, nel, CHUNK):
+            sl = slice(start, min(start + CHUNK, nel))
+            bk = g.kappa_basis[..., sl, :]
+            Lb = _rows(bk)
+            Rb = _rows(np.einsum("vw,iweq,eq->iveq", Db, bk, self.dx[sl]))
+            Ke[sl, nm:, nm:] = Lb @ Rb.transpose(0, 2, 1)
+        return g.scatter.matrix(Ke)
 
     def geometric_stiffness(self, N: np.ndarray) -> sp.csr_matrix:
         r"""Initial-stress stiffness of a membrane force N at the quadrature points:
@@ -394,8 +415,9 @@ class ShellModel:
         return self._geometry.scatter.matrix(Ke)
 
     def _kernel(self, x, force, material, stress):
-        """Element force vectors and matrices, chunk by chunk. ``stress=None`` uses the
-        stress of x in the geometric part, ``False`` drops it, an array replaces it."""
+        """Membrane element force vectors and matrices, chunk by chunk (the bending part
+        is :attr:`bending_stiffness`). ``stress=None`` uses the stress of x in the
+        geometric part, ``False`` drops it, an array replaces it."""
         g = self._geometry
         nel, ns = self.nelements, g.grad_phi.shape[0]
         nm, nloc = 2 * ns, 2 * ns + 9
@@ -407,7 +429,7 @@ class ShellModel:
             grad_u, beta, kappa = self._interpolate(x, sl)
             q = self._constitutive(grad_u, beta, self._beta0[:, sl], kappa)
             F, dx = q.F, self.dx[sl]
-            gp, bv, bk = g.grad_phi[..., sl, :], g.beta_basis[..., sl, :], g.kappa_basis[..., sl, :]
+            gp, bv = g.grad_phi[..., sl, :], g.beta_basis[..., sl, :]
             e, nq = dx.shape
             # membrane B of each local function: sym(F^T grad du) and sym(beta (x) dbeta)
             Bm = np.empty((nloc, 3, e, nq))
@@ -420,16 +442,12 @@ class ShellModel:
             Bm[nm:, 1] = beta[1] * bv[:, 1]
             Bm[nm:, 2] = beta[0] * bv[:, 1] + beta[1] * bv[:, 0]
             if force:
-                fe[sl] = (np.einsum("iveq,veq,eq->ei", Bm, q.N, dx)
-                          + np.pad(np.einsum("iveq,veq,eq->ei", bk, q.M, dx), ((0, 0), (nm, 0))))
+                fe[sl] = np.einsum("iveq,veq,eq->ei", Bm, q.N, dx)
             k = Ke[sl]
             if material:
                 L = _rows(Bm)                                             # (e, nloc, 3 nq)
                 R = _rows(np.einsum("vw,iweq,eq->iveq", t * D, Bm, dx))
                 k += L @ R.transpose(0, 2, 1)
-                Lb = _rows(bk)
-                Rb = _rows(np.einsum("vw,iweq,eq->iveq", t**3 / 12.0 * D, bk, dx))
-                k[:, nm:, nm:] += Lb @ Rb.transpose(0, 2, 1)
             if stress is not False:
                 S = voigt_stress_to_tensor(q.N if stress is None else stress[:, sl])
                 Lg = _rows(gp)                                            # (e, ns, 2 nq)
@@ -445,20 +463,19 @@ class ShellModel:
 
     # -------------------------------------------------------------- energies
 
-    def membrane_energy(self, x: np.ndarray) -> float:
-        r""":math:`\tfrac12\int_\Omega N : E_m\,dA`."""
+    def energies(self, x: np.ndarray) -> dict:
+        r"""Membrane :math:`\tfrac12\int_\Omega N : E_m\,dA`, bending
+        :math:`\tfrac12\int_\Omega M : \kappa\,dA` and their sum (strain)."""
         q = self.fields(x)
-        return float(0.5 * np.sum(np.einsum("veq,veq->eq", q.N, q.strain) * self.dx))
+        m = float(0.5 * np.sum(np.einsum("veq,veq->eq", q.N, q.strain) * self.dx))
+        b = float(0.5 * np.sum(np.einsum("veq,veq->eq", q.M, q.kappa) * self.dx))
+        return {"membrane": m, "bending": b, "strain": m + b}
+
+    def membrane_energy(self, x: np.ndarray) -> float:
+        return self.energies(x)["membrane"]
 
     def bending_energy(self, x: np.ndarray) -> float:
-        r""":math:`\tfrac12\int_\Omega M : \kappa\,dA`."""
-        q = self.fields(x)
-        return float(0.5 * np.sum(np.einsum("veq,veq->eq", q.M, q.kappa) * self.dx))
-
-    def energies(self, x: np.ndarray) -> dict:
-        """Membrane and bending strain energies and their sum."""
-        m, b = self.membrane_energy(x), self.bending_energy(x)
-        return {"membrane": m, "bending": b, "strain": m + b}
+        return self.energies(x)["bending"]
 
     def strain_energy(self, x: np.ndarray) -> float:
         """Membrane plus bending energy (for ``System.energy``)."""

@@ -170,8 +170,15 @@ class LinearSolver:
         """Whether A is treated as symmetric (see ``symmetric``)."""
         if self.symmetric != "auto":
             return bool(self.symmetric)
-        scale = abs(A).max() if A.nnz else 0.0
-        return A.nnz == 0 or abs(A - A.T).max() <= self.symmetry_tolerance * scale
+        if A.nnz == 0:
+            return True
+        A = sp.csr_matrix(A)
+        A.sum_duplicates()
+        At = A.T.tocsr()                            # canonical: sorted, no duplicates
+        tolerance = self.symmetry_tolerance * _max_abs(A.data)
+        if np.array_equal(At.indptr, A.indptr) and np.array_equal(At.indices, A.indices):
+            return _max_abs(A.data, At.data) <= tolerance
+        return bool(abs(A - At).max() <= tolerance)
 
     def factorize(self, A) -> Factorization:
         """Factorise the square sparse matrix A (any scipy format)."""
@@ -210,6 +217,24 @@ def linear_solver(name: str = "auto", **options) -> LinearSolver:
     """A :class:`LinearSolver`, callable as ``solve(A, b)``: 'pardiso' (Intel MKL, the
     ``fast`` extra), 'scipy' (SuperLU) or 'auto' (the fastest installed)."""
     return LinearSolver(name, **options)
+
+
+def _max_abs(a: np.ndarray, b: np.ndarray | None = None, block: int = 1 << 16) -> float:
+    """max |a - b| (or max |a|) block by block: temporaries of 1e7 entries cost more in
+    page faults than in arithmetic."""
+    return max((float(np.abs(a[i:i + block] - (0.0 if b is None else b[i:i + block])).max())
+                for i in range(0, a.size, block)), default=0.0)
+
+
+def _upper_triangle(A: sp.csr_matrix) -> sp.csr_matrix:
+    """The upper triangle of a CSR matrix with sorted indices (what PARDISO's symmetric
+    modes read), by a mask on its arrays (scipy's ``triu`` goes through COO)."""
+    n = A.shape[0]
+    rows = np.repeat(np.arange(n), np.diff(A.indptr))
+    keep = A.indices >= rows
+    indptr = np.zeros(n + 1, dtype=A.indptr.dtype)
+    np.cumsum(np.bincount(rows[keep], minlength=n), out=indptr[1:])
+    return sp.csr_matrix((A.data[keep], A.indices[keep], indptr), shape=A.shape)
 
 
 def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
@@ -300,8 +325,7 @@ class _PardisoBackend:
 
     def factorize(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool):
         mtype = (2 if self.positive_definite else -2) if symmetric else 11
-        M = sp.triu(A, format="csr") if symmetric else A
-        M.sort_indices()
+        M = _upper_triangle(A) if symmetric else A
         handle, pattern = self._handle(mtype)
         dummy = np.zeros((A.shape[0], 1), order="F")
         same = (pattern is not None and self.reuse_analysis
