@@ -548,7 +548,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
            atol: float = 1e-12, max_iter: int = 25, solve=None,
            viscosity: np.ndarray | None = None,
            reference: np.ndarray | None = None, floor_rtol: float = 1e-6,
-           min_iter: int = 0, line_search: bool = False) -> NewtonResult:
+           min_iter: int = 0, line_search: bool = False, rate_check: int = 0) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free dofs,
     converged when :math:`\|r\| \le` ``rtol`` times the force scale (applied loads and
     reactions) or below ``atol``. Does not raise: the result says whether it converged.
@@ -571,9 +571,19 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
     it, :math:`|s(1)| > 0.8\,|s(0)|` with :math:`s(\alpha) = \Delta x\cdot
     r(x + \alpha\Delta x)`, take the step :math:`\alpha` at which s vanishes instead
     (Crisfield's line search, :func:`_line_search`). Near the solution the full step is
-    always taken."""
+    always taken.
+
+    ``rate_check`` k > 0: from iteration k on, give up when the rate of the last three
+    iterations, :math:`\rho = (r_i / r_{i-3})^{1/3}`, predicts that the residual
+    cannot reach the floor (or the tolerance) within ``max_iter`` iterations:
+    :math:`r_i\,\rho^{\,n_{left}} > \max(` ``floor_rtol``, ``rtol`` :math:`)` times the
+    force scale (ABAQUS's logarithmic rate check after :math:`I_R = 8` iterations).
+    A wandering Newton then costs k iterations instead of ``max_iter``; quadratic
+    convergence only lowers :math:`\rho`."""
     if not floor_rtol >= 0:
         raise ValueError(f"floor_rtol must be a number >= 0, got {floor_rtol}")
+    if not (isinstance(rate_check, (int, np.integer)) and rate_check >= 0):
+        raise ValueError(f"rate_check must be an integer >= 0 (0: off), got {rate_check!r}")
     solve = _as_solver(solve)
     x = np.array(x, dtype=float)
     x[system.fixed] = lam * system.prescribed
@@ -617,6 +627,14 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             break
         if len(residuals) > 3 and norm > 1e3 * residuals[0] and norm > scale:
             return NewtonResult(x, False, residuals, "diverging")
+        if rate_check and len(residuals) > max(rate_check, 3):
+            rate = (norm / residuals[-4]) ** (1.0 / 3.0)
+            left = max_iter + 1 - len(residuals)
+            if norm * min(rate, 1.0) ** left > max(max(floor_rtol, rtol) * scale, atol):
+                return NewtonResult(x, False, residuals,
+                                    f"slow convergence: rate {rate:.2f} per iteration over the "
+                                    f"last 3 cannot reach the tolerance in {max_iter}",
+                                    line_searches=searches)
         K = sp.csr_matrix(K)
         A = K[free][:, free]
         if viscosity is not None:
@@ -856,6 +874,9 @@ class Stabilisation:
       can exceed the tolerance, and the table says so.
     - ``line_search``: Newton with Crisfield's line search (see :func:`newton`) in every
       step of the run. On LM5 at 2 µm it did not prevent Newton's failures.
+    - ``newton_rate_check`` k > 0: every Newton solve of the run gives up from its k-th
+      iteration on when its rate of convergence cannot reach the tolerance within
+      ``max_iter`` (:func:`newton`'s ``rate_check``; 0: off, ABAQUS uses 8).
     - Instabilities: an increment whose damped tangent :math:`K + (c/\Delta\tau)M^*` has
       negative pivots is cut back (it would converge onto the unstable branch), unless
       it is no longer than ``accept_indefinite_below``; then it is accepted and flagged
@@ -907,6 +928,7 @@ class Stabilisation:
     gradient_length: float = 0.0
     line_search: bool = False
     negative_curvature_modes: int = 0
+    newton_rate_check: int = 0
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -929,7 +951,7 @@ class Stabilisation:
             raise ValueError(f"damping_factor must be None (automatic) or > 0, "
                              f"got {self.damping_factor}")
         for name in ("max_damping_reductions", "max_damping_increases", "max_settle_steps",
-                     "release_steps", "negative_curvature_modes"):
+                     "release_steps", "negative_curvature_modes", "newton_rate_check"):
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
@@ -1296,11 +1318,13 @@ class _Run:
         """Newton from the state to load factor lam with damping c over pseudo time dtau
         (at least ``min_iter`` updates)."""
         viscosity = None if c == 0 else (c / dtau) * self.damping
+        options = self.stabilisation
         t0 = time.perf_counter()
         res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                      max_iter=self.settings["max_iter"], solve=self.solve,
                      viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
-                     line_search=self.stabilisation is not None and self.stabilisation.line_search)
+                     line_search=options is not None and options.line_search,
+                     rate_check=0 if options is None else options.newton_rate_check)
         energies = (_energies(self.system, self.state, res.x, res.internal_force, lam, viscosity)
                     if res.converged else (np.nan,) * 3)
         return res, energies, time.perf_counter() - t0

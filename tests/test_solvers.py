@@ -697,6 +697,58 @@ def test_stabilised_runs_take_the_line_search_from_the_stabilisation(monkeypatch
         Stabilisation(line_search=1)
 
 
+def scalar_system(f, df, load=0.0):
+    """One unknown, f_int(x) = f(x), stiffness df(x), external load ``load``."""
+    def internal(x):
+        return np.array([f(x[0])]), sp.csr_matrix([[df(x[0])]])
+    return System(1, internal, np.array([load]))
+
+
+def test_rate_check_stops_a_wandering_newton_early():
+    """x^3 - 2x + 2 = 0 from 0: Newton cycles 0, 1, 0, 1, ... for ever."""
+    cycling = scalar_system(lambda x: x**3 - 2 * x, lambda x: 3 * x**2 - 2, load=-2.0)
+    plain = newton(cycling, np.array([0.0]))
+    assert not plain.converged and len(plain.residuals) == 26
+    checked = newton(cycling, np.array([0.0]), rate_check=8)
+    assert not checked.converged and len(checked.residuals) == 9
+    assert checked.residuals[-4:] == [1.0, 2.0, 1.0, 2.0]
+    assert "slow convergence: rate 1.26" in checked.reason          # (2 / 1)^(1/3)
+    with pytest.raises(ValueError, match="rate_check must be an integer >= 0"):
+        newton(cycling, np.array([0.0]), rate_check=-1)
+
+
+def test_rate_check_keeps_a_slow_newton_that_will_converge_in_time():
+    """x^2 = 0 (a double root): Newton halves x, the residual falls by 4 per iteration
+    and meets atol = 1e-12 after 20 iterations: kept with max_iter 25, stopped at the
+    check with max_iter 15; quadratic convergence is untouched."""
+    double = scalar_system(lambda x: x**2, lambda x: 2 * x)
+    plain = newton(double, np.array([1.0]), atol=1e-12)
+    kept = newton(double, np.array([1.0]), atol=1e-12, rate_check=8)
+    assert kept.converged and kept.residuals == plain.residuals and len(kept.residuals) == 21
+    stopped = newton(double, np.array([1.0]), atol=1e-12, max_iter=15, rate_check=8)
+    assert not stopped.converged and len(stopped.residuals) == 9
+    assert "rate 0.25" in stopped.reason
+    near = [newton(arctan_spring(), np.array([0.5]), rtol=1e-12, atol=1e-14, rate_check=k)
+            for k in (0, 1)]
+    assert near[0].converged and near[0].residuals == near[1].residuals
+
+
+def test_stabilised_runs_take_the_rate_check_from_the_stabilisation(monkeypatch):
+    import skwrinkle.solvers as solvers
+    asked = []
+
+    def recording_newton(*args, **kwargs):
+        asked.append(kwargs["rate_check"])
+        return newton(*args, **kwargs)
+    monkeypatch.setattr(solvers, "newton", recording_newton)
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    path = load_stepping(system, stabilisation=Stabilisation(newton_rate_check=8), **STEPPING)
+    assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8) and path.stable
+    assert asked and set(asked) == {8}
+    with pytest.raises(ValueError, match="newton_rate_check must be an integer >= 0"):
+        Stabilisation(newton_rate_check=2.5)
+
+
 def test_a_run_interrupted_while_settling_resumes_there(tmp_path):
     settings = dict(stabilisation=Stabilisation(), **STEPPING)
     column, P, system = column_system(phi0=1e-4, phi=0.5)
