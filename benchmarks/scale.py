@@ -124,6 +124,7 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
         "w_range_um": local["w_range_um"],
         "load_average": {"start": list(load0), "end": list(os.getloadavg())},
         "cache_key": case.key(),
+        "library": summary.get("library"),
     }
 
 

@@ -677,24 +677,29 @@ def test_line_search_stops_where_the_energy_is_least_along_the_update():
     assert _line_search(evaluate, x0, np.array([0]), dx, -s0, full)[0] == 1.0   # no descent
 
 
-def test_stabilised_runs_take_the_line_search_from_the_stabilisation(monkeypatch):
+@pytest.mark.parametrize("option, keyword, value, default, bad, message", [
+    ("line_search", "line_search", True, False, 1, "line_search must be True or False"),
+    ("newton_rate_check", "rate_check", 8, 0, 2.5, "newton_rate_check must be an integer >= 0"),
+])
+def test_stabilised_runs_pass_their_newton_options_to_every_solve(monkeypatch, option, keyword,
+                                                                   value, default, bad, message):
     import skwrinkle.solvers as solvers
     asked = []
 
     def recording_newton(*args, **kwargs):
-        asked.append(kwargs["line_search"])
+        asked.append(kwargs[keyword])
         return newton(*args, **kwargs)
     monkeypatch.setattr(solvers, "newton", recording_newton)
     column, P, system = column_system(phi0=1e-4, phi=0.5)
-    path = load_stepping(system, stabilisation=Stabilisation(line_search=True), **STEPPING)
+    path = load_stepping(system, stabilisation=Stabilisation(**{option: value}), **STEPPING)
     phi, _ = column.angle_and_length(path.x)
     assert phi == pytest.approx(0.5, abs=1e-8) and path.stable
-    assert asked and all(asked)                        # every solve of the run searched
+    assert asked and set(asked) == {value}              # every solve of the run asked
     asked.clear()
     load_stepping(system, stabilisation=Stabilisation(), **STEPPING)
-    assert asked and not any(asked)
-    with pytest.raises(ValueError, match="line_search must be True or False"):
-        Stabilisation(line_search=1)
+    assert asked and set(asked) == {default}
+    with pytest.raises(ValueError, match=message):
+        Stabilisation(**{option: bad})
 
 
 def scalar_system(f, df, load=0.0):
@@ -731,22 +736,6 @@ def test_rate_check_keeps_a_slow_newton_that_will_converge_in_time():
     near = [newton(arctan_spring(), np.array([0.5]), rtol=1e-12, atol=1e-14, rate_check=k)
             for k in (0, 1)]
     assert near[0].converged and near[0].residuals == near[1].residuals
-
-
-def test_stabilised_runs_take_the_rate_check_from_the_stabilisation(monkeypatch):
-    import skwrinkle.solvers as solvers
-    asked = []
-
-    def recording_newton(*args, **kwargs):
-        asked.append(kwargs["rate_check"])
-        return newton(*args, **kwargs)
-    monkeypatch.setattr(solvers, "newton", recording_newton)
-    column, P, system = column_system(phi0=1e-4, phi=0.5)
-    path = load_stepping(system, stabilisation=Stabilisation(newton_rate_check=8), **STEPPING)
-    assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8) and path.stable
-    assert asked and set(asked) == {8}
-    with pytest.raises(ValueError, match="newton_rate_check must be an integer >= 0"):
-        Stabilisation(newton_rate_check=2.5)
 
 
 def test_a_run_interrupted_while_settling_resumes_there(tmp_path):
