@@ -51,6 +51,10 @@ LINEAR_SOLVER_NAMES = ("auto", "pardiso", "scipy")
 CHECKPOINT_FORMAT = 1
 #: up to this many unknowns eigenvalues are counted densely (stability, inertia)
 DENSE_EIGENVALUE_LIMIT = 600
+#: the bisection of :func:`least_stable_damping` counts negative eigenvalues densely up
+#: to this size when the factorisation does not give the inertia (4000: 47 s here with
+#: the machine busy)
+DENSE_INERTIA_LIMIT = 4000
 
 # ============================================================================ linear solvers
 
@@ -815,7 +819,7 @@ def least_stable_damping(K, D, free=None, *, solve=None, upper: float = 1e9,
             negative = solver.factorize(A).negative_pivots
         except np.linalg.LinAlgError:                      # exactly singular: not definite
             return False
-        if negative is None and A.shape[0] <= 4000:        # pivoted off the diagonal: count
+        if negative is None and A.shape[0] <= DENSE_INERTIA_LIMIT:    # pivoted: count
             negative = int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
         if negative is None:
             raise ValueError(f"the inertia of a {A.shape[0]}-dof matrix is not known to solver "
