@@ -177,7 +177,9 @@ class LinearSolver:
         if A.nnz == 0:
             return True
         A = sp.csr_matrix(A)
-        A.sum_duplicates()
+        if not A.has_canonical_format:              # never change the caller's matrix
+            A = A.copy()
+            A.sum_duplicates()
         At = A.T.tocsr()                            # canonical: sorted, no duplicates
         tolerance = self.symmetry_tolerance * _max_abs(A.data)
         if np.array_equal(At.indptr, A.indptr) and np.array_equal(At.indices, A.indices):

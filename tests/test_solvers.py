@@ -141,6 +141,28 @@ def test_unknown_linear_solver_is_refused_with_the_allowed_names():
         LinearSolver("scipy", symmetric="sometimes")
 
 
+def test_symmetry_is_detected_to_the_tolerance_and_the_upper_triangle_is_triu():
+    from skwrinkle.solvers import _max_abs, _upper_triangle
+    A = sparse_symmetric_indefinite()
+    solver = LinearSolver("scipy")
+    assert solver.is_symmetric(A)
+    scale = abs(A).max()
+    i, j = A.nonzero()
+    k = np.flatnonzero(i != j)[0]
+    for size, symmetric in ((1e-11 * scale, True), (1e-9 * scale, False)):   # tolerance 1e-10
+        B = A.tolil()
+        B[i[k], j[k]] += size                       # same pattern, values off by ``size``
+        assert solver.is_symmetric(B.tocsr()) is symmetric
+    C = A.tolil()
+    C[0, A.shape[0] - 1] = 1e-3                     # one entry without its mirror
+    assert not solver.is_symmetric(C.tocsr())
+    assert LinearSolver("scipy", symmetric=True).is_symmetric(C.tocsr())
+    upper = _upper_triangle(A)
+    assert (upper != sp.triu(A, format="csr")).nnz == 0 and upper.has_sorted_indices
+    a, b = np.random.default_rng(0).standard_normal((2, 200_001))
+    assert _max_abs(a, b, block=1000) == np.abs(a - b).max() and _max_abs(a) == np.abs(a).max()
+
+
 def test_scipy_symmetric_mode_solves_and_counts_negative_pivots():
     A = sparse_symmetric_indefinite()
     b = np.arange(A.shape[0], dtype=float)
