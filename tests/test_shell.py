@@ -68,6 +68,18 @@ def test_tangent_against_central_differences(in_plane):
     assert 50 < errors[0] / errors[1] < 200       # O(h^2): the tangent is consistent
 
 
+def test_kernel_does_not_depend_on_its_chunk_size(monkeypatch):
+    """The test meshes fit in one chunk; split them into chunks of 7 elements."""
+    import skwrinkle.shell as shell
+    model, x = random_state(shell_model(distorted_mesh(), MATERIAL, "P2"), seed=6)
+    f, K = model.internal(x)
+    monkeypatch.setattr(shell, "CHUNK", 7)
+    assert model.nelements > 7 * 4
+    f7, K7 = shell_model(model.mesh, MATERIAL, "P2", w0=model.w0).internal(x)
+    assert np.abs(f7 - f).max() <= 1e-14 * np.abs(f).max()
+    assert abs(K7 - K).max() <= 1e-14 * abs(K).max()
+
+
 def test_internal_force_is_the_gradient_of_the_strain_energy():
     model, x = random_state(shell_model(distorted_mesh(), MATERIAL, "P1"), seed=4)
     f, _ = model.internal(x)
