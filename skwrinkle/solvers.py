@@ -1403,7 +1403,7 @@ class _Run:
                     self.record(lam, dlam, res, c, seconds, False,
                                 ("cut back: damped tangent indefinite" if c > 0 else
                                  "cut back: first increment past an instability")
-                                if too_long else "cut back")
+                                if too_long else f"cut back: Newton {res.reason}")
                     state.dlam, reductions, increases, fallback = 0.25 * dlam, 0, 0, None
                     if state.dlam < s["min_increment"]:
                         self.fail(f"load stepping stopped at load factor {state.lam:.6g}: "

@@ -622,6 +622,8 @@ def test_nonconvergence_raises_with_the_last_converged_state(tmp_path):
     assert 0.45 < err.load_factor < 0.5
     assert np.tanh(err.x[0]) == pytest.approx(2 * err.load_factor, rel=1e-8)
     assert err.table and not err.table[-1].converged
+    assert err.table[-1].note.startswith("cut back: Newton ")          # and why Newton failed
+    assert err.table[-1].note != "cut back: Newton "
     assert read_checkpoint(tmp_path / "stop.npz")[0]["lam"] == err.load_factor
     with pytest.raises(NonConvergenceError, match="could not release the damping") as info:
         load_stepping(system, increment=0.1, stabilisation=Stabilisation(damping_factor=1.0))
