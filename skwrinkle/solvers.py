@@ -639,7 +639,8 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             if norm * min(rate, 1.0) ** left > max(max(floor_rtol, rtol) * scale, atol):
                 return NewtonResult(x, False, residuals,
                                     f"slow convergence: rate {rate:.2f} per iteration over the "
-                                    f"last 3 cannot reach the tolerance within {max_iter} iterations",
+                                    f"last 3 cannot reach the tolerance within {max_iter} "
+                                    "iterations",
                                     line_searches=searches)
         K = sp.csr_matrix(K)
         A = K[free][:, free]
