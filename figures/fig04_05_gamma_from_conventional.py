@@ -1,0 +1,101 @@
+"""Figs. 4-5 follow-up: is the local model or its boundary data behind the LMd/CMd
+height difference? The local model LMd is solved again with u, v on Gamma taken from the
+conventional shell CMd (its nodes coincide with LMd's Gamma nodes) instead of from the
+global membrane, and its heights are set beside both cached runs.
+
+    python figures/fig04_05_gamma_from_conventional.py [--density 5]
+                                                       [--stabilisation NAME=VALUE ...]
+
+Needs the LMd and CMd cases of fig04_05_global_local_vs_conventional.py with the same
+--stabilisation in its cache (the conventional case keeps u, v at every node). Writes
+fig04_05_gamma_from_conventional[-stabilisation-<hash>].json next to this script.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib.util
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from skwrinkle import io
+from skwrinkle.globallocal import LocalOptions, local_model, solve_shell
+from skwrinkle.problems.corner import solve_global
+from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
+
+HERE = Path(__file__).parent
+_spec = importlib.util.spec_from_file_location(
+    "_fig04_05", HERE / "fig04_05_global_local_vs_conventional.py")
+pairs = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = pairs
+_spec.loader.exec_module(pairs)
+
+
+def gamma_from_conventional(model, conventional: dict):
+    """The local System with u, v on Gamma replaced by the conventional shell's."""
+    d, gamma = model.shell.dofs, model.boundary.chain
+    points = model.shell.mesh.p[:, gamma]
+    nearest = np.array([np.argmin(np.sum((conventional["p"].T - q) ** 2, axis=1))
+                        for q in points.T])
+    distance = np.linalg.norm(conventional["p"][:, nearest] - points, axis=0).max()
+    if distance > 1e-9:
+        raise ValueError(f"the Gamma nodes are not conventional-mesh nodes (off by {distance:.3g} mm)")
+    system = model.system
+    prescribed = system.prescribed.copy()
+    for component, dofs in enumerate((d.u[gamma], d.v[gamma])):
+        prescribed[np.searchsorted(system.fixed, dofs)] = conventional["uv"][component, nearest]
+    change = np.abs(prescribed - system.prescribed).max()
+    return dataclasses.replace(system, prescribed=prescribed), change
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--density", type=int, default=5)
+    parser.add_argument("--solver", default="auto")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE")
+    args = parser.parse_args(argv)
+    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
+    suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    problem = pairs.paper_problem()
+    cache = HERE / pairs.CACHE_NAME
+    cached = {}
+    for kind in pairs.KINDS:
+        path = pairs.cache_path(cache, pairs.case_settings(kind, args.density, problem,
+                                                           stabilisation=options))
+        if not path.exists():
+            raise SystemExit(f"{kind} d = {args.density} is not cached ({path}): run "
+                             "fig04_05_global_local_vs_conventional.py first")
+        cached[kind] = pairs.load_case(path)
+    (ln, la), (_, ca) = cached["local"], cached["conventional"]
+    solve = linear_solver(args.solver)
+    global_result = solve_global(problem, max_iter=30, solve=solve)
+    model = local_model(global_result, LocalOptions(density=args.density))
+    system, change = gamma_from_conventional(model, ca)
+    t0 = time.perf_counter()
+    result = solve_shell(model.parts, system, model.boundary.region.aa_line(),
+                         stabilisation=options, solve=solve, progress=print_progress)
+    box = pairs.region_box(ln, problem)
+    swapped = pairs.region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)
+    conventional = pairs.region_heights(ca, box, problem)
+    from_global = pairs.region_heights(la, box, problem)
+    out = {"density": args.density, "stabilisation": None if options is None else options.changed(),
+           "gamma_uv_change_um": change * 1e3,
+           "gamma_uv_global_minus_conventional": pairs.gamma_transfer(la, ca, problem),
+           "heights_um": {"local_gamma_from_conventional": swapped,
+                          "local_gamma_from_global": from_global, "conventional": conventional},
+           "interior_difference_percent": {
+               "gamma_from_conventional": pairs.percent(swapped["interior"], conventional["interior"]),
+               "gamma_from_global": pairs.percent(from_global["interior"], conventional["interior"])},
+           "wrinkle_count_AA": result.metrics().count, "stable": result.path.stable,
+           "seconds": time.perf_counter() - t0, "provenance": io.provenance()}
+    for name, h in out["heights_um"].items():
+        print(f"{name:32s} interior {h['interior']:.2f} µm, region {h['region']:.2f} µm")
+    print(f"interior difference to CM{args.density}: {out['interior_difference_percent']}")
+    print(f"wrote {io.save_json(HERE / f'fig04_05_gamma_from_conventional{suffix}.json', out)}")
+
+
+if __name__ == "__main__":
+    main()
