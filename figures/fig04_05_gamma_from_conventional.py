@@ -13,7 +13,6 @@ fig04_05_gamma_from_conventional[-stabilisation-<hash>].json next to this script
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib.util
 import sys
 import time
@@ -22,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from skwrinkle import io
-from skwrinkle.globallocal import LocalOptions, local_model, solve_shell
+from skwrinkle.globallocal import (LocalOptions, local_model, solve_local,
+                                   with_gamma_displacements)
 from skwrinkle.problems.corner import solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
 
@@ -35,20 +35,16 @@ _spec.loader.exec_module(pairs)
 
 
 def gamma_from_conventional(model, conventional: dict):
-    """The local System with u, v on Gamma replaced by the conventional shell's."""
-    d, gamma = model.shell.dofs, model.boundary.chain
-    points = model.shell.mesh.p[:, gamma]
+    """The local model with u, v on Gamma from the conventional shell's (its nodes) and
+    the largest change of a prescribed value [mm]."""
+    points = model.shell.mesh.p[:, model.boundary.chain]
     nearest = np.array([np.argmin(np.sum((conventional["p"].T - q) ** 2, axis=1))
                         for q in points.T])
     distance = np.linalg.norm(conventional["p"][:, nearest] - points, axis=0).max()
     if distance > 1e-9:
         raise ValueError(f"the Gamma nodes are not conventional-mesh nodes (off by {distance:.3g} mm)")
-    system = model.system
-    prescribed = system.prescribed.copy()
-    for component, dofs in enumerate((d.u[gamma], d.v[gamma])):
-        prescribed[np.searchsorted(system.fixed, dofs)] = conventional["uv"][component, nearest]
-    change = np.abs(prescribed - system.prescribed).max()
-    return dataclasses.replace(system, prescribed=prescribed), change
+    uv = conventional["uv"][:, nearest]
+    return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
 
 
 def main(argv=None):
@@ -73,10 +69,10 @@ def main(argv=None):
     solve = linear_solver(args.solver)
     global_result = solve_global(problem, max_iter=30, solve=solve)
     model = local_model(global_result, LocalOptions(density=args.density))
-    system, change = gamma_from_conventional(model, ca)
+    swapped_model, change = gamma_from_conventional(model, ca)
     t0 = time.perf_counter()
-    result = solve_shell(model.parts, system, model.boundary.region.aa_line(),
-                         stabilisation=options, solve=solve, progress=print_progress)
+    result = solve_local(swapped_model, stabilisation=options, solve=solve,
+                         progress=print_progress)
     box = pairs.region_box(ln, problem)
     swapped = pairs.region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)
     conventional = pairs.region_heights(ca, box, problem)

@@ -16,7 +16,7 @@ the same solver and imperfection statistics.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -192,6 +192,22 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
                     mass=parts.mass(), energy=parts.coupled.strain_energy,
                     gradient=parts.gradient())
     return LocalModel(options, boundary, parts, system, uv)
+
+
+def with_gamma_displacements(model: LocalModel, uv: np.ndarray) -> LocalModel:
+    """The local model with other u, v on Γ: ``uv`` (2, n) at the Γ chain's nodes, in
+    chain order (e.g. another model's solution there), in place of the transfer from
+    the global membrane; everything else is the same."""
+    uv = np.asarray(uv, dtype=float)
+    gamma = model.boundary.chain
+    if uv.shape != (2, gamma.size):
+        raise ValueError(f"uv must have shape (2, {gamma.size}) (u, v at the Gamma chain's "
+                         f"nodes), got {uv.shape}")
+    d, system = model.shell.dofs, model.system
+    prescribed = system.prescribed.copy()
+    for values, dofs in zip(uv, (d.u[gamma], d.v[gamma])):
+        prescribed[np.searchsorted(system.fixed, dofs)] = values
+    return replace(model, system=replace(system, prescribed=prescribed), gamma_displacement=uv)
 
 
 @dataclass(frozen=True)

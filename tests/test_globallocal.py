@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 from skwrinkle.boundaries import (LBCS, boundary_displacements, local_boundary,
                                   region_from_polygon, region_from_wrinkles, w_supports)
 from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model,
-                                   solve_conventional, solve_local)
+                                   solve_conventional, solve_local, with_gamma_displacements)
 from skwrinkle.materials import TAUT, WRINKLED
 from skwrinkle.membrane import ELEMENT_TAUT
 from skwrinkle.postprocess import wrinkle_metrics
@@ -112,6 +112,32 @@ def test_global_local_matches_conventional_at_equal_density(pair):
     assert relative(along_local.max_height, along_conv.max_height) < 0.20
     difference = local.w_line - sign * conventional.w_line
     assert np.sqrt(np.mean(difference**2)) < 0.15 * along_conv.max_height
+
+
+def test_with_the_conventional_u_v_on_gamma_the_local_model_matches_it_closer(pair):
+    """The gap above is mostly the global membrane's u, v on Gamma: LM2 driven by CM2's
+    u, v there (Gamma's nodes are CM2 nodes) comes closer to CM2 (as LM5 does to CM5
+    at the paper's scale: +0.8 % against +12.8 %, figures/README.md)."""
+    model, local, conventional = pair
+    gamma = model.boundary.chain
+    distance, index = cKDTree(conventional.shell.mesh.p.T).query(model.shell.mesh.p[:, gamma].T)
+    assert distance.max() < 1e-9
+    uv = conventional.shell.dofs.in_plane_values(conventional.x)[:, index]
+    swapped_model = with_gamma_displacements(model, uv)
+    d, system = swapped_model.shell.dofs, swapped_model.system
+    at = np.searchsorted(system.fixed, d.u[gamma])
+    assert np.array_equal(system.prescribed[at], uv[0])
+    untouched = ~np.isin(system.fixed, np.concatenate([d.u[gamma], d.v[gamma]]))
+    assert np.array_equal(system.prescribed[untouched], model.system.prescribed[untouched])
+    swapped = solve_local(swapped_model)
+    w_conv = np.abs(at_local_vertices(conventional, model.shell.mesh)).max()
+    before = relative(np.abs(local.w).max(), w_conv)
+    after = relative(np.abs(swapped.w).max(), w_conv)
+    print(f"LM2 against CM2, max |w| off by {before:.1%} with the global u, v on Gamma, "
+          f"{after:.1%} with CM2's")
+    assert abs(after) < 0.5 * abs(before)
+    with pytest.raises(ValueError, match=r"uv must have shape \(2, "):
+        with_gamma_displacements(model, uv[:, :-1])
 
 
 # -------------------------------------------------- (b) checkpoint and resume
