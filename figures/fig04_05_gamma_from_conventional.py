@@ -42,7 +42,8 @@ def gamma_from_conventional(model, conventional: dict):
                         for q in points.T])
     distance = np.linalg.norm(conventional["p"][:, nearest] - points, axis=0).max()
     if distance > 1e-9:
-        raise ValueError(f"the Gamma nodes are not conventional-mesh nodes (off by {distance:.3g} mm)")
+        raise ValueError(f"the Gamma nodes are not conventional-mesh nodes "
+                         f"(off by {distance:.3g} mm)")
     uv = conventional["uv"][:, nearest]
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
 
@@ -83,8 +84,9 @@ def main(argv=None):
            "heights_um": {"local_gamma_from_conventional": swapped,
                           "local_gamma_from_global": from_global, "conventional": conventional},
            "interior_difference_percent": {
-               "gamma_from_conventional": pairs.percent(swapped["interior"], conventional["interior"]),
-               "gamma_from_global": pairs.percent(from_global["interior"], conventional["interior"])},
+               name: pairs.percent(h["interior"], conventional["interior"])
+               for name, h in (("gamma_from_conventional", swapped),
+                               ("gamma_from_global", from_global))},
            "wrinkle_count_AA": result.metrics().count, "stable": result.path.stable,
            "seconds": time.perf_counter() - t0, "provenance": io.provenance()}
     for name, h in out["heights_um"].items():
