@@ -59,7 +59,7 @@ DEFAULT_INTORDER = 4
 SUPPORTS = ("clamped", "simply_supported", "free")
 PRESCRIBABLE = ("u", "v", "w", "w_x", "w_y")
 #: elements per chunk of the vectorised kernel: its temporaries stay in the cache (on
-#: this 2-core machine 512 ran 1.7x faster than 16384; benchmarks/shell.py)
+#: this 2-core machine 512 ran 1.4-1.8x faster than 16384; benchmarks/shell.py --chunks)
 CHUNK = 512
 
 
@@ -337,7 +337,7 @@ class ShellModel:
 
     # -------------------------------------------------------------- fields and kernel
 
-    def _interpolate(self, x, sl=slice(None)):
+    def _interpolate(self, x, sl=slice(None), curvature: bool = True):
         g = self._geometry
         x = np.asarray(x, dtype=float)
         if x.shape != (self.ndofs,):
@@ -347,7 +347,8 @@ class ShellModel:
         um = xe[:2 * ns].reshape(ns, 2, -1)
         grad_u = np.einsum("sce,sjeq->cjeq", um, g.grad_phi[..., sl, :])
         beta = self._beta0[:, sl] + np.einsum("ie,iceq->ceq", xe[2 * ns:], g.beta_basis[..., sl, :])
-        kappa = np.einsum("ie,iceq->ceq", xe[2 * ns:], g.kappa_basis[..., sl, :])
+        kappa = (np.einsum("ie,iceq->ceq", xe[2 * ns:], g.kappa_basis[..., sl, :])
+                 if curvature else None)
         return grad_u, beta, kappa
 
     def _constitutive(self, grad_u, beta, beta0, kappa) -> ShellFields:
@@ -363,7 +364,7 @@ class ShellModel:
         # N = t\,\mathbb{C} : E_m
         N = t * np.einsum("ij,j...->i...", D, strain)
         # M = D_b((1-\nu)\kappa + \nu\,\mathrm{tr}\,\kappa\,I) = \tfrac{t^3}{12}\mathbb{C} : \kappa
-        M = t**3 / 12.0 * np.einsum("ij,j...->i...", D, kappa)
+        M = None if kappa is None else t**3 / 12.0 * np.einsum("ij,j...->i...", D, kappa)
         return ShellFields(grad_u, beta, strain, kappa, N, M)
 
     def fields(self, x: np.ndarray) -> ShellFields:
@@ -426,8 +427,8 @@ class ShellModel:
         D, t = self.material.D, self.material.t
         for start in range(0, nel, CHUNK):
             sl = slice(start, min(start + CHUNK, nel))
-            grad_u, beta, kappa = self._interpolate(x, sl)
-            q = self._constitutive(grad_u, beta, self._beta0[:, sl], kappa)
+            grad_u, beta, _ = self._interpolate(x, sl, curvature=False)   # bending: K_b
+            q = self._constitutive(grad_u, beta, self._beta0[:, sl], None)
             F, dx = q.F, self.dx[sl]
             gp, bv = g.grad_phi[..., sl, :], g.beta_basis[..., sl, :]
             e, nq = dx.shape
