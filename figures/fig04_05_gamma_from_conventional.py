@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from skwrinkle import io
 from skwrinkle.globallocal import (LocalOptions, local_model, solve_local,
@@ -38,9 +39,8 @@ def gamma_from_conventional(model, conventional: dict):
     """The local model with u, v on Gamma from the conventional shell's (its nodes) and
     the largest change of a prescribed value [mm]."""
     points = model.shell.mesh.p[:, model.boundary.chain]
-    nearest = np.array([np.argmin(np.sum((conventional["p"].T - q) ** 2, axis=1))
-                        for q in points.T])
-    distance = np.linalg.norm(conventional["p"][:, nearest] - points, axis=0).max()
+    distance, nearest = cKDTree(conventional["p"].T).query(points.T)
+    distance = distance.max()
     if distance > 1e-9:
         raise ValueError(f"the Gamma nodes are not conventional-mesh nodes "
                          f"(off by {distance:.3g} mm)")
