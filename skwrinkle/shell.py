@@ -330,10 +330,15 @@ class ShellModel:
 
     def with_imperfection(self, w0) -> "ShellModel":
         """The same model with another stress-free initial deflection ``w0``: per-vertex
-        values (3, nvertices) or a full shell dof vector (its w, w_x, w_y are taken)."""
-        return ShellModel(self.mesh, self.material, self.in_plane, self.intorder,
-                          _as_vertex_values(self, w0), self.dofs, self._skfem_dofs,
-                          self._geometry)
+        values (3, nvertices) or a full shell dof vector (its w, w_x, w_y are taken).
+        It shares the geometry and, once assembled, the bending stiffness (neither
+        depends on w0)."""
+        model = ShellModel(self.mesh, self.material, self.in_plane, self.intorder,
+                           _as_vertex_values(self, w0), self.dofs, self._skfem_dofs,
+                           self._geometry)
+        if "bending_stiffness" in self.__dict__:
+            model.__dict__["bending_stiffness"] = self.bending_stiffness
+        return model
 
     # -------------------------------------------------------------- fields and kernel
 

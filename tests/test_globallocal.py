@@ -87,31 +87,32 @@ def test_global_local_matches_conventional_at_equal_density(pair):
     """LM2 against CM2. The imperfection only picks the sign of the buckles (the two
     solutions are mirror images, w -> -w), so w is compared after aligning the sign.
 
-    Measured (scipy): max |w| over the region 49.0 vs 45.2 um (+8.4 %), away from the
-    free edges (> 5 mm) 46.9 vs 45.2 um (+3.7 %), along AA' 47.9 vs 42.6 um (+12.4 %,
-    at A and A', where Gamma meets the free edges), rms of the w(s) difference 8.1 % of
-    max |w|, nodal rms 5.3 %. The paper found 3.34 % at LM5/CM5 with the wrinkles
-    resolved; here the wrinkles at the pin have one or two elements per half wave, the
-    global membrane (no bending) gives u, v on Gamma, and Gamma cuts the waves along
-    the free edges (w free on the wrinkled ends of Gamma). The tolerances are about
-    1.5x the measured gaps; a patch that is too small (37.5 mm) misses them by 100 %."""
+    Measured (scipy, at de98a0f): max |w| over the region 55.0 vs 51.8 um (+6.2 %),
+    away from the free edges (> 5 mm) 47.2 vs 45.4 um (+4.0 %), along AA' 53.7 vs
+    49.7 um (+8.1 %, at A and A', where Gamma meets the free edges), rms of the w(s)
+    difference 4.6 % of max |w|, nodal rms 3.0 %. The paper found 3.34 % at LM5/CM5
+    with the wrinkles resolved; here the wrinkles at the pin have one or two elements
+    per half wave, the global membrane (no bending) gives u, v on Gamma, and Gamma cuts
+    the waves along the free edges (w free on the wrinkled ends of Gamma). The
+    tolerances are about 1.5x the measured gaps; a patch that is too small (37.5 mm)
+    misses them by 100 %."""
     model, local, conventional = pair
     mesh = local.shell.mesh
     w_local, w_conv = local.w, at_local_vertices(conventional, mesh)
     sign = np.sign(w_local @ w_conv)
     correlation = abs(w_local @ w_conv) / np.linalg.norm(w_local) / np.linalg.norm(w_conv)
     assert correlation > 0.95
-    assert relative(np.abs(w_local).max(), np.abs(w_conv).max()) < 0.15
+    assert relative(np.abs(w_local).max(), np.abs(w_conv).max()) < 0.09
     away = np.min(SMALL.side - mesh.p, axis=0) > 5.0
-    assert relative(np.abs(w_local[away]).max(), np.abs(w_conv[away]).max()) < 0.10
-    assert np.sqrt(np.mean((w_local - sign * w_conv)**2)) < 0.10 * np.abs(w_conv).max()
+    assert relative(np.abs(w_local[away]).max(), np.abs(w_conv[away]).max()) < 0.06
+    assert np.sqrt(np.mean((w_local - sign * w_conv)**2)) < 0.045 * np.abs(w_conv).max()
 
     line = model.boundary.region.aa_line()
     assert np.array_equal(local.line.points, line.points)
     along_local, along_conv = local.metrics(), wrinkle_metrics(line.s, conventional.w_line)
-    assert relative(along_local.max_height, along_conv.max_height) < 0.20
+    assert relative(along_local.max_height, along_conv.max_height) < 0.12
     difference = local.w_line - sign * conventional.w_line
-    assert np.sqrt(np.mean(difference**2)) < 0.15 * along_conv.max_height
+    assert np.sqrt(np.mean(difference**2)) < 0.07 * along_conv.max_height
 
 
 def test_with_the_conventional_u_v_on_gamma_the_local_model_matches_it_closer(pair):

@@ -97,6 +97,17 @@ def test_imperfect_initial_shape_is_stress_free():
     np.testing.assert_allclose(model.total_deflection(model.zeros()), model.w0)
 
 
+def test_another_imperfection_shares_the_bending_stiffness():
+    """K_b does not depend on w0: a model with another imperfection reuses the one
+    already assembled, and it equals a fresh assembly."""
+    flat = shell_model(distorted_mesh(), MATERIAL, "P1")
+    K_b = flat.bending_stiffness
+    bumpy, _ = random_state(flat, seed=7)
+    assert bumpy.bending_stiffness is K_b
+    fresh, _ = random_state(shell_model(distorted_mesh(), MATERIAL, "P1"), seed=7)
+    assert abs(fresh.bending_stiffness - K_b).max() == 0.0
+
+
 def test_membrane_strain_of_a_quadratic_deflection_is_exact():
     """With beta for grad w: E_m = 1/2 grad w (x) grad w exactly when w is quadratic."""
     model = shell_model(distorted_mesh(), MATERIAL, "P1")
