@@ -23,15 +23,23 @@ extrapolation) to 1/0.025^2 = 1600 (quadratic). For each: the interior height (m
 the height along AA', the count of wrinkles along AA', and the undamped residual
 relative to the load (how far from a static equilibrium the state is).
 
+``--T2``, ``--T1`` and ``--size`` (a corner patch instead of the region from the wrinkle
+map) run another load level, e.g. Fig. 13's T2 = 3 N on its 175 mm patch;
+``--end-of-loading`` skips the settle and measures only the end of loading and, where
+plain Newton converges from it, the static state.
+
     python figures/damping_release_heights.py [--density 5] [--constant-damping]
                                               [--damping-factor C] [--solver auto]
+                                              [--T2 30] [--T1 22.5] [--size MM]
+                                              [--end-of-loading]
 
-Writes damping_release_heights_LM<density>_<adaptive|constant|c=C>.json and .png next
-to itself.
+Writes damping_release_heights_LM<density>[_T1=.._T2=..]_<adaptive|constant|c=C>.json
+and .png next to itself.
 """
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 
@@ -42,9 +50,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from skwrinkle import io  # noqa: E402
-from skwrinkle.globallocal import LocalOptions, ShellResult, local_model  # noqa: E402
+from skwrinkle.globallocal import EDGE_BAND, LocalOptions, ShellResult, local_model  # noqa: E402
+from skwrinkle.postprocess import interior_height  # noqa: E402
 from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
-from skwrinkle.solvers import LinearSolver, Stabilisation, load_stepping, print_progress  # noqa: E402
+from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation,  # noqa: E402
+                               load_stepping, print_progress)
 
 HERE = Path(__file__).parent
 
@@ -59,19 +69,19 @@ def stage_states(path) -> dict:
             "released": len(path.states) - 1}
 
 
-def measure(model, path, index, seconds) -> dict:
-    """Heights [um], wrinkle count and residual of the state ``path.states[index]``."""
-    x = path.states[index]
+def measure(model, x, damping: float, state: int | None = None) -> dict:
+    """Heights [um], wrinkle count and undamped residual of the state ``x``."""
     shell = model.parts.shell
     line = model.boundary.region.aa_line()
-    result = ShellResult(model.parts, x, path, line,
-                         shell.deflection_at(x[:shell.ndofs], line.points), seconds)
-    summary = result.summary()          # interior: farther than EDGE_BAND from the edges
-    return {"state": index, "damping": float(path.damping[index]),
-            "interior_max_height_um": summary["max_wrinkle_height_interior_um"],
-            "near_edges_max_height_um": summary["max_height_near_edges_um"],
-            "AA_max_height_um": summary["max_wrinkle_height_AA_um"],
-            "AA_wrinkle_count": summary["wrinkle_count_AA"],
+    result = ShellResult(model.parts, x, None, line,
+                         shell.deflection_at(x[:shell.ndofs], line.points), 0.0)
+    interior, near_edges = interior_height(shell.mesh, result.w, result.edge_facets, EDGE_BAND)
+    metrics = result.metrics()
+    return {"state": state, "damping": float(damping),
+            "interior_max_height_um": interior * 1e3,
+            "near_edges_max_height_um": near_edges * 1e3,
+            "AA_max_height_um": metrics.max_height * 1e3,
+            "AA_wrinkle_count": metrics.count,
             "undamped_residual_over_load": model.system.residual_norm(x)
             / float(np.linalg.norm(model.system.external)),
             "s": line.s, "w_line_um": result.w_line * 1e3}
@@ -85,41 +95,66 @@ def main(argv=None):
                         help="keep c from the first increment (no adaptive reduction)")
     parser.add_argument("--damping-factor", type=float, default=None,
                         help="constant c given [N s/mm in load-factor time]")
+    parser.add_argument("--T2", type=float, default=30.0, help="corner 1 and 3 load [N]")
+    parser.add_argument("--T1", type=float, default=22.5, help="corner 2 and 4 load [N]")
+    parser.add_argument("--size", type=float, default=None,
+                        help="corner patch side [mm] (default: the region from the wrinkle map)")
+    parser.add_argument("--end-of-loading", action="store_true",
+                        help="no settle: measure the end of loading and, if plain Newton "
+                             "converges from it, the static state")
+    parser.add_argument("--accept-indefinite", action="store_true",
+                        help="never cut an increment back for an indefinite damped tangent "
+                             "(ABAQUS does not check it)")
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    problem = CornerMembrane()
-    model = local_model(solve_global(problem, max_iter=30), LocalOptions(density=args.density))
+    problem = CornerMembrane(T1=args.T1, T2=args.T2)
+    model = local_model(solve_global(problem, max_iter=30),
+                        LocalOptions(density=args.density, size=args.size))
     given = args.damping_factor is not None
     stabilisation = Stabilisation(damping_factor=args.damping_factor,
-                                  adaptive=not (args.constant_damping or given))
+                                  adaptive=not (args.constant_damping or given),
+                                  accept_indefinite_below=math.inf if args.accept_indefinite else 0.0,
+                                  **({"max_settle_steps": 0, "release_steps": 0}
+                                     if args.end_of_loading else {}))
     damping = (f"c={args.damping_factor:g}" if given
                else "constant" if args.constant_damping else "adaptive")
-    path = load_stepping(model.system, model.parts.initial_state(), increment=0.025, max_iter=25,
-                         stabilisation=stabilisation,
-                         keep_states=True,
-                         solve=LinearSolver(args.solver),
-                         progress=print_progress if args.progress else None)
+    try:
+        path = load_stepping(model.system, model.parts.initial_state(), increment=0.025,
+                             max_iter=25, stabilisation=stabilisation, keep_states=True,
+                             solve=LinearSolver(args.solver),
+                             progress=print_progress if args.progress else None)
+        stages = {name: measure(model, path.states[i], path.damping[i], i)
+                  for name, i in stage_states(path).items()}
+        if args.end_of_loading:
+            stages = {"end of loading": stages["end of loading"], "static": stages["released"]}
+    except NonConvergenceError as error:
+        if not (args.end_of_loading and error.load_factor >= 1 - 1e-12):
+            raise
+        print(f"no static state: {error}")
+        damped = [row.damping for row in error.table if row.accepted]
+        stages = {"end of loading": measure(model, error.x, damped[-1])}
     seconds = time.perf_counter() - t0
-    stages = {name: measure(model, path, i, seconds) for name, i in stage_states(path).items()}
     fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
     for name, r in stages.items():
         ax.plot(r["s"], r["w_line_um"], label=f"{name}: AA' max {r['AA_max_height_um']:.1f} µm, "
                 f"interior {r['interior_max_height_um']:.1f} µm")
     ax.set(xlabel="s along AA' [mm]", ylabel="w [µm]",
-           title=f"GM1 × LM density {args.density}, t = 10 µm, T2 = 30 N, {damping} c: "
-                 "damped and released")
+           title=f"GM1 × LM density {args.density}, t = 10 µm, T2 = {args.T2:g} N, "
+                 f"{damping} c: damped and released")
     ax.legend(fontsize=8)
-    png = HERE / f"damping_release_heights_LM{args.density}_{damping}.png"
+    loads = "" if (args.T1, args.T2) == (22.5, 30.0) else f"_T1={args.T1:g}_T2={args.T2:g}"
+    png = HERE / f"damping_release_heights_LM{args.density}{loads}_{damping}.png"
     fig.savefig(png, dpi=130)
     print(f"{'stage':>15} {'state':>5} {'c':>10} {'interior um':>11} {'AA um':>7} {'count':>5} "
           f"{'residual/load':>13}")
     for name, r in stages.items():
-        print(f"{name:>15} {r['state']:5d} {r['damping']:10.3e} {r['interior_max_height_um']:11.2f} "
+        print(f"{name:>15} {r['state'] if r['state'] is not None else '-':>5} {r['damping']:10.3e} {r['interior_max_height_um']:11.2f} "
               f"{r['AA_max_height_um']:7.2f} {r['AA_wrinkle_count']:5d} "
               f"{r['undamped_residual_over_load']:13.2e}")
     io.save_json(png.with_suffix(".json"),
-                 {"density": args.density, "damping": damping, "unknowns": int(model.system.ndofs),
+                 {"density": args.density, "damping": damping, "T1_N": args.T1, "T2_N": args.T2,
+                  "patch_size_mm": args.size, "unknowns": int(model.system.ndofs),
                   "seconds": seconds, "linear_solver": LinearSolver(args.solver).name,
                   "stages": {k: {a: b for a, b in r.items() if a not in ("s", "w_line_um")}
                              for k, r in stages.items()},
