@@ -2,6 +2,7 @@
 
     python figures/fig04_05_global_local_vs_conventional.py [--densities 2 3] [--full]
                                                             [--quick] [--out DIR] [--cache DIR]
+                                                            [--region-size MM]
 
 The paper's problem (t = 10 µm, T1 = 22.5 N, T2 = 30 N; GM1 global, LBC1, random
 imperfection 0.01 % t on the internal nodes) is solved for each density d as the local
@@ -57,10 +58,13 @@ def paper_problem() -> CornerMembrane:
 
 def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection: float = 1e-4,
                   seed: int = 0, lbc: str = "LBC1",
-                  stabilisation: Stabilisation | None = None) -> dict:
+                  stabilisation: Stabilisation | None = None,
+                  region_size: float | None = None) -> dict:
     """Everything a solved case depends on (the cache key is its hash).
-    ``stabilisation``: a Stabilisation replacing the default (kept in the settings only
-    when given, so the default cases keep their keys)."""
+    ``stabilisation``: a Stabilisation replacing the default; ``region_size``: the local
+    model's corner patch side [mm] instead of the region from the wrinkle map (local
+    cases only). Each is kept in the settings only when given, so the default cases keep
+    their keys."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is not known: choose one of {KINDS}")
     settings = {"format": CACHE_FORMAT, "kind": kind, "density": int(density),
@@ -68,6 +72,10 @@ def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection
                 "lbc": lbc, "corner": 3}
     if stabilisation is not None:
         settings["stabilisation"] = stabilisation.changed()
+    if region_size is not None:
+        if kind != "local":
+            raise ValueError("region_size is a setting of the local model only")
+        settings["region_size_mm"] = float(region_size)
     return settings
 
 
@@ -116,7 +124,7 @@ def solve_case(settings: dict, solver: str = "auto", progress=None,
     t1 = time.perf_counter()
     options = LocalOptions(density=settings["density"], lbc=settings["lbc"],
                            imperfection=settings["imperfection"], seed=settings["seed"],
-                           corner=settings["corner"])
+                           corner=settings["corner"], size=settings.get("region_size_mm"))
     region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
     line = region.aa_line()
     numbers = {"settings": settings, "linear_solver": solve.name,
@@ -254,9 +262,24 @@ def percent(a: float, b: float) -> float:
     return 100.0 * (a - b) / b
 
 
+def conventional_along(local: dict, conventional: dict) -> dict:
+    """The conventional arrays with w(s) along the local model's AA': its own when the
+    lines agree, else interpolated (linearly on its triangles) at the local line's
+    points (a local patch of another size has another AA')."""
+    if np.allclose(local["line"], conventional["line"]):
+        return conventional
+    from matplotlib.tri import LinearTriInterpolator, Triangulation
+    tri = Triangulation(*conventional["p"], conventional["t"][:3].T)
+    start, end = local["line"]
+    points = start[:, None] + (end - start)[:, None] * (local["s"] / local["s"][-1])
+    w_line = LinearTriInterpolator(tri, conventional["w"])(*points).filled(np.nan)
+    return {**conventional, "s": local["s"], "w_line": w_line, "line": local["line"]}
+
+
 def compare(local: tuple, conventional: tuple, problem: CornerMembrane) -> dict:
     """Heights of both and their differences (local relative to conventional)."""
     (ln, la), (cn, ca) = local, conventional
+    ca = conventional_along(la, ca)
     box = region_box(ln, problem)
     hl, hc = region_heights(la, box, problem), region_heights(ca, box, problem)
     ml = wrinkle_metrics(la["s"], la["w_line"])
@@ -395,9 +418,15 @@ def main(argv=None):
                         help="Stabilisation options replacing the defaults for every case, e.g. "
                              "accept_indefinite_below=inf; cached apart, and the outputs get "
                              "the suffix -stabilisation-<hash>")
+    parser.add_argument("--region-size", type=float, default=None, metavar="MM",
+                        help="the local model on a corner patch of this side [mm] (laid on "
+                             "GM1 lines) instead of the region from the wrinkle map; the "
+                             "conventional cases are the same; outputs get -region-<MM>mm")
     args = parser.parse_args(argv)
     options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
     suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    if args.region_size is not None:
+        suffix += f"-region-{args.region_size:.0f}mm"
     densities = [1, 2] if args.quick else sorted(set(args.densities + ([5] if args.full else [])))
     problem = paper_problem()
     cache_dir = args.out / CACHE_NAME if args.cache is None else args.cache
@@ -406,7 +435,8 @@ def main(argv=None):
     for d in densities:
         cases = []
         for kind in KINDS:
-            settings = case_settings(kind, d, problem, stabilisation=options)
+            settings = case_settings(kind, d, problem, stabilisation=options,
+                                     region_size=args.region_size if kind == "local" else None)
             cached = cache_path(cache_dir, settings).exists() and not args.refresh
             print(f"{'LM' if kind == 'local' else 'CM'}{d}: "
                   f"{'from ' + str(cache_path(cache_dir, settings)) if cached else 'solving'}",
@@ -414,6 +444,7 @@ def main(argv=None):
             cases.append(cached_case(settings, cache_dir, args.solver, progress, args.refresh,
                                      args.checkpoint))
         local, conventional = cases
+        conventional = (conventional[0], conventional_along(local[1], conventional[1]))
         comparison = compare(local, conventional, problem)
         pairs.append({"density": d, "local": local[0], "conventional": conventional[0],
                       "comparison": comparison})
@@ -436,6 +467,7 @@ def main(argv=None):
     written.append(str(io.save_json(args.out / f"fig04_05{suffix}.json", {
         "figure": "Woo & Jenkins 2006 Figs. 4-5: global/local vs conventional at equal density",
         "paper_difference_percent": PAPER_DIFFERENCE_PERCENT, "problem": problem.as_dict(),
+        "region_size_mm": args.region_size,
         "lbc": "LBC1", "imperfection_fraction_of_t": 1e-4, "seed": 0, "pairs": pairs,
         "provenance": io.provenance()})))
     for path in written:

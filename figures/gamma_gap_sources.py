@@ -1,0 +1,187 @@
+"""Figs. 4-5 follow-up: where the global membrane's u, v on Gamma depart from the
+conventional shell's, and why (figures/README.md, *Global/local against conventional*).
+
+LMd driven by CMd's u, v on Gamma matches CMd within 1 %, driven by the global
+membrane's it is 13 % taller (fig04_05_gamma_from_conventional.py): the difference is
+the boundary data. This script measures that data's departure for other global models:
+
+* ``paper``: the global membrane at the paper's scale (t = 10 um, T2 = 30 N) for GM1-GM3
+  with quadrilaterals, the wrinkling penalty P = 1e-2, 1e-3 (ours), 1e-4, and P1
+  triangles on the conventional model's own mesh (the shell's in-plane element, so that
+  only the physics differs), each against CM5 on the LM5 Gamma: largest and rms gap,
+  how much Gamma stretches, the gap at its two free-edge ends, and the gap along the
+  free edge y = 500 mm. Needs CM5 in the cache of
+  fig04_05_global_local_vs_conventional.py (``--stabilisation`` as it was solved with).
+* ``small``: the small membrane of tests/test_globallocal.py at t = 20, 10, 5 um with
+  the loads scaled with t (the same stresses): the global membrane with P1 triangles
+  on CMd's mesh against CMd itself, over corner 3's quadrant and its free edge. If the
+  gap is the shell's bending stiffness (wrinkles of finite wavelength near Gamma and
+  the free edges) it shrinks with t; a discretisation gap would not.
+
+    python figures/gamma_gap_sources.py [--part paper small] [--density 3]
+                                        [--stabilisation NAME=VALUE ...]
+
+Writes gamma_gap_sources[-stabilisation-<hash>].json next to this script.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import importlib.util
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from matplotlib.tri import LinearTriInterpolator, Triangulation
+from skfem import Basis, ElementQuad1, ElementTriP1
+
+from skwrinkle import io
+from skwrinkle.globallocal import LocalOptions, conventional_model, local_model, solve_conventional
+from skwrinkle.problems.corner import CornerMembrane, solve_global
+from skwrinkle.solvers import Stabilisation, linear_solver
+
+HERE = Path(__file__).parent
+_spec = importlib.util.spec_from_file_location(
+    "_fig04_05", HERE / "fig04_05_global_local_vs_conventional.py")
+pairs = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = pairs
+_spec.loader.exec_module(pairs)
+
+#: the small membrane of tests/test_globallocal.py (20 um, 100 mm)
+SMALL = CornerMembrane(side=100.0, cells_per_side=16, cut_edge=7.5, cable_length=10.0,
+                       pin_radius=0.15, cable_radius=0.1, thickness=0.02, T1=27.0, T2=36.0)
+#: (label, changes to the paper's problem) of the global models compared with CM5
+GLOBAL_VARIANTS = (("GM1, P = 1e-3", {}), ("GM1, P = 1e-2", {"penalty": 1e-2}),
+                   ("GM1, P = 1e-4", {"penalty": 1e-4}), ("GM2", {"density": 2}),
+                   ("GM3", {"density": 3}), ("GM3, P1 triangles", {"density": 3, "element": "tri"}),
+                   ("GM5, P1 triangles (CM5's mesh)", {"density": 5, "element": "tri"}))
+FREE_EDGE_X = (200.0, 250.0, 300.0, 350.0, 400.0, 450.0)
+
+
+def membrane_uv_at(result, points) -> np.ndarray:
+    """The global membrane's (u, v) at ``points`` (2, n): its FE field there."""
+    mesh = result.membrane.basis.mesh
+    scalar = Basis(mesh, ElementQuad1() if mesh.t.shape[0] == 4 else ElementTriP1())
+    x = result.x[:result.model.membrane.ndofs]
+    u, v = result.membrane.basis.nodal_dofs
+    probes = scalar.probes(points)
+    return np.vstack([probes @ x[u], probes @ x[v]])
+
+
+def stretch(points, uv) -> float:
+    """How much the polyline ``points`` lengthens under ``uv`` (first order) [mm]."""
+    tangent = np.diff(points, axis=1)
+    tangent /= np.linalg.norm(tangent, axis=0)
+    return float(np.sum(np.diff(uv, axis=1) * tangent))
+
+
+def paper_scale(stabilisation, solve) -> dict:
+    """The global variants against CM5 on the LM5 Gamma and the free edge y = side."""
+    problem = pairs.paper_problem()
+    settings = pairs.case_settings("conventional", 5, problem, stabilisation=stabilisation)
+    path = pairs.cache_path(HERE / pairs.CACHE_NAME, settings)
+    if not path.exists():
+        raise SystemExit(f"CM5 is not cached ({path}): run "
+                         "fig04_05_global_local_vs_conventional.py --full first")
+    _, cm = pairs.load_case(path)
+    shell = Triangulation(*cm["p"], cm["t"][:3].T)
+    at = lambda points: np.vstack([LinearTriInterpolator(shell, c)(*points).filled(np.nan)  # noqa: E731
+                                   for c in cm["uv"]])
+    gm1 = solve_global(problem, max_iter=30, solve=solve)
+    boundary = local_model(gm1, LocalOptions(density=5)).boundary
+    gamma = boundary.mesh.p[:, boundary.chain]
+    edge = np.vstack([FREE_EDGE_X, np.full(len(FREE_EDGE_X), problem.side - 1e-3)])
+    shell_gamma, shell_edge = at(gamma), at(edge)
+    rows = []
+    for label, changes in GLOBAL_VARIANTS:
+        t0 = time.perf_counter()
+        result = gm1 if not changes else solve_global(dataclasses.replace(problem, **changes),
+                                                      max_iter=40, solve=solve)
+        gap = (membrane_uv_at(result, gamma) - shell_gamma) * 1e3
+        norm = np.linalg.norm(gap, axis=0)
+        rows.append({"global": label, "seconds": time.perf_counter() - t0,
+                     "gamma_gap_max_um": float(norm.max()),
+                     "gamma_gap_rms_um": float(np.sqrt(np.mean(norm**2))),
+                     "gamma_stretch_um": 1e3 * stretch(gamma, membrane_uv_at(result, gamma)),
+                     "gamma_ends_gap_um": [gap[:, 0].tolist(), gap[:, -1].tolist()],
+                     "free_edge_u_gap_um": dict(zip(
+                         map(str, FREE_EDGE_X),
+                         ((membrane_uv_at(result, edge) - shell_edge)[0] * 1e3).tolist()))})
+        print(f"{label:32s} Gamma gap max {norm.max():.2f} µm, rms "
+              f"{rows[-1]['gamma_gap_rms_um']:.2f} µm, stretch "
+              f"{rows[-1]['gamma_stretch_um']:.2f} µm, end gap {np.linalg.norm(gap[:, 0]):.2f} µm",
+              flush=True)
+    return {"gamma_length_mm": boundary.length, "gamma_nodes": int(boundary.chain.size),
+            "conventional_gamma_stretch_um": 1e3 * stretch(gamma, shell_gamma),
+            "rows": rows}
+
+
+def small_membrane(density: int, stabilisation, solve) -> dict:
+    """The membrane/shell gap of the small membrane at t = 20, 10, 5 um."""
+    rows = []
+    for t_um in (20, 10, 5):
+        scale = t_um / 20
+        problem = dataclasses.replace(SMALL, thickness=t_um * 1e-3, T1=SMALL.T1 * scale,
+                                      T2=SMALL.T2 * scale)
+        membrane = solve_global(dataclasses.replace(problem, density=density, element="tri"),
+                                max_iter=40, solve=solve)
+        line = local_model(solve_global(problem, max_iter=40, solve=solve),
+                           LocalOptions(density=2, size=50.0)).boundary.region.aa_line()
+        t0 = time.perf_counter()
+        shell = solve_conventional(conventional_model(problem, density), line,
+                                   stabilisation=stabilisation, solve=solve)
+        seconds = time.perf_counter() - t0
+        p = shell.shell.mesh.p
+        if not np.allclose(membrane.membrane.basis.mesh.p, p):
+            raise RuntimeError("the membrane and the shell meshes differ")
+        uv_shell = shell.shell.dofs.in_plane_values(shell.x)
+        x = membrane.x[:membrane.model.membrane.ndofs]
+        u, v = membrane.membrane.basis.nodal_dofs
+        gap = np.linalg.norm(np.vstack([x[u], x[v]]) - uv_shell, axis=0) * 1e3
+        L = problem.side
+        quadrant = (p[0] > 0.5 * L) & (p[1] > 0.5 * L)
+        free_edge = quadrant & (p[1] > L - 1e-9) & (p[0] < L - problem.cut_edge - 1.0)
+        size = float(np.abs(uv_shell[:, quadrant]).max() * 1e3)
+        rows.append({"thickness_um": t_um, "T1_N": problem.T1, "T2_N": problem.T2,
+                     "conventional_seconds": seconds, "conventional_unknowns": int(shell.parts.ndofs),
+                     "max_abs_w_um": float(np.abs(shell.w).max() * 1e3),
+                     "largest_displacement_um": size,
+                     "quadrant_gap_max_um": float(gap[quadrant].max()),
+                     "quadrant_gap_rms_um": float(np.sqrt(np.mean(gap[quadrant]**2))),
+                     "free_edge_gap_max_um": float(gap[free_edge].max()),
+                     "free_edge_gap_over_largest": float(gap[free_edge].max() / size),
+                     "stable": shell.path.stable})
+        r = rows[-1]
+        print(f"t = {t_um:2d} µm: quadrant gap max {r['quadrant_gap_max_um']:.2f} µm, rms "
+              f"{r['quadrant_gap_rms_um']:.2f} µm; free edge {r['free_edge_gap_max_um']:.2f} µm "
+              f"({100 * r['free_edge_gap_over_largest']:.2f} % of {size:.0f} µm)", flush=True)
+    return {"density": density, "rows": rows}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--part", nargs="+", choices=("paper", "small"), default=["paper", "small"])
+    parser.add_argument("--density", type=int, default=3, help="CMd density of the small part")
+    parser.add_argument("--solver", default="auto")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="as CM5 was solved with (its cache key), and for the small part")
+    args = parser.parse_args(argv)
+    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
+    suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    solve = linear_solver(args.solver)
+    target = HERE / f"gamma_gap_sources{suffix}.json"
+    out = json.loads(target.read_text()) if target.exists() else {}   # keeps the other part
+    out["stabilisation"] = None if options is None else options.changed()
+    if "paper" in args.part:
+        out["paper_scale_against_CM5"] = paper_scale(options, solve)
+    if "small" in args.part:
+        key = f"small_membrane_by_thickness_CM{args.density}"
+        out[key] = small_membrane(args.density, options, solve)
+    out["provenance"] = io.provenance()
+    print(f"wrote {io.save_json(target, out)}")
+
+
+if __name__ == "__main__":
+    main()
