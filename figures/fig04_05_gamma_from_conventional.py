@@ -1,18 +1,21 @@
 """Figs. 4-5 follow-up: is the local model or its boundary data behind the LMd/CMd
 height difference? The local model LMd is solved again with u, v on Gamma taken from the
 conventional shell CMd (its nodes coincide with LMd's Gamma nodes) instead of from the
-global membrane, and its heights are set beside both cached runs.
+global membrane, and its heights are set beside both cached runs. ``--global-density K``
+takes them instead from a finer global membrane GMK (its FE field at the same Gamma
+nodes; the region and the local mesh stay GM1's).
 
-    python figures/fig04_05_gamma_from_conventional.py [--density 5]
+    python figures/fig04_05_gamma_from_conventional.py [--density 5] [--global-density K]
                                                        [--stabilisation NAME=VALUE ...]
 
 Needs the LMd and CMd cases of fig04_05_global_local_vs_conventional.py with the same
 --stabilisation in its cache (the conventional case keeps u, v at every node). Writes
-fig04_05_gamma_from_conventional[-stabilisation-<hash>].json next to this script.
+fig04_05_gamma_from_conventional[-stabilisation-<hash>][-GMK].json next to this script.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import sys
 import time
@@ -33,6 +36,10 @@ _spec = importlib.util.spec_from_file_location(
 pairs = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = pairs
 _spec.loader.exec_module(pairs)
+_spec = importlib.util.spec_from_file_location("_gamma_gap_sources", HERE / "gamma_gap_sources.py")
+gamma_sources = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = gamma_sources
+_spec.loader.exec_module(gamma_sources)
 
 
 def gamma_from_conventional(model, conventional: dict):
@@ -48,14 +55,27 @@ def gamma_from_conventional(model, conventional: dict):
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
 
 
+def gamma_from_finer_global(model, problem, density: int, solve):
+    """The local model with u, v on Gamma from the global membrane GM``density`` (its FE
+    field at Gamma's nodes) and the largest change of a prescribed value [mm]."""
+    finer = solve_global(dataclasses.replace(problem, density=density), max_iter=40, solve=solve)
+    points = model.shell.mesh.p[:, model.boundary.chain]
+    uv = gamma_sources.membrane_uv_at(finer, points)
+    return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", type=int, default=5)
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--global-density", type=int, default=None, metavar="K",
+                        help="u, v on Gamma from the global membrane GMK instead of CMd")
     args = parser.parse_args(argv)
     options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
     suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    if args.global_density is not None:
+        suffix += f"-GM{args.global_density}"
     problem = pairs.paper_problem()
     cache = HERE / pairs.CACHE_NAME
     cached = {}
@@ -70,7 +90,9 @@ def main(argv=None):
     solve = linear_solver(args.solver)
     global_result = solve_global(problem, max_iter=30, solve=solve)
     model = local_model(global_result, LocalOptions(density=args.density))
-    swapped_model, change = gamma_from_conventional(model, ca)
+    swapped_model, change = (gamma_from_conventional(model, ca) if args.global_density is None
+                             else gamma_from_finer_global(model, problem, args.global_density,
+                                                          solve))
     t0 = time.perf_counter()
     result = solve_local(swapped_model, stabilisation=options, solve=solve,
                          progress=print_progress)
@@ -78,14 +100,15 @@ def main(argv=None):
     swapped = pairs.region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)
     conventional = pairs.region_heights(ca, box, problem)
     from_global = pairs.region_heights(la, box, problem)
-    out = {"density": args.density, "stabilisation": None if options is None else options.changed(),
+    source = "conventional" if args.global_density is None else f"GM{args.global_density}"
+    out = {"density": args.density, "gamma_from": source, "stabilisation": None if options is None else options.changed(),
            "gamma_uv_change_um": change * 1e3,
            "gamma_uv_global_minus_conventional": pairs.gamma_transfer(la, ca, problem),
-           "heights_um": {"local_gamma_from_conventional": swapped,
+           "heights_um": {f"local_gamma_from_{source}": swapped,
                           "local_gamma_from_global": from_global, "conventional": conventional},
            "interior_difference_percent": {
                name: pairs.percent(h["interior"], conventional["interior"])
-               for name, h in (("gamma_from_conventional", swapped),
+               for name, h in ((f"gamma_from_{source}", swapped),
                                ("gamma_from_global", from_global))},
            "wrinkle_count_AA": result.metrics().count, "stable": result.path.stable,
            "seconds": time.perf_counter() - t0, "provenance": io.provenance()}

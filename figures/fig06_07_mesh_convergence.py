@@ -97,10 +97,11 @@ def add_common_options(parser, quick_help: str, full_help: str):
     parser.add_argument("--cached-only", action="store_true",
                         help="plot the cases already in the cache, solve nothing")
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
-    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="[Tum:]NAME=VALUE",
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="[Tum[/LMi]:]NAME=VALUE",
                         help="Stabilisation options replacing the defaults (cached apart), "
                              "e.g. gradient_length=2 energy_extrapolation=linear; prefixed "
-                             "with a thickness (2um:gradient_length=2) for that one only")
+                             "with a thickness (2um:gradient_length=2) for that one only, "
+                             "or with a thickness and a mesh (10um/LM9:...) for one case")
 
 
 def save_results(path: Path, document: dict) -> Path:
@@ -113,20 +114,22 @@ def save_results(path: Path, document: dict) -> Path:
     return io.save_json(path, document)
 
 
-def stabilisation_for(args, thickness_um: float):
-    """The Stabilisation the ``--stabilisation`` options give at one thickness [um]
-    (items ``NAME=VALUE`` for all, ``2um:NAME=VALUE`` for 2 um only), or None for the
-    default."""
+def stabilisation_for(args, thickness_um: float, label: str | None = None):
+    """The Stabilisation the ``--stabilisation`` options give at one thickness [um] and
+    local mesh (items ``NAME=VALUE`` for all, ``2um:NAME=VALUE`` for 2 um only,
+    ``10um/LM9:NAME=VALUE`` for one mesh of one thickness), or None for the default."""
     from skwrinkle.solvers import Stabilisation
 
     mine = []
     for item in getattr(args, "stabilisation", []):
         where, sep, option = item.partition(":")
+        thickness, _, mesh = where.partition("/")
         if not sep:
             mine.append(item)
-        elif where not in ("10um", "2um"):
-            raise ValueError(f"--stabilisation {item!r}: the prefix must be 10um: or 2um:")
-        elif float(where[:-2]) == thickness_um:
+        elif thickness not in ("10um", "2um") or (mesh and not mesh.startswith("LM")):
+            raise ValueError(f"--stabilisation {item!r}: the prefix must be 10um:, 2um: or "
+                             "one with a local mesh, e.g. 10um/LM9:")
+        elif float(thickness[:-2]) == thickness_um and mesh in ("", label):
             mine.append(option)
     return Stabilisation.from_strings(mine) if mine else None
 
@@ -277,11 +280,12 @@ def run(cases, args) -> list:
     thicknesses = {case.problem.thickness for case in cases}
     if len(thicknesses) > 1:
         raise ValueError("run() takes the cases of one thickness at a time")
-    stabilisation = stabilisation_for(args, round(1e3 * thicknesses.pop(), 6)) if cases else None
+    thickness_um = round(1e3 * thicknesses.pop(), 6) if cases else None
+    stabilisation = [stabilisation_for(args, thickness_um, case.label) for case in cases]
     results = []
     todo = []
     for i, case in enumerate(cases):
-        path = case_file(case, args.cache, stabilisation)
+        path = case_file(case, args.cache, stabilisation[i])
         if path.exists():
             results.append(studies._load(case, path))
             print(f"{case.label}: cached")
@@ -307,14 +311,14 @@ def run(cases, args) -> list:
     if args.workers > 1 and len(todo) > 1:
         with cf.ProcessPoolExecutor(max_workers=args.workers) as pool:
             futures = {pool.submit(solve_case, cases[i], args.cache,
-                                   stabilisation=stabilisation): i for i in todo}
+                                   stabilisation=stabilisation[i]): i for i in todo}
             for future in cf.as_completed(futures):
                 report(futures[future], future.result)
     else:
         for i in todo:
             print(f"{cases[i].label}: solving ...", flush=True)
             report(i, lambda: solve_case(cases[i], args.cache, progress=progress,
-                                         stabilisation=stabilisation))
+                                         stabilisation=stabilisation[i]))
     return results
 
 

@@ -10,7 +10,8 @@ the boundary data. This script measures that data's departure for other global m
   triangles on the conventional model's own mesh (the shell's in-plane element, so that
   only the physics differs), each against CM5 on the LM5 Gamma: largest and rms gap,
   how much Gamma stretches, the gap at its two free-edge ends, and the gap along the
-  free edge y = 500 mm. Needs CM5 in the cache of
+  free edge y = 500 mm; and CM5's principal membrane forces where the global membrane is
+  wrinkled (from CM5's checkpoint). Needs CM5 in the cache of
   fig04_05_global_local_vs_conventional.py (``--stabilisation`` as it was solved with).
 * ``small``: the small membrane of tests/test_globallocal.py at t = 20, 10, 5 um with
   the loads scaled with t (the same stresses): the global membrane with P1 triangles
@@ -35,10 +36,12 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.tri import LinearTriInterpolator, Triangulation
+from scipy.spatial import cKDTree
 from skfem import Basis, ElementQuad1, ElementTriP1
 
 from skwrinkle import io
 from skwrinkle.globallocal import LocalOptions, conventional_model, local_model, solve_conventional
+from skwrinkle.materials import WRINKLED, principal
 from skwrinkle.problems.corner import CornerMembrane, solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver
 
@@ -115,7 +118,33 @@ def paper_scale(stabilisation, solve) -> dict:
               flush=True)
     return {"gamma_length_mm": boundary.length, "gamma_nodes": int(boundary.chain.size),
             "conventional_gamma_stretch_um": 1e3 * stretch(gamma, shell_gamma),
-            "rows": rows}
+            "rows": rows,
+            "conventional_in_the_wrinkled_zone": wrinkled_zone_forces(problem, gm1, boundary,
+                                                                      path)}
+
+
+def wrinkled_zone_forces(problem, global_result, boundary, case_path) -> dict | None:
+    """CM5's principal membrane forces [N/mm] (area means) at its quadrature points in
+    the local region where the global membrane is wrinkled: is the shell a tension
+    field there, as the membrane assumes? Needs CM5's final checkpoint (the full state)."""
+    checkpoint = pairs.checkpoint_path(case_path)
+    if not checkpoint.exists():
+        return None
+    model = conventional_model(problem, 5)
+    with np.load(checkpoint, allow_pickle=False) as data:
+        x = model.T @ data["x"]                        # the checkpoint is in the rotated frame
+    shell = model.parts.shell
+    n1, n2, _ = principal(*shell.membrane_stress(x[:shell.ndofs]))
+    q, dx = shell.quadrature_points(), shell.dx
+    membrane = global_result.membrane
+    centres = np.asarray(membrane.basis.global_coordinates()).reshape(2, -1)
+    _, nearest = cKDTree(centres.T).query(q.reshape(2, -1).T)
+    wrinkled = (membrane.state.reshape(-1)[nearest] == WRINKLED).reshape(dx.shape)
+    box = problem.side - boundary.region.size
+    zone = wrinkled & (q[0] > box) & (q[1] > box)
+    mean = lambda f: float((f[zone] * dx[zone]).sum() / dx[zone].sum())  # noqa: E731
+    return {"area_mm2": float(dx[zone].sum()), "mean_N1": mean(n1), "mean_N2": mean(n2),
+            "N2_quantiles_5_50_95": np.quantile(n2[zone], [0.05, 0.5, 0.95]).tolist()}
 
 
 def small_membrane(density: int, stabilisation, solve) -> dict:

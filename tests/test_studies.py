@@ -75,5 +75,45 @@ def test_figure_scripts_take_stabilisation_options_per_thickness():
         line_search=True, gradient_length=2.0, energy_extrapolation="linear")
     assert figure.stabilisation_for(argparse.Namespace(stabilisation=["2um:line_search=true"]),
                                     10.0) is None
-    with pytest.raises(ValueError, match="prefix must be 10um: or 2um:"):
-        figure.stabilisation_for(argparse.Namespace(stabilisation=["5um:line_search=true"]), 5.0)
+    one_mesh = argparse.Namespace(stabilisation=["2um:gradient_length=2",
+                                                 "10um/LM9:max_damping_increases=0"])
+    assert figure.stabilisation_for(one_mesh, 10.0, "LM9") == Stabilisation(max_damping_increases=0)
+    assert figure.stabilisation_for(one_mesh, 10.0, "LM8") is None
+    assert figure.stabilisation_for(one_mesh, 2.0, "LM9") == Stabilisation(gradient_length=2.0)
+    for bad in ("5um:line_search=true", "10um/9:line_search=true"):
+        with pytest.raises(ValueError, match="prefix must be 10um:, 2um: or one with a local mesh"):
+            figure.stabilisation_for(argparse.Namespace(stabilisation=[bad]), 5.0)
+
+
+def test_pairs_script_compares_a_larger_patch_along_its_own_line():
+    """fig04_05 --region-size: the local case is keyed by its patch, the conventional one
+    is not, and the conventional w is read along the local patch's AA' (exact for a w
+    linear in x, y on its triangles)."""
+    import importlib.util
+    from pathlib import Path
+
+    from skfem import MeshTri
+
+    path = Path(__file__).parents[1] / "figures" / "fig04_05_global_local_vs_conventional.py"
+    spec = importlib.util.spec_from_file_location("fig04_05", path)
+    figure = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(figure)
+    problem = CornerMembrane()
+    local = figure.case_settings("local", 5, problem)
+    assert figure.case_settings("local", 5, problem, region_size=243.0) != local
+    assert figure.case_settings("local", 5, problem, region_size=None) == local
+    with pytest.raises(ValueError, match="region_size is a setting of the local model only"):
+        figure.case_settings("conventional", 5, problem, region_size=243.0)
+
+    mesh = MeshTri.init_sqsymmetric().refined(3).scaled(500.0)
+    w = 2.0 + 0.01 * mesh.p[0] - 0.003 * mesh.p[1]
+    s = np.linspace(0.0, np.sqrt(2) * 200.0, 9)
+    conventional = {"p": mesh.p, "t": mesh.t, "w": w, "s": s, "w_line": np.zeros(9),
+                    "line": np.array([[326.0, 500.0], [500.0, 326.0]])}
+    same = {"s": s, "line": conventional["line"].copy()}
+    assert figure.conventional_along(same, conventional) is conventional
+    larger = {"s": s, "line": np.array([[300.0, 500.0], [500.0, 300.0]])}
+    along = figure.conventional_along(larger, conventional)
+    x = 300.0 + 200.0 * s / s[-1]
+    np.testing.assert_allclose(along["w_line"], 2.0 + 0.01 * x - 0.003 * (800.0 - x), rtol=1e-12)
+    np.testing.assert_array_equal(along["line"], larger["line"])

@@ -136,6 +136,13 @@ plotting.save_figure(fig, OUT / "04_global_wrinkle_map.png")
 # $\Gamma$ lies away from the wrinkles. The patch is made of whole global elements, so
 # $\Gamma$ runs along global mesh lines and the global nodes sit on it: the boundary
 # data need no interpolation *across* elements.
+#
+# How far is far enough? The membrane has no bending stiffness, so near the free edges
+# its u, v on $\Gamma$ differ from a shell's by about a micrometre at the paper's
+# scale, and the wrinkle heights feel it. At the paper's size, LM5 on the default
+# 173.6 mm patch comes out 12.8 % taller than the conventional shell CM5, on a 208 mm
+# patch 6.7 %, on a 243 mm patch 3.7 % (figures/README.md). `LocalOptions(size=...)`
+# sets the patch.
 
 # %%
 membrane = global_result.membrane
