@@ -31,10 +31,10 @@ plain Newton converges from it, the static state.
     python figures/damping_release_heights.py [--density 5] [--constant-damping]
                                               [--damping-factor C] [--solver auto]
                                               [--T2 30] [--T1 22.5] [--size MM]
-                                              [--end-of-loading]
+                                              [--end-of-loading] [--accept-indefinite]
 
-Writes damping_release_heights_LM<density>[_T1=.._T2=..]_<adaptive|constant|c=C>.json
-and .png next to itself.
+Writes damping_release_heights_LM<density>[_T1=.._T2=..][_patch=MM][_end-of-loading]
+[_accept-indefinite]_<adaptive|constant|c=C>.json and .png next to itself.
 """
 from __future__ import annotations
 
@@ -114,7 +114,8 @@ def main(argv=None):
     given = args.damping_factor is not None
     stabilisation = Stabilisation(damping_factor=args.damping_factor,
                                   adaptive=not (args.constant_damping or given),
-                                  accept_indefinite_below=math.inf if args.accept_indefinite else 0.0,
+                                  accept_indefinite_below=(math.inf if args.accept_indefinite
+                                                           else 0.0),
                                   **({"max_settle_steps": 0, "release_steps": 0}
                                      if args.end_of_loading else {}))
     damping = (f"c={args.damping_factor:g}" if given
@@ -143,13 +144,17 @@ def main(argv=None):
            title=f"GM1 × LM density {args.density}, t = 10 µm, T2 = {args.T2:g} N, "
                  f"{damping} c: damped and released")
     ax.legend(fontsize=8)
-    loads = "" if (args.T1, args.T2) == (22.5, 30.0) else f"_T1={args.T1:g}_T2={args.T2:g}"
-    png = HERE / f"damping_release_heights_LM{args.density}{loads}_{damping}.png"
+    tag = ("" if (args.T1, args.T2) == (22.5, 30.0) else f"_T1={args.T1:g}_T2={args.T2:g}")
+    tag += "" if args.size is None else f"_patch={args.size:g}"
+    tag += "_end-of-loading" if args.end_of_loading else ""
+    tag += "_accept-indefinite" if args.accept_indefinite else ""
+    png = HERE / f"damping_release_heights_LM{args.density}{tag}_{damping}.png"
     fig.savefig(png, dpi=130)
     print(f"{'stage':>15} {'state':>5} {'c':>10} {'interior um':>11} {'AA um':>7} {'count':>5} "
           f"{'residual/load':>13}")
     for name, r in stages.items():
-        print(f"{name:>15} {r['state'] if r['state'] is not None else '-':>5} {r['damping']:10.3e} {r['interior_max_height_um']:11.2f} "
+        state = "-" if r["state"] is None else r["state"]
+        print(f"{name:>15} {state:>5} {r['damping']:10.3e} {r['interior_max_height_um']:11.2f} "
               f"{r['AA_max_height_um']:7.2f} {r['AA_wrinkle_count']:5d} "
               f"{r['undamped_residual_over_load']:13.2e}")
     io.save_json(png.with_suffix(".json"),

@@ -97,7 +97,8 @@ def main(argv=None):
     conventional = pairs.region_heights(ca, box, problem)
     from_global = pairs.region_heights(la, box, problem)
     source = "conventional" if args.global_density is None else f"GM{args.global_density}"
-    out = {"density": args.density, "gamma_from": source, "stabilisation": None if options is None else options.changed(),
+    out = {"density": args.density, "gamma_from": source,
+           "stabilisation": None if options is None else options.changed(),
            "gamma_uv_change_um": change * 1e3,
            "gamma_uv_global_minus_conventional": pairs.gamma_transfer(la, ca, problem),
            "heights_um": {f"local_gamma_from_{source}": swapped,

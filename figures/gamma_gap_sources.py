@@ -90,8 +90,8 @@ def paper_scale(stabilisation, solve) -> dict:
                          "fig04_05_global_local_vs_conventional.py --full first")
     _, cm = pairs.load_case(path)
     shell = Triangulation(*cm["p"], cm["t"][:3].T)
-    at = lambda points: np.vstack([LinearTriInterpolator(shell, c)(*points).filled(np.nan)  # noqa: E731
-                                   for c in cm["uv"]])
+    interpolators = [LinearTriInterpolator(shell, c) for c in cm["uv"]]
+    at = lambda points: np.vstack([f(*points).filled(np.nan) for f in interpolators])  # noqa: E731
     gm1 = solve_global(problem, max_iter=30, solve=solve)
     boundary = local_model(gm1, LocalOptions(density=5)).boundary
     gamma = boundary.mesh.p[:, boundary.chain]
@@ -114,7 +114,8 @@ def paper_scale(stabilisation, solve) -> dict:
                          ((membrane_uv_at(result, edge) - shell_edge)[0] * 1e3).tolist()))})
         print(f"{label:32s} Gamma gap max {norm.max():.2f} µm, rms "
               f"{rows[-1]['gamma_gap_rms_um']:.2f} µm, stretch "
-              f"{rows[-1]['gamma_stretch_um']:.2f} µm, end gap {np.linalg.norm(gap[:, 0]):.2f} µm",
+              f"{rows[-1]['gamma_stretch_um']:.2f} µm, end gap "
+              f"{np.linalg.norm(gap[:, 0]):.2f} µm",
               flush=True)
     return {"gamma_length_mm": boundary.length, "gamma_nodes": int(boundary.chain.size),
             "conventional_gamma_stretch_um": 1e3 * stretch(gamma, shell_gamma),
@@ -174,7 +175,8 @@ def small_membrane(density: int, stabilisation, solve) -> dict:
         free_edge = quadrant & (p[1] > L - 1e-9) & (p[0] < L - problem.cut_edge - 1.0)
         size = float(np.abs(uv_shell[:, quadrant]).max() * 1e3)
         rows.append({"thickness_um": t_um, "T1_N": problem.T1, "T2_N": problem.T2,
-                     "conventional_seconds": seconds, "conventional_unknowns": int(shell.parts.ndofs),
+                     "conventional_seconds": seconds,
+                     "conventional_unknowns": int(shell.parts.ndofs),
                      "max_abs_w_um": float(np.abs(shell.w).max() * 1e3),
                      "largest_displacement_um": size,
                      "quadrant_gap_max_um": float(gap[quadrant].max()),
