@@ -490,10 +490,13 @@ def main(argv=None):
         for j, t in enumerate(cols):
             r = by_thickness[t][-1]
             m = numbers[f"{t}um"][-1]
+            saturated = (max(m["region_w_max_um"], -m["region_w_min_um"])
+                         > max(m["interior_w_max_um"], -m["interior_w_min_um"]))
             contour(axs[0, j], r, title=f"{'ab'[j]}) t = {t} µm, GM1 × {r.case.label}: w "
                     f"{m['interior_w_min_um']:.2f} .. {m['interior_w_max_um']:.2f} µm inside "
                     f"the dotted line\n(region {m['region_w_min_um']:.1f} .. "
-                    f"{m['region_w_max_um']:.1f} µm: free-edge band saturated)")
+                    f"{m['region_w_max_um']:.1f} µm"
+                    + (": free-edge band saturated)" if saturated else ")"))
         plotting.save_figure(fig, args.out / "fig07_thickness_contours.png", dpi=110)
     save_results(args.out / "fig06_07.json", {"edge_band_mm": EDGE_BAND, "meshes": meshes,
                                                "results": numbers})
