@@ -206,7 +206,11 @@ for name, study in results.items():
 # reveals shorter waves that the coarser mesh simply could not draw — the opposite of a
 # smooth, monotone convergence, and a warning against trusting $\lambda/h$ measured on
 # the coarse mesh itself. The paper reports the same for its 2 µm membrane, which
-# converged only on LM8–LM9.
+# converged only on LM8–LM9. Our full-size runs (figures/README.md, Fig. 6) show it at
+# both thicknesses: at 10 µm the interior height stays within 3 % over LM4–LM6
+# (44.4–45.6 µm) and then falls to 40.0 µm on LM9 (−3.6 % from LM8); at 2 µm it peaks
+# on LM5 (43.0 µm) and settles on LM8–LM9 (35.9, 35.2 µm) while the lobes go from 21
+# to 30. Three meshes within 5 % of each other were not yet the answer.
 #
 # ## 5. Why thinner membranes need finer meshes
 #
