@@ -238,7 +238,10 @@ def main(argv=None) -> int:
     local.add_argument("--corner", type=int, default=3)
     local.add_argument("--margin", type=float, default=None,
                        help="region margin [mm] (default: a tenth of the side, 50 mm)")
-    local.add_argument("--size", type=float, default=None, help="region patch side [mm]")
+    local.add_argument("--size", type=float, default=None,
+                       help="region patch side [mm], overrides --margin; a patch larger than "
+                            "the default puts Gamma farther from the wrinkles (the paper's "
+                            "LM5 vs CM5: +12.8 %% at 173.6 mm, +3.7 %% at 243 mm)")
     conv = sub.add_parser("conventional", help="the whole membrane as a shell (CMk)")
     _add_problem_options(conv)
     _add_shell_options(conv)
