@@ -31,11 +31,11 @@ from skwrinkle.problems.corner import solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
 
 HERE = Path(__file__).parent
-_spec = importlib.util.spec_from_file_location("_gamma_gap_sources", HERE / "gamma_gap_sources.py")
-gamma_sources = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = gamma_sources
-_spec.loader.exec_module(gamma_sources)
-pairs = gamma_sources.pairs          # fig04_05_global_local_vs_conventional.py
+_spec = importlib.util.spec_from_file_location(
+    "_fig04_05", HERE / "fig04_05_global_local_vs_conventional.py")
+pairs = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = pairs
+_spec.loader.exec_module(pairs)
 
 
 def gamma_from_conventional(model, conventional: dict):
@@ -56,7 +56,7 @@ def gamma_from_finer_global(model, problem, density: int, solve):
     field at Gamma's nodes) and the largest change of a prescribed value [mm]."""
     finer = solve_global(dataclasses.replace(problem, density=density), max_iter=40, solve=solve)
     points = model.shell.mesh.p[:, model.boundary.chain]
-    uv = gamma_sources.membrane_uv_at(finer, points)
+    uv = finer.membrane.displacement_at(points)
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
 
 

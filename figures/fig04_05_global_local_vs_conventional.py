@@ -277,9 +277,12 @@ def conventional_along(local: dict, conventional: dict) -> dict:
 
 
 def compare(local: tuple, conventional: tuple, problem: CornerMembrane) -> dict:
-    """Heights of both and their differences (local relative to conventional)."""
+    """Heights of both and their differences (local relative to conventional); both
+    w(s) along the same AA' (see :func:`conventional_along`)."""
     (ln, la), (cn, ca) = local, conventional
-    ca = conventional_along(la, ca)
+    if not np.allclose(la["line"], ca["line"]):
+        raise ValueError("the two cases have different AA' lines: pass the conventional one "
+                         "through conventional_along first")
     box = region_box(ln, problem)
     hl, hc = region_heights(la, box, problem), region_heights(ca, box, problem)
     ml = wrinkle_metrics(la["s"], la["w_line"])

@@ -37,9 +37,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.tri import LinearTriInterpolator, Triangulation
 from scipy.spatial import cKDTree
-from skfem import Basis, ElementQuad1, ElementTriP1
 
 from skwrinkle import io
+from skwrinkle.boundaries import corner_patch
 from skwrinkle.globallocal import LocalOptions, conventional_model, local_model, solve_conventional
 from skwrinkle.materials import WRINKLED, principal
 from skwrinkle.problems.corner import CornerMembrane, solve_global
@@ -53,24 +53,13 @@ sys.modules[_spec.name] = pairs
 _spec.loader.exec_module(pairs)
 
 #: the small membrane of tests/test_globallocal.py (20 um, 100 mm)
-SMALL = CornerMembrane(side=100.0, cells_per_side=16, cut_edge=7.5, cable_length=10.0,
-                       pin_radius=0.15, cable_radius=0.1, thickness=0.02, T1=27.0, T2=36.0)
+SMALL = CornerMembrane.small_wrinkling()
 #: (label, changes to the paper's problem) of the global models compared with CM5
 GLOBAL_VARIANTS = (("GM1, P = 1e-3", {}), ("GM1, P = 1e-2", {"penalty": 1e-2}),
                    ("GM1, P = 1e-4", {"penalty": 1e-4}), ("GM2", {"density": 2}),
                    ("GM3", {"density": 3}), ("GM3, P1 triangles", {"density": 3, "element": "tri"}),
                    ("GM5, P1 triangles (CM5's mesh)", {"density": 5, "element": "tri"}))
 FREE_EDGE_X = (200.0, 250.0, 300.0, 350.0, 400.0, 450.0)
-
-
-def membrane_uv_at(result, points) -> np.ndarray:
-    """The global membrane's (u, v) at ``points`` (2, n): its FE field there."""
-    mesh = result.membrane.basis.mesh
-    scalar = Basis(mesh, ElementQuad1() if mesh.t.shape[0] == 4 else ElementTriP1())
-    x = result.x[:result.model.membrane.ndofs]
-    u, v = result.membrane.basis.nodal_dofs
-    probes = scalar.probes(points)
-    return np.vstack([probes @ x[u], probes @ x[v]])
 
 
 def stretch(points, uv) -> float:
@@ -102,16 +91,16 @@ def paper_scale(stabilisation, solve) -> dict:
         t0 = time.perf_counter()
         result = gm1 if not changes else solve_global(dataclasses.replace(problem, **changes),
                                                       max_iter=40, solve=solve)
-        gap = (membrane_uv_at(result, gamma) - shell_gamma) * 1e3
+        uv = result.membrane.displacement_at(gamma)
+        gap = (uv - shell_gamma) * 1e3
         norm = np.linalg.norm(gap, axis=0)
+        edge_gap = (result.membrane.displacement_at(edge) - shell_edge)[0] * 1e3
         rows.append({"global": label, "seconds": time.perf_counter() - t0,
                      "gamma_gap_max_um": float(norm.max()),
                      "gamma_gap_rms_um": float(np.sqrt(np.mean(norm**2))),
-                     "gamma_stretch_um": 1e3 * stretch(gamma, membrane_uv_at(result, gamma)),
+                     "gamma_stretch_um": 1e3 * stretch(gamma, uv),
                      "gamma_ends_gap_um": [gap[:, 0].tolist(), gap[:, -1].tolist()],
-                     "free_edge_u_gap_um": dict(zip(
-                         map(str, FREE_EDGE_X),
-                         ((membrane_uv_at(result, edge) - shell_edge)[0] * 1e3).tolist()))})
+                     "free_edge_u_gap_um": dict(zip(map(str, FREE_EDGE_X), edge_gap.tolist()))})
         print(f"{label:32s} Gamma gap max {norm.max():.2f} µm, rms "
               f"{rows[-1]['gamma_gap_rms_um']:.2f} µm, stretch "
               f"{rows[-1]['gamma_stretch_um']:.2f} µm, end gap "
@@ -157,8 +146,7 @@ def small_membrane(density: int, stabilisation, solve) -> dict:
                                       T2=SMALL.T2 * scale)
         membrane = solve_global(dataclasses.replace(problem, density=density, element="tri"),
                                 max_iter=40, solve=solve)
-        line = local_model(solve_global(problem, max_iter=40, solve=solve),
-                           LocalOptions(density=2, size=50.0)).boundary.region.aa_line()
+        line = corner_patch(problem.mesh(), 3, 0.5 * problem.side).aa_line()  # w is not used
         t0 = time.perf_counter()
         shell = solve_conventional(conventional_model(problem, density), line,
                                    stabilisation=stabilisation, solve=solve)

@@ -128,6 +128,13 @@ class MembraneResult:
         """Nodal displacements at the mesh vertices, shape (2, nvertices)."""
         return self.x[self.basis.nodal_dofs]
 
+    def displacement_at(self, points) -> np.ndarray:
+        """(u, v) of the FE field at ``points`` (2, n) anywhere in the mesh, shape (2, n)
+        (e.g. a finer global model's displacement on another model's boundary)."""
+        points = np.asarray(points, dtype=float)
+        return np.vstack([scalar.probes(points) @ self.x[dofs] for scalar, dofs
+                          in zip(self.basis.split_bases(), self.basis.split_indices())])
+
     @property
     def principal_stress(self) -> tuple[np.ndarray, np.ndarray]:
         """Major and minor principal stresses (nelems, nqp)."""

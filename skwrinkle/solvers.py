@@ -1194,8 +1194,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     load factor, c, the table, timings, ``metadata``; see :func:`read_checkpoint`).
     ``resume``: such a file to go on from; with the same settings the result is
     bit-for-bit that of an uninterrupted run (``x0`` must then be None). ``solve``: a
-    :class:`LinearSolver`, a solver name or a function ``solve(A, b)``; only a :class:`LinearSolver` reports the inertia that the
-    stabilised stepping uses to follow instabilities."""
+    :class:`LinearSolver`, a solver name or a function ``solve(A, b)``; only a
+    :class:`LinearSolver` reports the inertia that the stabilised stepping uses to follow
+    instabilities."""
     for name, value in (("increment", increment), ("min_increment", min_increment),
                         ("max_increment", max_increment), ("rtol", rtol)):
         if not (np.isfinite(value) and value > 0):

@@ -18,12 +18,8 @@ from skwrinkle.problems.corner import CornerMembrane, quadrant_of, solve_global
 from skwrinkle.solvers import read_checkpoint
 
 #: A 100 mm membrane that wrinkles at its corners and that a conventional shell model
-#: resolves in about a minute: 16 cells a side (GM: 6.25 mm elements, CM2: 2016
-#: triangles), t = 20 um, thinner pins and cables than CornerMembrane.small() (whose
-#: stiff 0.75 mm pins spread the load so that no element is fully wrinkled), the paper's
-#: load ratio T1/T2 = 0.75 at T2/(side t) = 18 MPa (three times the paper's).
-SMALL = CornerMembrane(side=100.0, cells_per_side=16, cut_edge=7.5, cable_length=10.0,
-                       pin_radius=0.15, cable_radius=0.1, thickness=0.02, T1=27.0, T2=36.0)
+#: resolves in about a minute (CM2: 2016 triangles); see CornerMembrane.small_wrinkling
+SMALL = CornerMembrane.small_wrinkling()
 DENSITY = 2
 #: the whole quadrant: the automatic 31 mm patch (10 mm margin, under two global
 #: elements) ends inside the wrinkled band, 40 % of its Gamma is wrinkled, and the

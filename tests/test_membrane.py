@@ -45,6 +45,24 @@ def solve_with_boundary_from(model, F):
 
 
 @pytest.mark.parametrize("element", ["P1", "P2", "Q1"])
+def test_displacement_at_points_interpolates_the_fe_field(element):
+    """Exact for a field the element holds (P1 and Q1: linear, P2: quadratic), at
+    points inside elements, on edges and at nodes; equal to the nodal values there."""
+    model = membrane_model(distorted_patch(element), MATERIAL, element)
+    b = model.basis
+    field = ((lambda X: np.array([1 + 2 * X[0] - X[1]**2, 3 * X[0] * X[1]]))
+             if element == "P2" else (lambda X: np.array([1 + 2 * X[0] - X[1], 3 * X[1]])))
+    x = np.zeros(b.N)
+    for c, dofs in enumerate(b.split_indices()):
+        x[dofs] = field(b.doflocs[:, dofs])[c]
+    result = model.result(x)
+    points = np.array([[0.31, 0.52, 0.5, 0.0, 1.0], [0.77, 0.13, 0.0, 0.5, 1.0]])
+    np.testing.assert_allclose(result.displacement_at(points), field(points), atol=1e-13)
+    np.testing.assert_allclose(result.displacement_at(b.mesh.p), result.displacement,
+                               atol=1e-13)
+
+
+@pytest.mark.parametrize("element", ["P1", "P2", "Q1"])
 @pytest.mark.parametrize("F, state", [
     ([[1.02, 0.0], [0.0, 1.01]], TAUT),                 # biaxial tension
     ([[1.02, 0.0], [0.0, 0.99]], WRINKLED),             # uniaxial beyond Poisson

@@ -117,3 +117,5 @@ def test_pairs_script_compares_a_larger_patch_along_its_own_line():
     x = 300.0 + 200.0 * s / s[-1]
     np.testing.assert_allclose(along["w_line"], 2.0 + 0.01 * x - 0.003 * (800.0 - x), rtol=1e-12)
     np.testing.assert_array_equal(along["line"], larger["line"])
+    with pytest.raises(ValueError, match="different AA' lines"):
+        figure.compare(({}, larger), ({}, conventional), problem)

@@ -88,6 +88,17 @@ class CornerMembrane:
         return cls(**{"side": 100.0, "cut_edge": 5.0, "thickness": 0.5, "T1": 225.0,
                       "T2": 300.0, "cells_per_side": 36, "cable_length": 10.0, **changes})
 
+    @classmethod
+    def small_wrinkling(cls, **changes) -> "CornerMembrane":
+        """A 100 mm membrane that wrinkles at its corners and that a conventional shell
+        model resolves in about a minute (the global/local tests): 16 cells a side
+        (6.25 mm elements), t = 20 um, thinner pins and cables than :meth:`small` (whose
+        stiff 0.75 mm pins spread the load so that no element is fully wrinkled), the
+        paper's load ratio T1/T2 = 0.75 at T2/(side t) = 18 MPa (three times the paper's)."""
+        return cls(**{"side": 100.0, "cells_per_side": 16, "cut_edge": 7.5,
+                      "cable_length": 10.0, "pin_radius": 0.15, "cable_radius": 0.1,
+                      "thickness": 0.02, "T1": 27.0, "T2": 36.0, **changes})
+
     @property
     def material(self) -> Wrinkling:
         return Wrinkling(self.E, self.nu, self.thickness, self.penalty)
