@@ -534,6 +534,7 @@ class NewtonResult:
     negative_pivots: int | None = None          # of the last tangent factorised
     stalled: int = 0                            # final iterations spent at the floor
     line_searches: int = 0                      # updates the line search shortened
+    factorisations: int = 0                     # of trust_region_newton (several per update)
 
     @property
     def iterations(self) -> int:
@@ -721,6 +722,140 @@ def _line_search(evaluate, x, free, dx, s0, full, *, ratio: float = 0.8, trials:
         if alpha <= smallest:
             break
     return best
+
+
+def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damping,
+                        shift: float = 0.0, rtol: float = 1e-8, atol: float = 1e-12,
+                        max_iter: int = 1000, solve=None, floor_rtol: float = 1e-6) -> NewtonResult:
+    r"""A stable static equilibrium at a fixed load factor: a local minimum of the
+    potential :math:`\Pi(x) = E(x) - \lambda f\cdot x` (``system.energy`` E), found
+    from any state, also from an unstable one, by Newton's method with a shift.
+
+    Each update solves :math:`(K_T + \sigma D)\,\Delta x = -r` on the free dofs with
+    ``damping`` D (the lumped mass as a vector, or a matrix such as
+    :math:`M^* + \ell^2 G`), which is a damped step of pseudo time :math:`c/\sigma`;
+    dofs D does not weigh (rotations) get their own tangent's diagonal instead, scaled
+    to D's (Marquardt's scaling), so that a large shift shortens every component.
+    The shift :math:`\sigma \ge 0` is that of a trust region: raised tenfold while
+    :math:`K_T + \sigma D` has negative pivots, fourfold while the update does not
+    lower :math:`\Pi` by a hundredth of the quadratic model's prediction
+    :math:`-r\cdot\Delta x - \tfrac12\Delta x^T K_T\Delta x` (:math:`\rho` < 0.01),
+    quartered after an update with :math:`\rho > 0.75` and dropped to 0 once it is
+    negligible against K (1e-12 of the mean diagonals' ratio), so that near a stable
+    minimum the iteration is plain Newton and converges quadratically. Converged when
+    the residual meets ``rtol`` times the force scale (or ``atol``) or stalls below
+    ``floor_rtol`` (as :func:`newton`) and the undamped tangent is positive definite;
+    a state that meets the tolerance on a saddle is not converged. Needs
+    ``system.energy`` and a solver that reports the inertia (a :class:`LinearSolver`).
+    ``shift``: the first :math:`\sigma` (e.g. :math:`c/\Delta\tau` of the damped step
+    the state comes from). Does not raise for non-convergence: the result says."""
+    if system.energy is None:
+        raise ValueError("trust_region_newton needs system.energy (it minimises the potential)")
+    if not (np.isfinite(shift) and shift >= 0):
+        raise ValueError(f"shift must be a number >= 0, got {shift}")
+    if not (isinstance(max_iter, (int, np.integer)) and max_iter >= 1):
+        raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    if solve is not None and not isinstance(solve, (str, LinearSolver)):
+        raise ValueError("trust_region_newton needs the inertia of its matrices: give solve "
+                         "as a LinearSolver or a solver name, not a function")
+    solver = solve if isinstance(solve, LinearSolver) else LinearSolver(solve or "auto")
+    free = system.free
+    D = (sp.csr_matrix(damping, dtype=float) if sp.issparse(damping)
+         else sp.diags(np.asarray(damping, dtype=float)).tocsr())
+    if D.shape != (system.ndofs, system.ndofs):
+        raise ValueError(f"damping must be a vector of {system.ndofs} values or a "
+                         f"({system.ndofs}, {system.ndofs}) matrix, got shape {D.shape}")
+    D = D[free][:, free]
+    external = lam * system.external
+    x = np.array(x, dtype=float)
+    x[system.fixed] = lam * system.prescribed
+
+    def evaluate(x):
+        f, K = system.internal(x)
+        r = f - external
+        potential = float(system.energy(x)) - float(external[free] @ x[free])
+        if not (np.isfinite(potential) and np.all(np.isfinite(r[free]))):
+            raise FloatingPointError("the potential or the residual is not finite")
+        return f, sp.csr_matrix(K)[free][:, free], r, potential
+
+    def factorize(A):
+        try:
+            factors = solver.factorize(A)
+        except np.linalg.LinAlgError:
+            return None, -1
+        negative = factors.negative_pivots
+        if negative is None:
+            raise ValueError(f"trust_region_newton needs the inertia of K + sigma D: the solver "
+                             f"{solver.name!r} does not report it for this matrix "
+                             "(use the 'pardiso' solver)")
+        return factors, negative
+
+    try:
+        f, K, r, potential = evaluate(x)
+    except FloatingPointError as err:
+        return NewtonResult(x, False, [], str(err))
+    d_K, d_D = np.abs(K.diagonal()), D.diagonal()
+    weighted = d_D > 0
+    ratio = float(np.median(d_D[weighted] / np.maximum(d_K[weighted], 1e-300))
+                  if weighted.any() else 1.0)
+    if not weighted.all():                     # massless dofs (rotations): Marquardt's weight
+        d_K = np.where(d_K > 0, d_K, d_K.mean() or 1.0)
+        D = (D + sp.diags(np.where(weighted, 0.0, ratio * d_K))).tocsr()
+    negligible = 1e-12 / ratio
+    sigma, residuals, factorisations = float(shift), [], 0
+    for _ in range(max_iter + 1):
+        norm = float(np.linalg.norm(r[free]))
+        scale = max(_force_scale(system, r, lam), np.linalg.norm(f[free]) if norm == 0 else 0.0)
+        residuals.append(norm)
+        met = norm <= max(rtol * scale, atol)
+        stagnated = (not met and len(residuals) > _STALL and norm <= floor_rtol * scale
+                     and min(residuals[-_STALL:]) > 0.5 * residuals[-_STALL - 1])
+        if met or stagnated:
+            _, negative = factorize(K)
+            factorisations += 1
+            if negative == 0:
+                reason = (f"converged where the residual stopped falling ({norm / scale:.1e} "
+                          f"of the force scale, rtol {rtol:g})" if stagnated else "")
+                return NewtonResult(x, True, residuals, reason, internal_force=f,
+                                    negative_pivots=0, stalled=_STALL if stagnated else 0,
+                                    factorisations=factorisations)
+            if norm <= atol or (negative > 0 and norm == 0.0):
+                return NewtonResult(x, False, residuals, f"at rest on a saddle: {negative} "
+                                    "negative pivots", factorisations=factorisations)
+        if len(residuals) > max_iter:
+            break
+        for _ in range(200):                     # shifts tried for this update
+            factors, negative = factorize(K + sigma * D if sigma > 0 else K)
+            factorisations += 1
+            if negative != 0:                    # indefinite (or singular): shift more
+                sigma = max(10 * sigma, negligible)
+                continue
+            dx = -factors.solve(r[free])
+            predicted = -float(r[free] @ dx) - 0.5 * float(dx @ (K @ dx))
+            trial = x.copy()
+            trial[free] += dx
+            try:
+                after = evaluate(trial)
+            except FloatingPointError:
+                sigma = max(4 * sigma, negligible)
+                continue
+            lowered = potential - after[3]
+            rho = lowered / predicted if predicted > 0 else -np.inf
+            roundoff = abs(lowered) <= 1e-12 * max(abs(potential), 1e-300)
+            if rho >= 0.01 or (roundoff and np.linalg.norm(after[2][free]) < norm):
+                break
+            sigma = max(4 * sigma, negligible)
+        else:
+            return NewtonResult(x, False, residuals, f"no shift up to {sigma:.1e} gave an update "
+                                f"that lowers the potential (residual {norm / scale:.1e} of the "
+                                "force scale)", factorisations=factorisations)
+        x, (f, K, r, potential) = trial, after
+        if rho > 0.75 or roundoff:
+            sigma = 0.25 * sigma if sigma > 4 * negligible else 0.0
+        elif rho < 0.25:
+            sigma *= 4
+    return NewtonResult(x, False, residuals, f"no convergence in {max_iter} updates",
+                        factorisations=factorisations)
 
 
 # ============================================================================ stability
@@ -916,6 +1051,14 @@ class Stabilisation:
       ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium; if
       that fails, a gradual release (c halved, :math:`\Delta\tau` doubled per step,
       Newton tried after each).
+    - ``trust_region`` (default on): where the damped path fails for good, go on to
+      stable static equilibria by :func:`trust_region_newton` (each update a damped
+      step whose pseudo time is chosen by the drop of the potential energy): when a
+      loading increment fails below ``min_increment``, the rest of the loading is
+      static increments solved that way; when plain Newton cannot release the damping,
+      before the gradual release. A nearly slack sheet (the corner of the paper's
+      membrane at a tenth of its load) folds at loads far below those the damped
+      increments can follow. Runs that do not fail are unchanged.
     """
 
     dissipated_energy_fraction: float = 2e-4
@@ -936,6 +1079,7 @@ class Stabilisation:
     line_search: bool = False
     negative_curvature_modes: int = 0
     newton_rate_check: int = 0
+    trust_region: bool = True
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -962,7 +1106,7 @@ class Stabilisation:
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        for name in ("adaptive", "line_search"):
+        for name in ("adaptive", "line_search", "trust_region"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not 0 < self.release_factor < 1:
@@ -1115,6 +1259,7 @@ class _State:
     step: int = 0
     damping: float = 0.0                # current c
     settle_dtau: float = 0.0            # the next settle step's pseudo time (0: not settling)
+    trust_region: bool = False          # loading goes on by trust_region_newton (static)
     damping_chosen: bool = False        # c set (given, or from the first increment)
     strain_energy: float = 0.0
     external_work: float = 0.0
@@ -1132,7 +1277,7 @@ class _State:
 _HISTORY = ("load_factors", "strain_energy", "external_work", "stabilisation_energy", "damping")
 _SCALARS = ("lam", "dlam", "step", "damping", "damping_chosen", "strain_energy", "external_work",
             "stabilisation_energy", "last_dtau", "accepted", "stage", "seconds",
-            "settle_dtau")
+            "settle_dtau", "trust_region")
 
 
 def _external_forces(system: System, f: np.ndarray, lam: float) -> np.ndarray:
@@ -1302,6 +1447,9 @@ class _Run:
         if res.line_searches:
             searched = f"{res.line_searches} line searches"
             note = f"{note}; {searched}" if note else searched
+        if res.factorisations:
+            region = f"trust region, {res.factorisations} factorisations"
+            note = f"{note}; {region}" if note else region
         row = Increment(state.step, lam, dlam, iterations,
                         res.residuals[-1] if res.residuals else np.nan, res.converged,
                         seconds, c, *energies, res.negative_pivots, accepted, note)
@@ -1328,11 +1476,15 @@ class _Run:
         viscosity = None if c == 0 else (c / dtau) * self.damping
         options = self.stabilisation
         t0 = time.perf_counter()
-        res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
-                     max_iter=self.settings["max_iter"], solve=self.solve,
-                     viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
-                     line_search=options is not None and options.line_search,
-                     rate_check=0 if options is None else options.newton_rate_check)
+        if self.state.trust_region:
+            res = trust_region_newton(self.system, self.state.x, lam, damping=self.damping,
+                                      rtol=self.settings["rtol"], solve=self.solve)
+        else:
+            res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
+                         max_iter=self.settings["max_iter"], solve=self.solve,
+                         viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
+                         line_search=options is not None and options.line_search,
+                         rate_check=0 if options is None else options.newton_rate_check)
         energies = (_energies(self.system, self.state, res.x, res.internal_force, lam, viscosity)
                     if res.converged else (np.nan,) * 3)
         return res, energies, time.perf_counter() - t0
@@ -1407,6 +1559,10 @@ class _Run:
                                  "cut back: first increment past an instability")
                                 if too_long else f"cut back: Newton {res.reason}")
                     state.dlam, reductions, increases, fallback = 0.25 * dlam, 0, 0, None
+                    if state.dlam < s["min_increment"] and self._can_minimise():
+                        state.trust_region, state.damping, state.dlam = True, 0.0, dlam
+                        state.damping_chosen = True
+                        continue
                     if state.dlam < s["min_increment"]:
                         self.fail(f"load stepping stopped at load factor {state.lam:.6g}: "
                                   f"Newton failed ({res.reason}) even with an increment below "
@@ -1628,6 +1784,18 @@ class _Run:
             self.accept(res, lam, c, energies)
         if self._static(lam, dtau, "static"):
             return
+        if self._can_minimise():
+            t0 = time.perf_counter()
+            res = trust_region_newton(self.system, state.x, lam, damping=self.damping,
+                                      shift=c / dtau, rtol=self.settings["rtol"], solve=self.solve)
+            energies = (_energies(self.system, state, res.x, res.internal_force, lam, None)
+                        if res.converged else (np.nan,) * 3)
+            self.record(lam, 0.0, res, 0.0, time.perf_counter() - t0, res.converged, "static",
+                        energies)
+            if res.converged:
+                self.accept(res, lam, 0.0, energies)
+                state.damping = 0.0
+                return
         for _ in range(stab.max_settle_steps):
             c, dtau = 0.5 * c, 2.0 * dtau
             res, energies, seconds = self.attempt(lam, c, dtau)
@@ -1640,6 +1808,13 @@ class _Run:
         self.fail(f"could not release the damping at load factor {lam:.6g}: plain Newton from "
                   "the stabilised state failed even after a gradual release; there may be no "
                   "static equilibrium near it (the error carries the damped state)")
+
+    def _can_minimise(self) -> bool:
+        """Whether the trust-region fallback may run: asked for, with the energy and a
+        solver that reports the inertia."""
+        stab = self.stabilisation
+        return (stab is not None and stab.trust_region and self.system.energy is not None
+                and isinstance(self.solve, LinearSolver) and not self.state.trust_region)
 
     def _static(self, lam, dtau, note) -> bool:
         """Plain Newton from the state; accept it (c = 0) if it converges."""

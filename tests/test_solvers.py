@@ -505,15 +505,32 @@ def test_settling_to_near_the_static_state_lets_the_damping_be_released():
     its buckled state. Settling only until the undamped tangent is positive definite
     (settle_tolerance huge, the former rule) leaves it half way (phi ~ 0.3 of 0.5) and
     plain Newton from there diverges; settling until the viscous force is 1e-3 of the
-    load releases to the buckled state."""
+    load releases to the buckled state. (Without the trust-region fallback: it is the
+    fallback's own test below.)"""
     column, P, system = column_system(phi0=1e-4, phi=0.5)
     with pytest.raises(NonConvergenceError, match="could not release the damping") as err:
-        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3,
+        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3, trust_region=False,
                                                           settle_tolerance=1e9), **STEPPING)
     assert 0.2 < column.angle_and_length(err.value.x)[0] < 0.45
     path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3), **STEPPING)
     assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8) and path.stable
     assert path.table[-1].note == "static"
+
+
+def test_trust_region_releases_the_lagging_column_that_plain_newton_cannot():
+    """The run above that plain Newton cannot release (phi ~ 0.3 of 0.5, viscous force
+    left): with the trust-region fallback on (the default) it ends in the buckled state."""
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3,
+                                                             settle_tolerance=1e9), **STEPPING)
+    phi, length = column.angle_and_length(path.x)
+    assert phi == pytest.approx(0.5, abs=1e-8)
+    assert length == pytest.approx(column.length_at(0.5, P), rel=1e-12)
+    assert path.stable and path.damping[-1] == 0.0
+    assert path.table[-1].note.startswith("static; trust region")
+    assert [r.note for r in path.table].count("static") == 1       # plain Newton failed first
+    assert not path.table[-2].converged
+    assert system.residual_norm(path.x) <= 1e-10 * P
 
 
 def test_saddle_kick_takes_a_perfect_column_off_its_unstable_equilibrium():
