@@ -770,10 +770,13 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
     x = np.array(x, dtype=float)
     x[system.fixed] = lam * system.prescribed
 
+    def potential_of(x):
+        return float(system.energy(x)) - float(external[free] @ x[free])
+
     def evaluate(x):
         f, K = system.internal(x)
         r = f - external
-        potential = float(system.energy(x)) - float(external[free] @ x[free])
+        potential = potential_of(x)
         if not (np.isfinite(potential) and np.all(np.isfinite(r[free]))):
             raise FloatingPointError("the potential or the residual is not finite")
         return f, sp.csr_matrix(K)[free][:, free], r, potential
@@ -819,9 +822,15 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
                 return NewtonResult(x, True, residuals, reason, internal_force=f,
                                     negative_pivots=0, stalled=_STALL if stagnated else 0,
                                     factorisations=factorisations)
-            if norm <= atol or (negative > 0 and norm == 0.0):
-                return NewtonResult(x, False, residuals, f"at rest on a saddle: {negative} "
-                                    "negative pivots", factorisations=factorisations)
+            escaped, factorisations = _leave_saddle(K, D, x, free, potential_of, factorize,
+                                                    max(sigma, negligible), factorisations)
+            if escaped is None:
+                return NewtonResult(x, False, residuals, "an equilibrium, but not a stable one: "
+                                    f"{negative} negative pivots, and no descent along its "
+                                    "most unstable mode", factorisations=factorisations)
+            x = escaped
+            f, K, r, potential = evaluate(x)
+            continue
         if len(residuals) > max_iter:
             break
         for _ in range(200):                     # shifts tried for this update
@@ -856,6 +865,65 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
             sigma *= 4
     return NewtonResult(x, False, residuals, f"no convergence in {max_iter} updates",
                         factorisations=factorisations)
+
+
+def _leave_saddle(K, D, x, free, potential, factorize, shift, factorisations):
+    """From an unstable equilibrium x, the state of least potential along its most
+    unstable mode (None if neither side lowers it), and the factorisations counted."""
+    for _ in range(60):
+        factors, negative = factorize(K + shift * D)
+        factorisations += 1
+        if negative == 0:
+            break
+        shift *= 10
+    else:
+        return None, factorisations
+    try:
+        mu, modes = _lowest_modes(K + shift * D, D, factors, shift, 1)
+    except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError, ValueError):
+        return None, factorisations
+    phi = np.zeros(x.size)
+    phi[free] = modes[:, 0]
+    energy = potential(x)
+    size = np.sqrt(max(float(x[free] @ (D @ x[free])), 0.0)) or 1.0
+    moved, lowered = _lower_along(potential, x, phi, 1e-3 * size, energy)
+    return (moved if mu[0] < 0 and lowered < energy else None), factorisations
+
+
+def _lowest_modes(A, D, factors, shift: float, k: int):
+    r"""The k lowest :math:`\mu` of :math:`K\phi = \mu D\phi` and their modes, from
+    the positive definite :math:`A = K + sD` (s = ``shift``) and its ``factors``:
+    all of them densely for small A, else shift-invert ARPACK."""
+    n = A.shape[0]
+    if n <= DENSE_EIGENVALUE_LIMIT:
+        values, modes = scipy.linalg.eigh(A.toarray(), D.toarray())
+    else:
+        inverse = spla.LinearOperator((n, n), matvec=factors.solve, dtype=float)
+        values, modes = spla.eigsh(A, k=min(k, n - 2), M=D, sigma=0.0, which="LM",
+                                   OPinv=inverse, tol=1e-6,
+                                   v0=np.random.default_rng(0).standard_normal(n))
+    order = np.argsort(values)[:k]
+    return values[order] - shift, modes[:, order]
+
+
+def _lower_along(potential, x, phi, alpha, energy):
+    r"""The step :math:`x \pm \alpha\phi` of least potential: the side whose first step
+    lowers it more (near an equilibrium the slope says nothing), :math:`\alpha` divided
+    by 8 until a side lowers it, then doubled while it falls. Returns the new state and
+    its potential (x and ``energy`` if neither side lowers it)."""
+    for _ in range(8):
+        best, direction = min((potential(x + sign * alpha * phi), sign) for sign in (1.0, -1.0))
+        if best < energy:
+            break
+        alpha *= 0.125
+    else:
+        return x, energy
+    for _ in range(40):
+        trial = potential(x + direction * 2 * alpha * phi)
+        if not trial < best:
+            break
+        best, alpha = trial, 2 * alpha
+    return x + direction * alpha * phi, best
 
 
 # ============================================================================ stability
@@ -1689,22 +1757,11 @@ class _Run:
             shift *= 2.0
         else:
             return self._no_push(lam, c, t0, f"K + sD stayed indefinite up to s = {shift:.3g}")
-        n = K.shape[0]
         try:
-            if n <= DENSE_EIGENVALUE_LIMIT:                      # all of them
-                values, modes = scipy.linalg.eigh(A.toarray(), D.toarray())
-            else:
-                inverse = spla.LinearOperator((n, n), matvec=factors.solve, dtype=float)
-                values, modes = spla.eigsh(
-                    A, k=min(stab.negative_curvature_modes, n - 2), M=D, sigma=0.0,
-                    which="LM", OPinv=inverse, tol=1e-6,
-                    v0=np.random.default_rng(0).standard_normal(n))
+            mu, modes = _lowest_modes(A, D, factors, shift, stab.negative_curvature_modes)
         except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError,
                 ValueError) as err:                  # D singular (dense) or ARPACK failed
             return self._no_push(lam, c, t0, f"the modes were not found ({err})")
-        order = np.argsort(values)[:stab.negative_curvature_modes]
-        values, modes = values[order], modes[:, order]
-        mu = values - shift
         external = lam * system.external[free]
 
         def potential(x):
@@ -1718,23 +1775,10 @@ class _Run:
                 break
             phi = np.zeros(system.ndofs)
             phi[free] = modes[:, j]
-            alpha = 1e-3 * size
-            for _ in range(8):                  # a first step too long either way: shorten
-                down = min((potential(x + sign * alpha * phi), sign) for sign in (1.0, -1.0))
-                if down[0] < energy:
-                    break
-                alpha *= 0.125
-            best, direction = down
-            if not best < energy:
-                continue
-            for _ in range(40):                 # the side of least energy (near an
-                trial = potential(x + direction * 2 * alpha * phi)   # equilibrium the slope
-                if not trial < best:            # says nothing), then doubled while it falls
-                    break
-                best, alpha = trial, 2 * alpha
-            x = x + direction * alpha * phi
-            energy = best
-            pushed.append(float(mu[j]))
+            x_new, lowered = _lower_along(potential, x, phi, 1e-3 * size, energy)
+            if lowered < energy:
+                x, energy = x_new, lowered
+                pushed.append(float(mu[j]))
         if not pushed:
             return self._no_push(lam, c, t0, f"no push along the {int(np.count_nonzero(mu < 0))} "
                                              "unstable modes found lowered the potential energy")

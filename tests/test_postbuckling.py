@@ -55,7 +55,7 @@ from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
 from skwrinkle.materials import Elastic
 from skwrinkle.shell import ShellModel, Tied, linear_buckling, shell_model, tie, uniform_stress
 from skwrinkle.solvers import (LinearSolver, Stabilisation, System, UnstableEquilibriumWarning,
-                               least_stable_damping, load_stepping, newton)
+                               least_stable_damping, load_stepping, newton, trust_region_newton)
 
 SIDE, THICKNESS, YOUNG, NU = 100.0, 1.0, 7.0e4, 0.3
 MESH_REFINEMENTS = 3                  # union-jack square refined 3 times: 16 x 16 squares
@@ -288,6 +288,27 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
     assert relative_difference(plate, strict.x, path.x) < 1e-5
     with pytest.raises(ValueError, match="gradient_length > 0 needs system.gradient"):
         load_stepping(plate.system, stabilisation=Stabilisation(gradient_length=10.0))
+
+
+def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate(imperfect):
+    """No load path at all: from the flat, imperfect plate at 2.5 times the critical
+    shortening (the tangent indefinite there), the trust region reaches the state the
+    stabilised load stepping ends in, to the solver tolerance. (It first converges on
+    the nearly flat equilibrium of the imperfect plate, a saddle, and leaves it along
+    its most unstable mode.)"""
+    plate, stepped = imperfect
+    system = plate.system
+    flat = np.zeros(system.ndofs)
+    flat[system.fixed] = system.prescribed
+    K = sp.csr_matrix(system.internal(flat)[1])[system.free][:, system.free]
+    negative = LinearSolver("scipy").factorize(K).negative_pivots
+    assert negative > 0
+    res = trust_region_newton(system, flat, damping=system.mass, solve=LinearSolver("scipy"))
+    print(f"flat start: {negative} negative pivots; {len(res.residuals) - 1} updates, "
+          f"{res.factorisations} factorisations")
+    assert res.converged and res.negative_pivots == 0
+    assert relative_difference(plate, stepped.x, res.x) < 1e-5
+    assert abs(plate.mean_stress(res.x) / plate.mean_stress(stepped.x) - 1) < 1e-6
 
 
 # ---------------------------------------------------------------------------- the flat trap

@@ -12,7 +12,8 @@ from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementV
 from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
                                UnstableEquilibriumWarning, available_linear_solvers,
                                least_stable_damping, linear_solver, load_stepping,
-                               lumped_mass, newton, read_checkpoint, stability)
+                               lumped_mass, newton, read_checkpoint, stability,
+                               trust_region_newton)
 
 
 # ---------------------------------------------------------------------------- models
@@ -531,6 +532,91 @@ def test_trust_region_releases_the_lagging_column_that_plain_newton_cannot():
     assert [r.note for r in path.table].count("static") == 1       # plain Newton failed first
     assert not path.table[-2].converged
     assert system.residual_norm(path.x) <= 1e-10 * P
+
+
+def potential(system, x, lam=1.0):
+    return system.energy(x) - lam * system.external @ x
+
+
+def test_trust_region_newton_finds_the_buckled_column_from_the_unstable_straight_state():
+    """From the straight, unbuckled start (P past the critical load, the tangent
+    indefinite) plain Newton stays near the straight branch; the trust region goes down
+    the potential to the buckled equilibrium at phi = 0.5, which is stable."""
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    straight = np.array([0.0, column.length_at(0.0, P) - column.L])     # axially compressed
+    assert np.linalg.eigvalsh(system.internal(straight)[1].toarray())[0] < 0
+    plain = newton(system, straight, rtol=1e-10)
+    assert plain.converged and abs(column.angle_and_length(plain.x)[0]) < 0.01
+    res = trust_region_newton(system, straight, damping=system.mass, rtol=1e-10)
+    phi, length = column.angle_and_length(res.x)
+    assert res.converged and res.negative_pivots == 0
+    assert phi == pytest.approx(0.5, abs=1e-8)
+    assert length == pytest.approx(column.length_at(0.5, P), rel=1e-12)
+    assert potential(system, res.x) < potential(system, plain.x)
+    assert res.factorisations > len(res.residuals)          # shifts were needed
+
+
+def test_trust_region_newton_is_plain_newton_near_a_stable_minimum():
+    """Started close to the buckled state (its softer tangent eigenvalue is 8.5e-3, so
+    within 1e-4 mm) the shift is never used: one factorisation per update and one for
+    the final check, the iterates those of plain Newton, the residual falling
+    quadratically."""
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    buckled = trust_region_newton(system, np.zeros(2), damping=system.mass, rtol=1e-12).x
+    start = buckled + np.array([1e-4, -1e-4])
+    res = trust_region_newton(system, start, damping=system.mass, rtol=1e-12)
+    plain = newton(system, start, rtol=1e-12)
+    assert res.converged and res.factorisations == len(res.residuals)
+    np.testing.assert_array_equal(res.residuals, plain.residuals)
+    r = np.array(res.residuals)
+    assert np.all(r[2:-1] / r[1:-2] ** 2 < 10 * r[2] / r[1] ** 2)   # quadratic
+    assert len(r) <= 6
+
+
+def test_trust_region_newton_leaves_a_saddle_along_its_unstable_mode():
+    """The perfect column, exactly on its straight equilibrium past buckling: the
+    residual is zero but the tangent is indefinite. That is not taken for the answer:
+    the state moves along the unstable mode and ends buckled (either side, by symmetry)."""
+    column, P, system = column_system(phi0=0.0, phi=0.5)
+    straight = np.array([0.0, column.length_at(0.0, P) - column.L])
+    assert system.residual_norm(straight) < 1e-12 * P
+    res = trust_region_newton(system, straight, damping=system.mass, rtol=1e-10)
+    phi, length = column.angle_and_length(res.x)
+    assert res.converged and res.negative_pivots == 0
+    assert abs(phi) == pytest.approx(0.5, abs=1e-8)
+    assert length == pytest.approx(column.length_at(0.5, P), rel=1e-12)
+
+
+def test_trust_region_newton_refuses_what_it_cannot_use():
+    column, P, system = column_system(energy=False)
+    with pytest.raises(ValueError, match="needs system.energy"):
+        trust_region_newton(system, np.zeros(2), damping=system.mass)
+    column, P, system = column_system()
+    with pytest.raises(ValueError, match="shift must be"):
+        trust_region_newton(system, np.zeros(2), damping=system.mass, shift=-1.0)
+    with pytest.raises(ValueError, match="damping must be"):
+        trust_region_newton(system, np.zeros(2), damping=np.ones(3))
+    with pytest.raises(ValueError, match="not a function"):
+        trust_region_newton(system, np.zeros(2), damping=system.mass,
+                            solve=lambda A, b: np.linalg.solve(A.toarray(), b))
+
+
+def test_failed_damped_loading_goes_on_by_trust_region_increments():
+    """Newton allowed one iteration cannot converge on the nonlinear column, so every
+    damped increment fails down to min_increment; with the fallback the loading goes on
+    by static trust-region increments to the stable buckled state, without it the run
+    stops with the last converged state."""
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    settings = dict(increment=0.1, min_increment=0.01, max_iter=1, rtol=1e-10)
+    with pytest.raises(NonConvergenceError, match="below min_increment"):
+        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3,
+                                                          trust_region=False), **settings)
+    path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3), **settings)
+    assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8)
+    assert path.stable and path.load_factors[-1] == 1.0 and path.damping[-1] == 0.0
+    accepted = [row for row in path.table if row.accepted]
+    assert accepted and all("trust region" in row.note for row in accepted)
+    assert not any(row.note.startswith(("settle", "release")) for row in path.table)
 
 
 def test_saddle_kick_takes_a_perfect_column_off_its_unstable_equilibrium():
