@@ -11,8 +11,17 @@ these three), GM1 x LM at one density.
 At the reduced loads the global analysis wrinkles most of the membrane, and the
 automatic region (wrinkled extent + 50 mm) would not fit in the quadrant, so every load
 level uses the same local region: the 175 mm corner patch of GM1 (624 elements, the
-region the automatic choice gives at the full loads; checked below). Cached in
-figures/_cache/ (skwrinkle.studies). Writes fig13_load_levels_10um.png,
+region the automatic choice gives at the full loads; checked below).
+
+The reduced loads are solved by static increments of trust_region_newton from the
+start (``--stabilisation trust_region=always`` added beneath the options given): the
+corner is close to slack there, and the damped increments crawl (LM5 at 3 N: c =
+2e-11 chosen, increments of 1e-4 to 2e-4 of the load with 20 to 50 negative pivots
+each) or fail within the first thousandth of the load (2 um). The JSON also records,
+per load, the shortening the global membrane leaves to the wrinkles in the patch
+(:func:`skwrinkle.postprocess.excess_strain`) and the wave amplitude it implies,
+:math:`A = (\lambda/\pi)\sqrt{\varepsilon_w}` with the wavelength found along AA'.
+Cached in figures/_cache/ (skwrinkle.studies). Writes fig13_load_levels_10um.png,
 fig14_load_levels_2um.png and fig13_14.json next to this script.
 """
 from __future__ import annotations
@@ -45,6 +54,51 @@ PAPER = {10: ["±0.0009 µm (nucleation; the imperfection shows)", "24.1 / −24
 FIGURE = {10: 13, 2: 14}
 
 
+def reduced(case) -> bool:
+    """Whether a case is one of the reduced loads (not the paper's full load)."""
+    t = round(case.problem.thickness * 1e3)
+    return (case.problem.T1, case.problem.T2) != common.PAPER_LOADS[t]
+
+
+def solve(cases, args) -> list:
+    """common.run, the reduced loads by trust-region increments (see the docstring)."""
+    full = [c for c in cases if not reduced(c)]
+    low = [c for c in cases if reduced(c)]
+    static = argparse.Namespace(**{**vars(args), "stabilisation": ["trust_region=always"]
+                                   + list(args.stabilisation)})
+    done = dict(zip(full, common.run(full, args) if full else []))
+    done.update(zip(low, common.run(low, static) if low else []))
+    return [done[c] for c in cases]
+
+
+def excess_length(problem, wavelength_mm: float) -> dict:
+    """What the global membrane leaves to the wrinkles in the corner patch: area
+    fractions of the states, the excess strain (mean over the wrinkled points, and its
+    largest) and the amplitudes :math:`(\lambda/\pi)\sqrt{\varepsilon_w}` they imply
+    for waves of the given length."""
+    import numpy as np
+
+    from skwrinkle.boundaries import corner_patch
+    from skwrinkle.materials import SLACK, TAUT, WRINKLED
+    from skwrinkle.postprocess import excess_strain
+    from skwrinkle.problems.corner import solve_global
+
+    membrane = solve_global(problem, max_iter=30).membrane
+    elements = corner_patch(membrane.mesh, 3, DEFAULT_PATCH_SIZE).elements
+    state, area = membrane.state[elements], membrane.basis.dx[elements]
+    excess = excess_strain(membrane, problem.nu)[elements]
+    wrinkled = state == WRINKLED
+    mean = float((excess * area)[wrinkled].sum() / area[wrinkled].sum()) if wrinkled.any() else 0.0
+    top = float(excess[wrinkled].max()) if wrinkled.any() else 0.0
+    return {"area_fraction": {name: float(area[state == k].sum() / area.sum())
+                              for name, k in (("taut", TAUT), ("wrinkled", WRINKLED),
+                                              ("slack", SLACK))},
+            "excess_strain_mean": mean, "excess_strain_max": top,
+            "wavelength_mm": wavelength_mm,
+            "amplitude_mean_um": 1e3 * wavelength_mm / np.pi * np.sqrt(mean),
+            "amplitude_max_um": 1e3 * wavelength_mm / np.pi * np.sqrt(top)}
+
+
 def cases(t: int, density: int) -> list:
     out = []
     for T1, T2 in LOADS[t]:
@@ -64,7 +118,7 @@ def main(argv=None):
     density = args.density or (1 if args.quick else 12 if args.full else 5)
     numbers = {}
     for t in (int(t) for t in args.thickness):
-        results = common.run(cases(t, density), args)
+        results = solve(cases(t, density), args)
         results = [r for r in results if r is not None]
         if not results:
             continue
@@ -72,6 +126,8 @@ def main(argv=None):
         if len(regions) != 1:
             raise RuntimeError(f"the load levels use different local regions: {regions}")
         ms = [common.metrics(r) for r in results]
+        for m, r in zip(ms, results):
+            m["excess_length"] = excess_length(r.case.problem, m["AA_interior_wavelength_mm"])
         numbers[f"{t}um"] = {"density": density, "region_global_elements": regions.pop(),
                              "results": ms}
         print(f"t = {t} µm, density {density}")

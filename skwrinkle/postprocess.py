@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .materials import WRINKLED
+from .materials import SLACK, WRINKLED, principal
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,22 @@ def wrinkled_area(result, weights=None) -> float:
     if weights is not None:
         mask = mask & (np.asarray(weights) > 0)
     return float(dx[mask].sum())
+
+
+def excess_strain(result, nu: float) -> np.ndarray:
+    r"""The shortening the wrinkles take up at each quadrature point of a membrane
+    result, shape (nelems, nqp): at wrinkled points the minor principal strain beyond
+    the Poisson contraction of the uniaxial tension (:math:`\sigma_2 = 0`),
+    :math:`\varepsilon_w = -(\varepsilon_2 + \nu\varepsilon_1)`; at slack points the
+    larger shortening :math:`-\varepsilon_2`; 0 at taut points. Waves
+    :math:`w = A\sin(2\pi s/\lambda)` across the tension take it up when
+    :math:`\pi^2A^2/\lambda^2 = \varepsilon_w`, i.e. :math:`A = (\lambda/\pi)\sqrt{\varepsilon_w}`."""
+    e1, e2, _ = principal(result.strain[0], result.strain[1], 0.5 * result.strain[2])
+    state = np.asarray(result.state)
+    excess = np.zeros(state.shape)
+    excess[state == WRINKLED] = -(e2 + nu * e1)[state == WRINKLED]
+    excess[state == SLACK] = -e2[state == SLACK]
+    return np.maximum(excess, 0.0)
 
 
 def distance_to_facets(mesh, facets, points=None) -> np.ndarray:

@@ -1046,6 +1046,8 @@ def least_stable_damping(K, D, free=None, *, solve=None, upper: float = 1e9,
 
 #: energy_extrapolation -> the power p of the first increment's pseudo time in c
 _EXTRAPOLATION = {"none": 0, "linear": 1, "quadratic": 2}
+#: Stabilisation.trust_region: where trust_region_newton takes over
+TRUST_REGION_USES = ("off", "fallback", "always")
 
 
 @dataclass(frozen=True)
@@ -1119,14 +1121,16 @@ class Stabilisation:
       ``release_factor``:math:`^k`, and plain Newton to a true static equilibrium; if
       that fails, a gradual release (c halved, :math:`\Delta\tau` doubled per step,
       Newton tried after each).
-    - ``trust_region`` (default on): where the damped path fails for good, go on to
-      stable static equilibria by :func:`trust_region_newton` (each update a damped
-      step whose pseudo time is chosen by the drop of the potential energy): when a
-      loading increment fails below ``min_increment``, the rest of the loading is
-      static increments solved that way; when plain Newton cannot release the damping,
-      before the gradual release. A nearly slack sheet (the corner of the paper's
-      membrane at a tenth of its load) folds at loads far below those the damped
-      increments can follow. Runs that do not fail are unchanged.
+    - ``trust_region``: "fallback" (the default): where the damped path fails for
+      good, go on to stable static equilibria by :func:`trust_region_newton` (each
+      update a damped step whose pseudo time is chosen by the drop of the potential
+      energy): when a loading increment fails below ``min_increment``, the rest of the
+      loading is static increments solved that way; when plain Newton cannot release
+      the damping, before the gradual release. Runs that do not fail are unchanged.
+      "always": every increment that way from the start, no viscous forces at all
+      (the damping settings are not used); "off": neither. A nearly slack sheet (the
+      corner of the paper's membrane at a tenth of its load) folds at loads far below
+      those the damped increments can follow.
     """
 
     dissipated_energy_fraction: float = 2e-4
@@ -1147,7 +1151,7 @@ class Stabilisation:
     line_search: bool = False
     negative_curvature_modes: int = 0
     newton_rate_check: int = 0
-    trust_region: bool = True
+    trust_region: str = "fallback"
 
     def __post_init__(self):
         for name in ("dissipated_energy_fraction", "energy_tolerance", "settle_tolerance"):
@@ -1174,7 +1178,10 @@ class Stabilisation:
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= 0):
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        for name in ("adaptive", "line_search", "trust_region"):
+        if self.trust_region not in TRUST_REGION_USES:
+            raise ValueError(f"trust_region must be one of {TRUST_REGION_USES}, got "
+                             f"{self.trust_region!r}")
+        for name in ("adaptive", "line_search"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not 0 < self.release_factor < 1:
@@ -1431,6 +1438,10 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
             and system.energy is None):
         raise ValueError("Stabilisation.negative_curvature_modes > 0 needs system.energy (the "
                          "push along unstable modes minimises the potential energy)")
+    if (stabilisation is not None and stabilisation.trust_region == "always"
+            and system.energy is None):
+        raise ValueError('Stabilisation.trust_region = "always" needs system.energy (the '
+                         "trust region minimises the potential energy)")
     if stabilisation is not None and stabilisation.gradient_length > 0 and system.gradient is None:
         raise ValueError("Stabilisation.gradient_length > 0 needs system.gradient (e.g. "
                          "ShellModel.deflection_gradient())")
@@ -1494,6 +1505,9 @@ class _Run:
             if self.stabilisation is not None and self.stabilisation.damping_factor is not None:
                 self.state.damping = self.stabilisation.damping_factor
                 self.state.damping_chosen = True
+            if self.stabilisation is not None and self.stabilisation.trust_region == "always":
+                self.state.trust_region, self.state.damping_chosen = True, True
+                self.state.damping = 0.0
         self.started = time.perf_counter() - self.state.seconds
 
     def save(self):
@@ -1857,7 +1871,7 @@ class _Run:
         """Whether the trust-region fallback may run: asked for, with the energy and a
         solver that reports the inertia."""
         stab = self.stabilisation
-        return (stab is not None and stab.trust_region and self.system.energy is not None
+        return (stab is not None and stab.trust_region != "off" and self.system.energy is not None
                 and isinstance(self.solve, LinearSolver) and not self.state.trust_region)
 
     def _static(self, lam, dtau, note) -> bool:

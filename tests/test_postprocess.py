@@ -72,3 +72,22 @@ def test_interior_height_splits_at_the_band():
     assert np.isnan(interior_height(mesh, w, edges, band=1.0)[0])
     with pytest.raises(ValueError, match="band must be >= 0"):
         interior_height(mesh, w, edges, band=-1.0)
+
+
+def test_excess_strain_is_the_shortening_beyond_poisson_and_frame_free():
+    """Three points through the wrinkling law itself: wrinkled (strains 1e-3, -1e-3 in
+    axes turned by 30 degrees: eps_w = 1e-3 - 0.3e-3), taut (0) and slack (-eps2)."""
+    from types import SimpleNamespace
+
+    from skwrinkle.materials import SLACK, TAUT, WRINKLED, Wrinkling, wrinkle_state
+    from skwrinkle.postprocess import excess_strain
+
+    material = Wrinkling(3500.0, 0.3, 0.01)
+    c, s = np.cos(np.deg2rad(30.0)), np.sin(np.deg2rad(30.0))
+    R = np.array([[c, -s], [s, c]])
+    tensors = [R @ np.diag(e) @ R.T for e in ([1e-3, -1e-3], [2e-3, 1e-3], [-1e-4, -2e-4])]
+    strain = np.array([[E[0, 0], E[1, 1], 2 * E[0, 1]] for E in tensors]).T[:, None, :]
+    state = wrinkle_state(material, strain).state
+    assert state.tolist() == [[WRINKLED, TAUT, SLACK]]
+    excess = excess_strain(SimpleNamespace(strain=strain, state=state), material.nu)
+    np.testing.assert_allclose(excess, [[7e-4, 0.0, 2e-4]], rtol=1e-12, atol=1e-18)

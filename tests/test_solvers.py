@@ -510,7 +510,7 @@ def test_settling_to_near_the_static_state_lets_the_damping_be_released():
     fallback's own test below.)"""
     column, P, system = column_system(phi0=1e-4, phi=0.5)
     with pytest.raises(NonConvergenceError, match="could not release the damping") as err:
-        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3, trust_region=False,
+        load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3, trust_region="off",
                                                           settle_tolerance=1e9), **STEPPING)
     assert 0.2 < column.angle_and_length(err.value.x)[0] < 0.45
     path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3), **STEPPING)
@@ -610,13 +610,27 @@ def test_failed_damped_loading_goes_on_by_trust_region_increments():
     settings = dict(increment=0.1, min_increment=0.01, max_iter=1, rtol=1e-10)
     with pytest.raises(NonConvergenceError, match="below min_increment"):
         load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3,
-                                                          trust_region=False), **settings)
+                                                          trust_region="off"), **settings)
     path = load_stepping(system, stabilisation=Stabilisation(damping_factor=1e-3), **settings)
     assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8)
     assert path.stable and path.load_factors[-1] == 1.0 and path.damping[-1] == 0.0
     accepted = [row for row in path.table if row.accepted]
     assert accepted and all("trust region" in row.note for row in accepted)
     assert not any(row.note.startswith(("settle", "release")) for row in path.table)
+
+
+def test_trust_region_always_loads_by_static_increments_from_the_start():
+    column, P, system = column_system(phi0=1e-4, phi=0.5)
+    path = load_stepping(system, stabilisation=Stabilisation(trust_region="always"), **STEPPING)
+    assert column.angle_and_length(path.x)[0] == pytest.approx(0.5, abs=1e-8)
+    assert path.stable and np.all(path.damping == 0.0) and np.all(path.stabilisation_energy == 0)
+    assert all("trust region" in row.note for row in path.table if row.accepted)
+    assert system.residual_norm(path.x) <= 1e-10 * P
+    with pytest.raises(ValueError, match="trust_region must be one of"):
+        Stabilisation(trust_region="sometimes")
+    with pytest.raises(ValueError, match='"always" needs system.energy'):
+        load_stepping(column_system(energy=False)[2],
+                      stabilisation=Stabilisation(trust_region="always"), **STEPPING)
 
 
 def test_saddle_kick_takes_a_perfect_column_off_its_unstable_equilibrium():
