@@ -188,7 +188,6 @@ def wrinkle_state(material: Wrinkling, strain) -> MaterialResponse:
     state[(eps1 <= 0.0) & ~virgin] = SLACK
 
     # stiffness in the principal frame, per state
-    E, nu, P, G = material.E, material.nu, material.P, material.G
     Dp = np.zeros((3, 3) + state.shape)
     for s, Ds in ((TAUT, D), (WRINKLED, material.D_wrinkled), (SLACK, material.P_slack * D)):
         Dp[..., state == s] = Ds[:, :, None]

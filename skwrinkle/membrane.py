@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 from skfem import (Basis, BilinearForm, ElementQuad1, ElementTriP1, ElementTriP2,
                    ElementVector, LinearForm, MeshQuad1)
 from skfem.helpers import ddot, grad, mul, transpose

@@ -293,7 +293,8 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
 def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate(imperfect):
     """No load path at all: from the flat, imperfect plate at 2.5 times the critical
     shortening (the tangent indefinite there), the trust region reaches the state the
-    stabilised load stepping ends in, to the solver tolerance. (It first converges on
+    stabilised load stepping ends in, or its mirror image on the other side (the
+    imperfection makes the two differ by about 2e-5 of the height). (It first converges on
     the nearly flat equilibrium of the imperfect plate, a saddle, and leaves it along
     its most unstable mode.)"""
     plate, stepped = imperfect
@@ -307,7 +308,7 @@ def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate
     print(f"flat start: {negative} negative pivots; {len(res.residuals) - 1} updates, "
           f"{res.factorisations} factorisations")
     assert res.converged and res.negative_pivots == 0
-    assert relative_difference(plate, stepped.x, res.x) < 1e-5
+    assert relative_difference(plate, stepped.x, res.x) < 1e-4      # either side: 2e-5 apart
     assert abs(plate.mean_stress(res.x) / plate.mean_stress(stepped.x) - 1) < 1e-6
 
 

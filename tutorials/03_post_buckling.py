@@ -379,6 +379,46 @@ for refinements in ((2, 3) if SMALL else (3, 4)):
 # (`figures/README.md`, *Scale*).
 
 # %% [markdown]
+# ## 8. No load path: a stable equilibrium by a trust region
+#
+# Viscous stabilisation follows the load path. Where that path is too hard to follow
+# (a nearly slack sheet folds at a thousandth of its load, with hundreds of unstable
+# modes at once), skwrinkle looks for a stable equilibrium directly: a local minimum
+# of the potential $\Pi(x) = E(x) - \lambda f\cdot x$. `trust_region_newton` solves
+#
+# $$ (K_T + \sigma D)\,\Delta x = -r $$
+#
+# with the damping matrix D (here M*), i.e. a damped step whose pseudo time is
+# $c/\sigma$, and chooses $\sigma \ge 0$ by the inertia of the factorisation
+# (raised until $K_T + \sigma D$ is positive definite) and by the drop of $\Pi$
+# against its quadratic model (the step is kept when $\rho$ > 0.01; $\sigma$ is
+# quartered when $\rho$ > 0.75). Near a stable minimum $\sigma$ falls to 0 and
+# the iteration is Newton's. A state that meets the tolerance on a saddle is not
+# accepted: it moves along its most unstable mode first.
+#
+# From the flat plate at the full shortening, with no increments at all:
+
+# %%
+from skwrinkle.solvers import trust_region_newton  # noqa: E402
+
+flat_start = np.zeros(system.ndofs)
+flat_start[system.fixed] = system.prescribed
+direct = trust_region_newton(system, flat_start, damping=system.mass, solve=LinearSolver("scipy"))
+W_direct = centre_deflection(model, tied, direct.x)
+print(f"converged: {direct.converged}, {len(direct.residuals) - 1} updates, "
+      f"{direct.factorisations} factorisations; W/t = {W_direct / t:+.6f} "
+      f"(the stabilised path: {W_random / t:+.6f})")
+
+# %% [markdown]
+# The same buckled plate, possibly on the other side: with no path, nothing chooses
+# the side, and the imperfection makes the two sides differ only in the fifth digit.
+# `Stabilisation(trust_region="fallback")`, the default, uses it only where the
+# damped path fails for good (an increment below `min_increment`, or a damping that
+# plain Newton cannot release); `trust_region="always"` loads by static trust-region
+# increments from the start. The reduced loads of the paper's Figs. 13–14 are solved
+# that way (`figures/README.md`, *Load levels*).
+
+# %% [markdown]
 # ## Summary
 #
 # * Newton converges to whatever equilibrium is nearest; past buckling the flat one is
@@ -393,3 +433,5 @@ for refinements in ((2, 3) if SMALL else (3, 4)):
 # * For sheets a few micrometres thick, damp the short waves too
 #   (`Stabilisation(gradient_length=...)`): the stable pseudo-time step then no longer
 #   shrinks with the mesh.
+# * Where no load path can be followed, `trust_region_newton` finds a stable
+#   equilibrium directly (the same buckled plate here, without increments).

@@ -1,0 +1,131 @@
+"""The cost of the trust-region route to a stable equilibrium against the stabilised
+load path: seconds, Newton updates and factorisations, and the answer, for
+
+* **plate**: the simply supported square of ``tests/test_postbuckling.py`` (end
+  shortening 2.5 eps_cr, random imperfection 1e-4 t), union-jack meshes refined 3, 4, 5
+  times (16, 32, 64 squares a side): the stabilised load stepping (default
+  ``Stabilisation()``), ``trust_region_newton`` from the flat plate at the full
+  shortening (no path), and ``Stabilisation(trust_region="always")`` (static
+  trust-region increments); the answer W/t at the centre;
+* **corner**: the local model (GM1 x LM``--density``, the 175 mm patch at corner 3) of
+  the reduced loads of Figs. 13-14, where the damped increments crawl or fail:
+  ``trust_region="always"`` only; the answer the interior max |w|.
+
+    nice -n 10 /work/venv-fast/bin/python benchmarks/trust_region.py [--sizes 3 4 5]
+        [--density 1] [--solver auto]
+
+Prints a table and writes benchmarks/results/trust_region.json (with the load average
+of the machine at the start of each run: the timings are only comparable when it is
+low).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = Path(__file__).resolve().parent / "results"
+sys.path.insert(0, str(ROOT))
+
+from skwrinkle.io import save_json  # noqa: E402
+from skwrinkle.solvers import LinearSolver, Stabilisation, load_stepping, trust_region_newton  # noqa: E402
+
+
+def load_module(name: str, path: Path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def timed(run):
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    out = run()
+    return out, time.perf_counter() - t0, load
+
+
+def plate_rows(refinements: int, solver: str) -> list[dict]:
+    tests = load_module("test_postbuckling", ROOT / "tests" / "test_postbuckling.py")
+    plate = tests.random_plate(refinements=refinements)
+    system = plate.system
+    rows = []
+
+    def row(route, seconds, load, x, updates, factorisations, converged):
+        rows.append({"problem": "plate", "size": refinements, "unknowns": int(system.ndofs),
+                     "route": route, "seconds": seconds, "load_average": load,
+                     "updates": int(updates), "factorisations": int(factorisations),
+                     "converged": bool(converged),
+                     "answer": {"W_over_t": abs(plate.centre_deflection(x)) / tests.THICKNESS}})
+
+    for route, stabilisation in (("stabilised path", Stabilisation()),
+                                 ("trust-region increments", Stabilisation(trust_region="always"))):
+        linear = LinearSolver(solver)
+        path, seconds, load = timed(lambda: load_stepping(system, stabilisation=stabilisation,
+                                                          solve=linear, **tests.STEPPING))
+        row(route, seconds, load, path.x, path.newton_iterations, linear.stats.factorizations,
+            path.stable)
+    flat = np.zeros(system.ndofs)
+    flat[system.fixed] = system.prescribed
+    res, seconds, load = timed(lambda: trust_region_newton(system, flat, damping=system.mass,
+                                                           solve=LinearSolver(solver)))
+    row("trust region, no path", seconds, load, res.x, len(res.residuals) - 1,
+        res.factorisations, res.converged)
+    return rows
+
+
+def corner_rows(density: int, solver: str) -> list[dict]:
+    figure = load_module("_fig13_14", ROOT / "figures" / "fig13_14_load_levels.py")
+    from skwrinkle.globallocal import local_model, solve_local
+    from skwrinkle.problems.corner import solve_global
+
+    rows = []
+    for t in (10, 2):
+        for case in figure.cases(t, density):
+            if not figure.reduced(case):
+                continue
+            model = local_model(solve_global(case.problem, max_iter=30), case.options)
+            linear = LinearSolver(solver)
+            result, seconds, load = timed(lambda: solve_local(
+                model, solve=linear, stabilisation=Stabilisation(trust_region="always")))
+            w = result.w
+            rows.append({"problem": "corner", "size": density, "thickness_um": t,
+                         "label": case.label, "unknowns": int(model.parts.ndofs),
+                         "route": "trust-region increments", "seconds": seconds,
+                         "load_average": load, "increments": len(result.path.table),
+                         "updates": int(result.path.newton_iterations),
+                         "factorisations": int(linear.stats.factorizations),
+                         "converged": bool(result.path.stable),
+                         "answer": {"max_abs_w_um": float(np.abs(w).max() * 1e3)}})
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[3, 4, 5],
+                        help="plate mesh refinements (default 3 4 5)")
+    parser.add_argument("--density", type=int, default=1, help="corner local mesh density")
+    parser.add_argument("--solver", default="auto", help="linear solver (auto, scipy, pardiso)")
+    args = parser.parse_args(argv)
+    rows = []
+    for refinements in args.sizes:
+        rows += plate_rows(refinements, args.solver)
+    rows += corner_rows(args.density, args.solver)
+    print(f"{'problem':>8} {'size':>4} {'unknowns':>8} {'route':>24} {'seconds':>8} "
+          f"{'updates':>7} {'factor.':>7} {'load':>5}  answer")
+    for r in rows:
+        print(f"{r['problem']:>8} {r['size']:4d} {r['unknowns']:8d} {r['route']:>24} "
+              f"{r['seconds']:8.2f} {r['updates']:7d} {r['factorisations']:7d} "
+              f"{r['load_average']:5.2f}  {r['answer']}" + ("" if r["converged"] else "  NOT CONVERGED"))
+    save_json(RESULTS / "trust_region.json", {"solver": args.solver, "rows": rows})
+
+
+if __name__ == "__main__":
+    main()
