@@ -726,33 +726,42 @@ def _line_search(evaluate, x, free, dx, s0, full, *, ratio: float = 0.8, trials:
 
 def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damping,
                         shift: float = 0.0, rtol: float = 1e-8, atol: float = 1e-12,
-                        max_iter: int = 3000, solve=None, floor_rtol: float = 1e-6) -> NewtonResult:
+                        max_iter: int = 3000, solve=None, floor_rtol: float = 1e-6,
+                        progress: Callable[[int, float, float, float], None] | None = None
+                        ) -> NewtonResult:
     r"""A stable static equilibrium at a fixed load factor: a local minimum of the
     potential :math:`\Pi(x) = E(x) - \lambda f\cdot x` (``system.energy`` E), found
     from any state, also from an unstable one, by Newton's method with a shift.
 
-    Each update solves :math:`(K_T + \sigma D)\,\Delta x = -r` on the free dofs with
-    ``damping`` D (the lumped mass as a vector, or a matrix such as
-    :math:`M^* + \ell^2 G`), which is a damped step of pseudo time :math:`c/\sigma`;
-    dofs D does not weigh (rotations) get their own tangent's diagonal instead, scaled
-    to D's (Marquardt's scaling), so that a large shift shortens every component.
-    The shift :math:`\sigma \ge 0` is that of a trust region: raised tenfold while
-    :math:`K_T + \sigma D` has negative pivots, fourfold while the update does not
-    lower :math:`\Pi` by a hundredth of the quadratic model's prediction
-    :math:`-r\cdot\Delta x - \tfrac12\Delta x^T K_T\Delta x` (:math:`\rho` < 0.01),
-    quartered after an update with :math:`\rho > 0.75` and dropped to 0 once it is
-    negligible against K (1e-12 of the mean diagonals' ratio), so that near a stable
-    minimum the iteration is plain Newton and converges quadratically. After a shifted
-    update with :math:`\rho > 0.75` the step is doubled along the same direction while
-    :math:`\Pi` falls (energies only, no factorisation): on the nearly slack corner of
-    Fig. 14 (LM1, 0.06 N) that took the first increment from 733 to 491 updates and
-    the next ones from 142 and 71 to 17 and 13. Converged when
-    the residual meets ``rtol`` times the force scale (or ``atol``) or stalls below
-    ``floor_rtol`` (as :func:`newton`) and the undamped tangent is positive definite;
-    a state that meets the tolerance on a saddle is not converged. Needs
-    ``system.energy`` and a solver that reports the inertia (a :class:`LinearSolver`).
-    ``shift``: the first :math:`\sigma` (e.g. :math:`c/\Delta\tau` of the damped step
-    the state comes from). Does not raise for non-convergence: the result says."""
+    - Update: :math:`(K_T + \sigma D)\,\Delta x = -r` on the free dofs, with
+      ``damping`` D (the lumped mass as a vector, or a matrix such as
+      :math:`M^* + \ell^2 G`): a damped step of pseudo time :math:`c/\sigma`. Dofs D
+      does not weigh (rotations) get their tangent's diagonal, scaled to D's
+      (Marquardt's scaling), so that a large shift shortens every component.
+    - Shift :math:`\sigma \ge 0` (a trust region): raised tenfold while
+      :math:`K_T + \sigma D` has negative pivots, fourfold while the update lowers
+      :math:`\Pi` by less than a hundredth of the quadratic model's
+      :math:`-r\cdot\Delta x - \tfrac12\Delta x^T K_T\Delta x` (:math:`\rho` < 0.01);
+      quartered after an update with :math:`\rho > 0.75`, and 0 once negligible
+      (1e-12 of the diagonals' ratio): near a stable minimum the iteration is plain
+      Newton, quadratically convergent. Where :math:`\Pi` cannot tell two states
+      apart (round-off), the residual decides, and Newton's own step is tried first.
+    - After a shifted update with :math:`\rho > 0.75` the step is doubled along the
+      same direction while :math:`\Pi` falls (energies only, no factorisation): on
+      the nearly slack corner of Fig. 14 (LM1, 0.06 N) the first increment took 491
+      updates instead of 733, the next ones 17 and 13 instead of 142 and 71.
+    - Converged when the residual meets ``rtol`` times the force scale (or ``atol``),
+      or stalls below ``floor_rtol`` (as :func:`newton`), and the undamped tangent is
+      positive definite. A state that meets the tolerance on a saddle moves along its
+      most unstable mode, :math:`K\phi = \mu D\phi` with the least :math:`\mu < 0`,
+      to the lowest :math:`\Pi` on that line, and the iteration goes on.
+
+    Needs ``system.energy`` and a solver that reports the inertia (a
+    :class:`LinearSolver` or a solver name). ``shift``: the first :math:`\sigma`
+    (e.g. :math:`c/\Delta\tau` of the damped step the state comes from).
+    ``progress(update, sigma, residual, potential)``, if given, is called after every
+    update (the residual relative to the force scale). Does not raise for
+    non-convergence: the result says why."""
     if system.energy is None:
         raise ValueError("trust_region_newton needs system.energy (it minimises the potential)")
     if not (np.isfinite(shift) and shift >= 0):
@@ -886,6 +895,8 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
                 except FloatingPointError:
                     pass
         x, (f, K, r, potential) = trial, after
+        if progress is not None:
+            progress(len(residuals), sigma, float(np.linalg.norm(r[free])) / scale, potential)
         if rho > 0.75 or roundoff:
             sigma = 0.25 * sigma if sigma > 4 * negligible else 0.0
         elif rho < 0.25:
@@ -1587,7 +1598,8 @@ class _Run:
         t0 = time.perf_counter()
         if self.state.trust_region:
             res = trust_region_newton(self.system, self.state.x, lam, damping=self.damping,
-                                      rtol=self.settings["rtol"], solve=self.solve)
+                                      rtol=self.settings["rtol"], solve=self.solve,
+                                      progress=self._trust_region_progress(lam))
         else:
             res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                          max_iter=self.settings["max_iter"], solve=self.solve,
@@ -1872,7 +1884,8 @@ class _Run:
         if self._can_minimise():
             t0 = time.perf_counter()
             res = trust_region_newton(self.system, state.x, lam, damping=self.damping,
-                                      shift=c / dtau, rtol=self.settings["rtol"], solve=self.solve)
+                                      shift=c / dtau, rtol=self.settings["rtol"], solve=self.solve,
+                                      progress=self._trust_region_progress(lam))
             energies = (_energies(self.system, state, res.x, res.internal_force, lam, None)
                         if res.converged else (np.nan,) * 3)
             self.record(lam, 0.0, res, 0.0, time.perf_counter() - t0, res.converged, "static",
@@ -1893,6 +1906,20 @@ class _Run:
         self.fail(f"could not release the damping at load factor {lam:.6g}: plain Newton from "
                   "the stabilised state failed even after a gradual release; there may be no "
                   "static equilibrium near it (the error carries the damped state)")
+
+    def _trust_region_progress(self, lam, every: int = 50):
+        """With a progress table, a line every ``every`` updates of a long trust-region
+        solve (one table row covers the whole solve)."""
+        if self.progress is None:
+            return None
+        t0 = time.perf_counter()
+
+        def report(update, sigma, residual, potential):
+            if update % every == 0:
+                print(f"      trust region at load factor {lam:.5g}: update {update}, shift "
+                      f"{sigma:.2e}, residual {residual:.1e} of the force scale, potential "
+                      f"{potential:.8e}, {time.perf_counter() - t0:.0f} s", flush=True)
+        return report
 
     def _can_minimise(self) -> bool:
         """Whether the trust-region fallback may run: asked for, with the energy and a

@@ -547,12 +547,16 @@ def test_trust_region_newton_finds_the_buckled_column_from_the_unstable_straight
     assert np.linalg.eigvalsh(system.internal(straight)[1].toarray())[0] < 0
     plain = newton(system, straight, rtol=1e-10)
     assert plain.converged and abs(column.angle_and_length(plain.x)[0]) < 0.01
-    res = trust_region_newton(system, straight, damping=system.mass, rtol=1e-10)
+    seen = []
+    res = trust_region_newton(system, straight, damping=system.mass, rtol=1e-10,
+                              progress=lambda *update: seen.append(update))
     phi, length = column.angle_and_length(res.x)
     assert res.converged and res.negative_pivots == 0
     assert phi == pytest.approx(0.5, abs=1e-8)
     assert length == pytest.approx(column.length_at(0.5, P), rel=1e-12)
     assert potential(system, res.x) < potential(system, plain.x)
+    assert [u[0] for u in seen] == list(range(1, len(res.residuals)))     # every update
+    assert seen[-1][2] <= 1e-10 and seen[-1][3] == pytest.approx(potential(system, res.x))
     assert res.factorisations > len(res.residuals)          # shifts were needed
 
 
