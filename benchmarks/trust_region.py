@@ -7,12 +7,11 @@ load path: seconds, Newton updates and factorisations, and the answer, for
   ``Stabilisation()``), ``trust_region_newton`` from the flat plate at the full
   shortening (no path), and ``Stabilisation(trust_region="always")`` (static
   trust-region increments); the answer W/t at the centre;
-* **corner**: the local model (GM1 x LM``--density``, the 175 mm patch at corner 3) of
-  the reduced loads of Figs. 13-14, where the damped increments crawl or fail:
-  ``trust_region="always"`` only; the answer the interior max |w|.
+The corner-loaded membrane's reduced loads (Figs. 13-14, ``trust_region="always"``)
+record their own times, updates and factorisations in ``figures/fig13_14.json``.
 
     nice -n 10 /work/venv-fast/bin/python benchmarks/trust_region.py [--sizes 3 4 5]
-        [--density 1] [--solver auto]
+        [--solver auto]
 
 Prints a table and writes benchmarks/results/trust_region.json (with the load average
 of the machine at the start of each run: the timings are only comparable when it is
@@ -81,43 +80,15 @@ def plate_rows(refinements: int, solver: str) -> list[dict]:
     return rows
 
 
-def corner_rows(density: int, solver: str) -> list[dict]:
-    figure = load_module("_fig13_14", ROOT / "figures" / "fig13_14_load_levels.py")
-    from skwrinkle.globallocal import local_model, solve_local
-    from skwrinkle.problems.corner import solve_global
-
-    rows = []
-    for t in (10, 2):
-        for case in figure.cases(t, density):
-            if not figure.reduced(case):
-                continue
-            model = local_model(solve_global(case.problem, max_iter=30), case.options)
-            linear = LinearSolver(solver)
-            result, seconds, load = timed(lambda: solve_local(
-                model, solve=linear, stabilisation=Stabilisation(trust_region="always")))
-            w = result.w
-            rows.append({"problem": "corner", "size": density, "thickness_um": t,
-                         "label": case.label, "unknowns": int(model.parts.ndofs),
-                         "route": "trust-region increments", "seconds": seconds,
-                         "load_average": load, "increments": len(result.path.table),
-                         "updates": int(result.path.newton_iterations),
-                         "factorisations": int(linear.stats.factorizations),
-                         "converged": bool(result.path.stable),
-                         "answer": {"max_abs_w_um": float(np.abs(w).max() * 1e3)}})
-    return rows
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 4, 5],
                         help="plate mesh refinements (default 3 4 5)")
-    parser.add_argument("--density", type=int, default=1, help="corner local mesh density")
     parser.add_argument("--solver", default="auto", help="linear solver (auto, scipy, pardiso)")
     args = parser.parse_args(argv)
     rows = []
     for refinements in args.sizes:
         rows += plate_rows(refinements, args.solver)
-    rows += corner_rows(args.density, args.solver)
     print(f"{'problem':>8} {'size':>4} {'unknowns':>8} {'route':>24} {'seconds':>8} "
           f"{'updates':>7} {'factor.':>7} {'load':>5}  answer")
     for r in rows:
