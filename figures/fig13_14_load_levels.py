@@ -1,4 +1,4 @@
-"""Figs. 13-14: the effect of the load level on the wrinkles at corner 3: t = 10 um at
+r"""Figs. 13-14: the effect of the load level on the wrinkles at corner 3: t = 10 um at
 (T1, T2) = (22.5, 3) and (22.5, 30) N (Fig. 13), t = 2 um at (4.5, 0.06), (4.5, 0.6)
 and (4.5, 6) N (Fig. 14; the caption is partly lost, see figures/README.md for why
 these three), GM1 x LM at one density.
@@ -72,7 +72,7 @@ def solve(cases, args) -> list:
 
 
 def excess_length(problem, wavelength_mm: float) -> dict:
-    """What the global membrane leaves to the wrinkles in the corner patch: area
+    r"""What the global membrane leaves to the wrinkles in the corner patch: area
     fractions of the states, the excess strain (mean over the wrinkled points, and its
     largest) and the amplitudes :math:`(\lambda/\pi)\sqrt{\varepsilon_w}` they imply
     for waves of the given length."""
