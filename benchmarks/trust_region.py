@@ -20,7 +20,6 @@ low).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import sys
 import time
@@ -32,16 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "results"
 sys.path.insert(0, str(ROOT))
 
-from skwrinkle.io import save_json  # noqa: E402
+from skwrinkle.io import load_script, save_json  # noqa: E402
 from skwrinkle.solvers import LinearSolver, Stabilisation, load_stepping, trust_region_newton  # noqa: E402
-
-
-def load_module(name: str, path: Path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def timed(run):
@@ -52,7 +43,7 @@ def timed(run):
 
 
 def plate_rows(refinements: int, solver: str) -> list[dict]:
-    tests = load_module("test_postbuckling", ROOT / "tests" / "test_postbuckling.py")
+    tests = load_script(ROOT / "tests" / "test_postbuckling.py", "test_postbuckling")
     plate = tests.random_plate(refinements=refinements)
     system = plate.system
     rows = []

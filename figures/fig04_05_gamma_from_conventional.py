@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import importlib.util
-import sys
 import time
 from pathlib import Path
 
@@ -31,11 +29,7 @@ from skwrinkle.problems.corner import solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
 
 HERE = Path(__file__).parent
-_spec = importlib.util.spec_from_file_location(
-    "_fig04_05", HERE / "fig04_05_global_local_vs_conventional.py")
-pairs = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = pairs
-_spec.loader.exec_module(pairs)
+pairs = io.load_script(HERE / "fig04_05_global_local_vs_conventional.py", "_fig04_05")
 
 
 def gamma_from_conventional(model, conventional: dict):

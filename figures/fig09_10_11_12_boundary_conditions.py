@@ -13,8 +13,6 @@ fig12_lbc_profiles_2um.png and fig09_12.json next to this script.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -23,14 +21,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skwrinkle import plotting, studies  # noqa: E402
+from skwrinkle import io, plotting, studies  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 
 HERE = Path(__file__).parent
-_spec = importlib.util.spec_from_file_location("_fig06_07", HERE / "fig06_07_mesh_convergence.py")
-common = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = common          # so that worker processes find its functions
-_spec.loader.exec_module(common)
+common = io.load_script(HERE / "fig06_07_mesh_convergence.py", "_fig06_07")
 FIGURE = {10: (9, 11), 2: (10, 12)}
 
 

@@ -27,8 +27,6 @@ fig14_load_levels_2um.png and fig13_14.json next to this script.
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -36,16 +34,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from skwrinkle import plotting  # noqa: E402
+from skwrinkle import io, plotting  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 from skwrinkle.meshes import DEFAULT_PATCH_SIZE  # noqa: E402
 from skwrinkle.studies import Case  # noqa: E402
 
 HERE = Path(__file__).parent
-_spec = importlib.util.spec_from_file_location("_fig06_07", HERE / "fig06_07_mesh_convergence.py")
-common = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = common          # so that worker processes find its functions
-_spec.loader.exec_module(common)
+common = io.load_script(HERE / "fig06_07_mesh_convergence.py", "_fig06_07")
 
 LOADS = {10: [(22.5, 3.0), (22.5, 30.0)],
          2: [(4.5, 0.06), (4.5, 0.6), (4.5, 6.0)]}

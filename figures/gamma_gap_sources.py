@@ -29,8 +29,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import importlib.util
-import sys
 import time
 from pathlib import Path
 
@@ -46,11 +44,7 @@ from skwrinkle.problems.corner import CornerMembrane, solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver
 
 HERE = Path(__file__).parent
-_spec = importlib.util.spec_from_file_location(
-    "_fig04_05", HERE / "fig04_05_global_local_vs_conventional.py")
-pairs = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = pairs
-_spec.loader.exec_module(pairs)
+pairs = io.load_script(HERE / "fig04_05_global_local_vs_conventional.py", "_fig04_05")
 
 #: the small membrane of tests/test_globallocal.py (20 um, 100 mm)
 SMALL = CornerMembrane.small_wrinkling()

@@ -7,9 +7,11 @@ run never leaves a half-written result behind.
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import json
 import os
 import platform
+import sys
 import tempfile
 from pathlib import Path
 
@@ -68,6 +70,16 @@ def save_json(path, data: dict) -> Path:
     with atomic_write(path) as tmp:
         tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n")
     return Path(path)
+
+
+def load_script(path, name: str):
+    """A Python file outside any package (a figure script, a test module) as the module
+    ``name``, registered in ``sys.modules`` so that worker processes find its functions."""
+    spec = importlib.util.spec_from_file_location(name, Path(path))
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 def _cell_type(mesh):

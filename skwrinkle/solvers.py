@@ -545,6 +545,11 @@ class NewtonResult:
 _STALL = 3
 
 
+def _floor_note(norm: float, scale: float, rtol: float) -> str:
+    return (f"converged where the residual stopped falling ({norm / scale:.1e} of the force "
+            f"scale, rtol {rtol:g})")
+
+
 def _force_scale(system: System, r: np.ndarray, lam: float) -> float:
     """The forces a residual r = f_int - lam f_ext is measured against: the applied
     load and the support reactions."""
@@ -625,8 +630,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
                      and min(residuals[-_STALL:]) > 0.5 * residuals[-_STALL - 1])
         if met or stagnated:
             negative = getattr(solve, "inertia", None) if len(residuals) > 1 else None
-            reason = (f"converged where the residual stopped falling ({norm / scale:.1e} of "
-                      f"the force scale, rtol {rtol:g})" if stagnated else "")
+            reason = _floor_note(norm, scale, rtol) if stagnated else ""
             return NewtonResult(x, True, residuals, reason, internal_force=f,
                                 negative_pivots=negative, stalled=_STALL if stagnated else 0,
                                 line_searches=searches)
@@ -830,12 +834,11 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
             _, negative = factorize(K)
             factorisations += 1
             if negative == 0:
-                reason = (f"converged where the residual stopped falling ({norm / scale:.1e} "
-                          f"of the force scale, rtol {rtol:g})" if stagnated else "")
+                reason = _floor_note(norm, scale, rtol) if stagnated else ""
                 return NewtonResult(x, True, residuals, reason, internal_force=f,
                                     negative_pivots=0, stalled=_STALL if stagnated else 0,
                                     factorisations=factorisations)
-            escaped, factorisations = _leave_saddle(K, D, x, free, potential_of, factorize,
+            escaped, factorisations = _leave_saddle(K, D, x, free, potential_of, solver,
                                                     max(sigma, negligible), factorisations)
             if escaped is None:
                 return NewtonResult(x, False, residuals, "an equilibrium, but not a stable one: "
@@ -873,9 +876,8 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
             sigma = max(4 * sigma, negligible)
         else:
             if norm <= floor_rtol * scale and factorize(K)[1] == 0:
-                return NewtonResult(x, True, residuals, f"converged where the residual stopped "
-                                    f"falling ({norm / scale:.1e} of the force scale, rtol "
-                                    f"{rtol:g})", internal_force=f, negative_pivots=0,
+                return NewtonResult(x, True, residuals, _floor_note(norm, scale, rtol),
+                                    internal_force=f, negative_pivots=0,
                                     stalled=_STALL, factorisations=factorisations + 1)
             return NewtonResult(x, False, residuals, f"no shift up to {sigma:.1e} gave an update "
                                 f"that lowers the potential (residual {norm / scale:.1e} of the "
@@ -905,19 +907,31 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
                         factorisations=factorisations)
 
 
-def _leave_saddle(K, D, x, free, potential, factorize, shift, factorisations):
+def _definite_shift(K, D, solver, shift: float, grow: float, tries: int):
+    r"""The first :math:`s = shift\cdot grow^j`, j < ``tries``, with :math:`K + sD`
+    positive definite: (s, K + sD, its factors, factorisations made); s is None if
+    none is (or the solver cannot tell)."""
+    for j in range(tries):
+        A = (K + shift * D).tocsr()
+        try:
+            factors = solver.factorize(A)
+        except np.linalg.LinAlgError:
+            factors = None
+        if factors is not None and factors.negative_pivots == 0:
+            return shift, A, factors, j + 1
+        shift *= grow
+    return None, None, None, tries
+
+
+def _leave_saddle(K, D, x, free, potential, solver, shift, factorisations):
     """From an unstable equilibrium x, the state of least potential along its most
     unstable mode (None if neither side lowers it), and the factorisations counted."""
-    for _ in range(60):
-        factors, negative = factorize(K + shift * D)
-        factorisations += 1
-        if negative == 0:
-            break
-        shift *= 10
-    else:
+    shift, A, factors, made = _definite_shift(K, D, solver, shift, 10.0, 60)
+    factorisations += made
+    if shift is None:
         return None, factorisations
     try:
-        mu, modes = _lowest_modes(K + shift * D, D, factors, shift, 1)
+        mu, modes = _lowest_modes(A, D, factors, shift, 1)
     except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError, ValueError):
         return None, factorisations
     phi = np.zeros(x.size)
@@ -1590,16 +1604,17 @@ class _Run:
         self.save()
         raise NonConvergenceError(message, self.state.x, self.state.lam, self.state.rows)
 
-    def attempt(self, lam, c, dtau, min_iter=0):
+    def attempt(self, lam, c, dtau, min_iter=0, shift=None):
         """Newton from the state to load factor lam with damping c over pseudo time dtau
-        (at least ``min_iter`` updates)."""
+        (at least ``min_iter`` updates); trust_region_newton (undamped, from the first
+        shift ``shift``) when the loading goes on that way or a shift is given."""
         viscosity = None if c == 0 else (c / dtau) * self.damping
         options = self.stabilisation
         t0 = time.perf_counter()
-        if self.state.trust_region:
+        if self.state.trust_region or shift is not None:
             res = trust_region_newton(self.system, self.state.x, lam, damping=self.damping,
-                                      rtol=self.settings["rtol"], solve=self.solve,
-                                      progress=self._trust_region_progress(lam))
+                                      shift=shift or 0.0, rtol=self.settings["rtol"],
+                                      solve=self.solve, progress=self._trust_region_progress(lam))
         else:
             res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                          max_iter=self.settings["max_iter"], solve=self.solve,
@@ -1801,15 +1816,10 @@ class _Run:
         D = (sp.csr_matrix(self.damping) if sp.issparse(self.damping)
              else sp.diags(np.asarray(self.damping, dtype=float))).tocsr()[free][:, free]
         solver = self.solve if isinstance(self.solve, LinearSolver) else LinearSolver("auto")
-        shift = c / dtau
-        for _ in range(30):
-            A = (K + shift * D).tocsr()
-            factors = solver.factorize(A)
-            if factors.negative_pivots == 0:
-                break
-            shift *= 2.0
-        else:
-            return self._no_push(lam, c, t0, f"K + sD stayed indefinite up to s = {shift:.3g}")
+        shift, A, factors, _ = _definite_shift(K, D, solver, c / dtau, 2.0, 30)
+        if shift is None:
+            return self._no_push(lam, c, t0, f"K + sD stayed indefinite up to s = "
+                                             f"{c / dtau * 2.0**29:.3g}")
         try:
             mu, modes = _lowest_modes(A, D, factors, shift, stab.negative_curvature_modes)
         except (np.linalg.LinAlgError, spla.ArpackNoConvergence, spla.ArpackError,
@@ -1881,19 +1891,8 @@ class _Run:
             self.accept(res, lam, c, energies)
         if self._static(lam, dtau, "static"):
             return
-        if self._can_minimise():
-            t0 = time.perf_counter()
-            res = trust_region_newton(self.system, state.x, lam, damping=self.damping,
-                                      shift=c / dtau, rtol=self.settings["rtol"], solve=self.solve,
-                                      progress=self._trust_region_progress(lam))
-            energies = (_energies(self.system, state, res.x, res.internal_force, lam, None)
-                        if res.converged else (np.nan,) * 3)
-            self.record(lam, 0.0, res, 0.0, time.perf_counter() - t0, res.converged, "static",
-                        energies)
-            if res.converged:
-                self.accept(res, lam, 0.0, energies)
-                state.damping = 0.0
-                return
+        if self._can_minimise() and self._static(lam, dtau, "static", shift=c / dtau):
+            return
         for _ in range(stab.max_settle_steps):
             c, dtau = 0.5 * c, 2.0 * dtau
             res, energies, seconds = self.attempt(lam, c, dtau)
@@ -1928,9 +1927,10 @@ class _Run:
         return (stab is not None and stab.trust_region != "off" and self.system.energy is not None
                 and isinstance(self.solve, LinearSolver) and not self.state.trust_region)
 
-    def _static(self, lam, dtau, note) -> bool:
-        """Plain Newton from the state; accept it (c = 0) if it converges."""
-        res, energies, seconds = self.attempt(lam, 0.0, dtau)
+    def _static(self, lam, dtau, note, shift=None) -> bool:
+        """Plain Newton from the state (with a ``shift``: trust_region_newton from it);
+        accept it (c = 0) if it converges."""
+        res, energies, seconds = self.attempt(lam, 0.0, dtau, shift=shift)
         self.record(lam, 0.0, res, 0.0, seconds, res.converged, note, energies)
         if res.converged:
             self.accept(res, lam, 0.0, energies)

@@ -293,10 +293,11 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
 def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate(imperfect):
     """No load path at all: from the flat, imperfect plate at 2.5 times the critical
     shortening (the tangent indefinite there), the trust region reaches the state the
-    stabilised load stepping ends in, or its mirror image on the other side (the
-    imperfection makes the two differ by about 2e-5 of the height). (It first converges on
-    the nearly flat equilibrium of the imperfect plate, a saddle, and leaves it along
-    its most unstable mode.)"""
+    stabilised load stepping ends in, or the plate's equilibrium on the other side: the
+    one plain Newton finds from the mirror image (w and slopes negated) of the stepped
+    state; the imperfection puts the two sides about 2e-5 of the height apart. (It
+    first converges on the nearly flat equilibrium of the imperfect plate, a saddle,
+    and leaves it along its most unstable mode.)"""
     plate, stepped = imperfect
     system = plate.system
     flat = np.zeros(system.ndofs)
@@ -310,6 +311,17 @@ def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate
     assert res.converged and res.negative_pivots == 0
     assert relative_difference(plate, stepped.x, res.x) < 1e-4      # either side: 2e-5 apart
     assert abs(plate.mean_stress(res.x) / plate.mean_stress(stepped.x) - 1) < 1e-6
+    same_side = plate.centre_deflection(res.x) * plate.centre_deflection(stepped.x) > 0
+    if same_side:
+        reference = stepped.x
+    else:
+        flip = np.ones(plate.model.ndofs)
+        flip[plate.model.dofs.bending] = -1.0
+        mirrored = np.sign(plate.tied.T.T @ flip) * stepped.x
+        other = newton(system, mirrored, rtol=1e-10, solve=LinearSolver("scipy"))
+        assert other.converged
+        reference = other.x
+    assert relative_difference(plate, reference, res.x) < 1e-7      # measured 2.9e-9
 
 
 # ---------------------------------------------------------------------------- the flat trap
