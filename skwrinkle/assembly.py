@@ -1,10 +1,21 @@
-"""Fast vectorised assembly of element arrays into sparse matrices and vectors.
+r"""Fast vectorised assembly of element arrays into sparse matrices and vectors, the
+coupling of parts on one dof vector, and lumped masses.
 
 scikit-fem's ``BilinearForm`` calls the form once per pair of local basis functions.
 For the hot Newton loops skwrinkle builds the element matrices ``Ke (nelems, nloc,
 nloc)`` itself with numpy and scatters them with a precomputed pattern: the CSR
 structure and the position of every element entry in it are found once per mesh, so
 each later assembly is a single ``np.bincount``.
+
+The lumped unit-density mass :math:`M^*` of the stabilised solves
+(:attr:`skwrinkle.solvers.System.mass`) is lumped element by element after Hinton,
+Rock and Zienkiewicz (HRZ): row sums fail for quadratic elements (vertex masses
+vanish), the HRZ diagonal
+
+.. math::  M^*_{ii} = \sum_e t\,|e|\, \frac{\int_e \phi_i^2}{\sum_{j \in e,\,
+           \mathrm{comp}(j)=\mathrm{comp}(i)} \int_e \phi_j^2}
+
+does not, and for P1 and Q1 it is the usual share of the element area per vertex.
 """
 from __future__ import annotations
 
@@ -101,3 +112,63 @@ def _padded(K: sp.csr_matrix, n: int) -> sp.csr_matrix:
         return K
     indptr = np.concatenate([K.indptr, np.full(n - m, K.indptr[-1], dtype=K.indptr.dtype)])
     return sp.csr_matrix((K.data, K.indices, indptr), shape=(n, n))
+
+
+def lumped_mass(basis, translations=None, *, thickness: float = 1.0,
+                ndofs: int | None = None) -> np.ndarray:
+    r"""Lumped unit-density mass :math:`M^*_{ii}` (density 1, times ``thickness``) for
+    the translational dofs, for :attr:`skwrinkle.solvers.System.mass`: the HRZ
+    diagonal of the module docstring.
+
+    ``translations=None``: every dof of ``basis`` is a displacement component whose
+    scikit-fem value is the displacement (P1, P2, Q1 Lagrange, scalar or
+    ``ElementVector``). Otherwise ``translations`` is a list of global dof-index arrays,
+    one per displacement component (e.g. ``[dofs.u, dofs.v, dofs.w]`` of a P1 x DKT
+    shell), each ordered like a scalar Lagrange basis on ``basis.mesh``: the vertices
+    (P1/Q1), or the vertices then the facets (P2); the other dofs (slopes, rotations)
+    get no mass. ``ndofs`` (default ``basis.N``) leaves room for appended unknowns."""
+    from skfem import Basis, ElementQuad2, ElementTriP2, MeshTri1
+
+    if not thickness > 0:
+        raise ValueError(f"thickness must be > 0, got {thickness}")
+    ndofs = basis.N if ndofs is None else int(ndofs)
+    if ndofs < basis.N:
+        raise ValueError(f"ndofs must be >= basis.N = {basis.N}, got {ndofs}")
+    mass = np.zeros(ndofs)
+    if translations is None:
+        mass[:basis.N] = hrz_lumped_mass(basis) * thickness
+        return mass
+    mesh = basis.mesh
+    quadratic = ElementTriP2 if isinstance(mesh, MeshTri1) else ElementQuad2
+    scalar = {}
+    for k, dofs in enumerate(translations):
+        dofs = np.asarray(dofs, dtype=np.int64)
+        if dofs.size not in scalar:
+            for element in (type(mesh).elem, quadratic):
+                candidate = Basis(mesh, element(), intorder=4)
+                scalar[candidate.N] = candidate
+            if dofs.size not in scalar:
+                raise ValueError(
+                    f"translations[{k}] has {dofs.size} dofs: give one per vertex "
+                    f"({mesh.nvertices}) or per vertex and facet (P2: "
+                    f"{mesh.nvertices + mesh.nfacets})")
+        if dofs.size and (dofs.min() < 0 or dofs.max() >= ndofs):
+            raise ValueError(f"translations[{k}] holds dofs outside [0, {ndofs})")
+        mass[dofs] += hrz_lumped_mass(scalar[dofs.size]) * thickness
+    return mass
+
+
+def hrz_lumped_mass(basis) -> np.ndarray:
+    """HRZ-lumped mass (density 1, thickness 1) of a Lagrange basis, per dof of
+    ``basis`` (scalar or ``ElementVector``; the components are lumped apart)."""
+    values = np.array([np.array(basis.basis[i][0]) for i in range(basis.Nbfun)])
+    if values.ndim == 3:                                        # scalar: (nloc, nel, nqp)
+        values = values[:, None]
+    squared = np.einsum("iceq,iceq,eq->ie", values, values, basis.dx)   # (nloc, nel)
+    component = np.abs(values).sum(axis=(2, 3)).argmax(axis=1)   # (nloc,)
+    area = basis.dx.sum(axis=1)                                  # (nel,)
+    lumped = np.zeros_like(squared)
+    for c in np.unique(component):
+        rows = component == c
+        lumped[rows] = squared[rows] * area / squared[rows].sum(axis=0)
+    return np.bincount(basis.element_dofs.ravel(), weights=lumped.ravel(), minlength=basis.N)

@@ -1,9 +1,12 @@
-"""The scatter and the coupling of parts: against dense sums."""
+"""The scatter and the coupling of parts: against dense sums; the HRZ lumped mass:
+against the area shares."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector,
+                   LinearForm, MeshTri)
 
-from skwrinkle.assembly import Coupled, Scatter
+from skwrinkle.assembly import Coupled, Scatter, lumped_mass
 
 
 class _Quadratic:
@@ -37,3 +40,32 @@ def test_scatter_adds_a_matrix_of_its_own_pattern_only():
     np.testing.assert_allclose(K.toarray(), (scatter.matrix(Ke1) + scatter.matrix(Ke2)).toarray())
     with pytest.raises(ValueError, match="same pattern"):
         scatter.matrix(Ke1, plus=sp.identity(4, format="csr"))
+
+
+def vertex_areas(mesh):
+    return LinearForm(lambda v, w: v).assemble(Basis(mesh, ElementTriP1()))
+
+
+def test_lumped_mass_of_lagrange_bases_is_the_area_per_component():
+    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
+    p1 = Basis(mesh, ElementVector(ElementTriP1()))
+    mass = lumped_mass(p1, thickness=0.01)
+    for row in p1.nodal_dofs:
+        assert np.allclose(mass[row], 0.01 * vertex_areas(mesh))
+    p2 = Basis(mesh, ElementVector(ElementTriP2()))
+    mass2 = lumped_mass(p2, ndofs=p2.N + 3)
+    assert mass2.shape == (p2.N + 3,) and np.all(mass2[:p2.N] > 0) and np.all(mass2[p2.N:] == 0)
+    assert np.isclose(mass2[p2.nodal_dofs[0]].sum() + mass2[p2.facet_dofs[0]].sum(), 2.0)
+
+
+def test_lumped_mass_for_named_translations_of_a_composite_basis():
+    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
+    shell = Basis(mesh, ElementVector(ElementTriP1()) * ElementTriMorley())
+    u, v, w = shell.nodal_dofs                     # Morley: w at vertices, slopes on facets
+    mass = lumped_mass(shell, [u, v, w])
+    assert np.allclose(mass[w], vertex_areas(mesh)) and np.allclose(mass[u], mass[w])
+    assert np.all(mass[shell.facet_dofs.ravel()] == 0) and np.isclose(mass.sum(), 3 * 2.0)
+    with pytest.raises(ValueError, match="translations\\[0\\] has 4 dofs"):
+        lumped_mass(shell, [u[:4]])
+    with pytest.raises(ValueError, match="thickness"):
+        lumped_mass(shell, [u], thickness=-1.0)

@@ -1,4 +1,4 @@
-"""Solvers: the linear solver choice, lumped mass, Newton with viscosity, stabilised load
+"""Solvers: the linear solver choice, Newton with viscosity, stabilised load
 stepping on small systems with closed forms (snap-through truss, buckling column),
 stability check, reproducibility, checkpoints, errors."""
 import dataclasses
@@ -6,14 +6,11 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from skfem import (Basis, ElementTriMorley, ElementTriP1, ElementTriP2, ElementVector,
-                   LinearForm, MeshTri)
 
 from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
                                UnstableEquilibriumWarning, available_linear_solvers,
-                               least_stable_damping, linear_solver, load_stepping,
-                               lumped_mass, newton, read_checkpoint, stability,
-                               trust_region_newton)
+                               least_stable_damping, linear_solver, load_stepping, newton,
+                               read_checkpoint, stability, trust_region_newton)
 
 
 # ---------------------------------------------------------------------------- models
@@ -143,7 +140,7 @@ def test_unknown_linear_solver_is_refused_with_the_allowed_names():
 
 
 def test_symmetry_is_detected_to_the_tolerance_and_the_upper_triangle_is_triu():
-    from skwrinkle.solvers import _max_abs, _upper_triangle
+    from skwrinkle.solvers.linear import _max_abs, _upper_triangle
     A = sparse_symmetric_indefinite()
     solver = LinearSolver("scipy")
     assert solver.is_symmetric(A)
@@ -168,14 +165,14 @@ def test_scipy_symmetric_mode_solves_and_counts_negative_pivots():
     A = sparse_symmetric_indefinite()
     b = np.arange(A.shape[0], dtype=float)
     solver = LinearSolver("scipy")
-    factorization = solver.factorize(A)
-    assert factorization.symmetric
-    x = factorization.solve(b)
+    factorisation = solver.factorise(A)
+    assert factorisation.symmetric
+    x = factorisation.solve(b)
     assert np.linalg.norm(A @ x - b) < 1e-10 * np.linalg.norm(b)
     expected = int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
     assert expected > 0 and solver.inertia == expected
     stats = solver.stats
-    assert (stats.factorizations, stats.symmetric_factorizations, stats.solves) == (1, 1, 1)
+    assert (stats.factorisations, stats.symmetric_factorisations, stats.solves) == (1, 1, 1)
 
 
 def test_unsymmetric_matrix_uses_lu_and_reports_no_inertia():
@@ -185,7 +182,7 @@ def test_unsymmetric_matrix_uses_lu_and_reports_no_inertia():
     x = solver(A, b)
     assert np.linalg.norm(A @ x - b) < 1e-10 * np.linalg.norm(b)
     assert solver.name == "scipy" and solver.inertia is None
-    assert solver.stats.symmetric_factorizations == 0
+    assert solver.stats.symmetric_factorisations == 0
 
 
 def test_pardiso_symmetric_modes_reuse_the_analysis_and_report_inertia():
@@ -207,8 +204,8 @@ def test_pardiso_symmetric_modes_reuse_the_analysis_and_report_inertia():
         assert np.allclose(x, LinearSolver("scipy").solve(M, b), rtol=1e-10, atol=1e-12)
         assert solver.inertia == int(np.count_nonzero(np.linalg.eigvalsh(M.toarray()) < 0))
     assert solver.inertia > 0
-    assert (solver.stats.analyses, solver.stats.factorizations,
-            solver.stats.symmetric_factorizations) == (1, 2, 2)
+    assert (solver.stats.analyses, solver.stats.factorisations,
+            solver.stats.symmetric_factorisations) == (1, 2, 2)
     solver.solve(A + sp.eye(300, k=7) + sp.eye(300, k=-7), b)     # a new pattern: analysed again
     assert solver.stats.analyses == 2
     unsymmetric = A + sp.eye(300, k=1) * 0.5
@@ -216,41 +213,29 @@ def test_pardiso_symmetric_modes_reuse_the_analysis_and_report_inertia():
     assert solver.inertia is None
     with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
         LinearSolver("pardiso", positive_definite=True).solve(A, b)
-    stale = solver.factorize(spd)
-    solver.factorize(A)
+    stale = solver.factorise(spd)
+    solver.factorise(A)
     with pytest.raises(RuntimeError, match="replaced"):
         stale.solve(b)
 
 
-# ---------------------------------------------------------------------------- lumped mass
-
-def vertex_areas(mesh):
-    return LinearForm(lambda v, w: v).assemble(Basis(mesh, ElementTriP1()))
-
-
-def test_lumped_mass_of_lagrange_bases_is_the_area_per_component():
-    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
-    p1 = Basis(mesh, ElementVector(ElementTriP1()))
-    mass = lumped_mass(p1, thickness=0.01)
-    for row in p1.nodal_dofs:
-        assert np.allclose(mass[row], 0.01 * vertex_areas(mesh))
-    p2 = Basis(mesh, ElementVector(ElementTriP2()))
-    mass2 = lumped_mass(p2, ndofs=p2.N + 3)
-    assert mass2.shape == (p2.N + 3,) and np.all(mass2[:p2.N] > 0) and np.all(mass2[p2.N:] == 0)
-    assert np.isclose(mass2[p2.nodal_dofs[0]].sum() + mass2[p2.facet_dofs[0]].sum(), 2.0)
-
-
-def test_lumped_mass_for_named_translations_of_a_composite_basis():
-    mesh = MeshTri.init_tensor(np.linspace(0, 2, 5), np.linspace(0, 1, 4))
-    shell = Basis(mesh, ElementVector(ElementTriP1()) * ElementTriMorley())
-    u, v, w = shell.nodal_dofs                     # Morley: w at vertices, slopes on facets
-    mass = lumped_mass(shell, [u, v, w])
-    assert np.allclose(mass[w], vertex_areas(mesh)) and np.allclose(mass[u], mass[w])
-    assert np.all(mass[shell.facet_dofs.ravel()] == 0) and np.isclose(mass.sum(), 3 * 2.0)
-    with pytest.raises(ValueError, match="translations\\[0\\] has 4 dofs"):
-        lumped_mass(shell, [u[:4]])
-    with pytest.raises(ValueError, match="thickness"):
-        lumped_mass(shell, [u], thickness=-1.0)
+def test_old_spellings_still_work():
+    """The names before the package layout: American factorization, solve=, Path."""
+    import skwrinkle.solvers as solvers
+    A = sparse_symmetric_indefinite()
+    solver = LinearSolver("scipy")
+    assert solvers.Factorization is solvers.Factorisation
+    assert isinstance(solver.factorize(A), solvers.Factorisation)
+    assert solver.stats.factorizations == solver.stats.factorisations == 1
+    assert solver.stats.symmetric_factorizations == 1
+    assert solvers.Path is solvers.LoadPath
+    assert solvers.as_linear_solver(solver) is solver
+    _, _, system = column_system()
+    with pytest.warns(DeprecationWarning, match="'solve' is now called 'solver'"):
+        old = newton(system, np.zeros(2), 0.5, solve=LinearSolver("scipy"))
+    assert np.array_equal(old.x, newton(system, np.zeros(2), 0.5, solver="scipy").x)
+    with pytest.raises(TypeError, match="got both 'solver' and its old name 'solve'"):
+        load_stepping(system, solver="scipy", solve="scipy")
 
 
 # ---------------------------------------------------------------------------- inputs
@@ -299,7 +284,7 @@ def test_bad_inputs_get_errors_naming_the_parameter():
     with pytest.raises(ValueError, match="rtol must be a number > 0"):
         load_stepping(system, rtol=-1e-8)
     with pytest.raises(ValueError, match="linear solver 'mumps' is not known"):
-        load_stepping(system, solve="mumps")
+        load_stepping(system, solver="mumps")
     with pytest.raises(ValueError, match="stabilisation needs system.mass"):
         load_stepping(System(2, system.internal, system.external), stabilisation=Stabilisation())
     with pytest.raises(TypeError, match="metadata must be JSON-serialisable"):
@@ -451,10 +436,10 @@ def test_no_stable_first_increment_takes_c_from_the_one_past_the_instability(mon
     and every shorter undamped attempt fails, as at t = 2 um where the free edges buckle
     at any load: c is chosen from the converged increment (its state is not kept), the
     increment is redone damped, and the column still ends in its buckled state."""
-    from skwrinkle import solvers
+    from skwrinkle.solvers.run import Run
 
     column, P, system = column_system(phi0=1e-4, phi=0.4)
-    attempt = solvers._Run.attempt
+    attempt = Run.attempt
 
     def undamped_short_attempts_fail(self, lam, c, dtau, **options):
         res, energies, seconds = attempt(self, lam, c, dtau, **options)
@@ -462,7 +447,7 @@ def test_no_stable_first_increment_takes_c_from_the_one_past_the_instability(mon
             res, energies = dataclasses.replace(res, converged=False), (np.nan,) * 3
         return res, energies, seconds
 
-    monkeypatch.setattr(solvers._Run, "attempt", undamped_short_attempts_fail)
+    monkeypatch.setattr(Run, "attempt", undamped_short_attempts_fail)
     path = load_stepping(system, stabilisation=Stabilisation(), **dict(STEPPING, increment=1.0))
     notes = [r.note for r in path.table]
     assert notes[0] == "cut back: first increment past an instability"
@@ -602,7 +587,7 @@ def test_trust_region_newton_refuses_what_it_cannot_use():
         trust_region_newton(system, np.zeros(2), damping=np.ones(3))
     with pytest.raises(ValueError, match="not a function"):
         trust_region_newton(system, np.zeros(2), damping=system.mass,
-                            solve=lambda A, b: np.linalg.solve(A.toarray(), b))
+                            solver=lambda A, b: np.linalg.solve(A.toarray(), b))
 
 
 def test_failed_damped_loading_goes_on_by_trust_region_increments():
@@ -807,7 +792,7 @@ def test_line_search_takes_newton_to_the_root_where_full_steps_diverge():
 def test_line_search_stops_where_the_energy_is_least_along_the_update():
     """Along dx from x0 = 3 the energy of arctan is least at the root of
     s(a) = dx arctan(x0 + a dx); the step found has |s| <= 0.8 |s(0)|."""
-    from skwrinkle.solvers import _line_search
+    from skwrinkle.solvers.newton import _line_search
     x0 = np.array([3.0])
     dx = -np.arctan(x0) * (1 + x0**2)
 
@@ -828,13 +813,13 @@ def test_line_search_stops_where_the_energy_is_least_along_the_update():
 ])
 def test_stabilised_runs_pass_their_newton_options_to_every_solve(monkeypatch, option, keyword,
                                                                    value, default, bad, message):
-    import skwrinkle.solvers as solvers
+    import skwrinkle.solvers.run as run
     asked = []
 
     def recording_newton(*args, **kwargs):
         asked.append(kwargs[keyword])
         return newton(*args, **kwargs)
-    monkeypatch.setattr(solvers, "newton", recording_newton)
+    monkeypatch.setattr(run, "newton", recording_newton)
     column, P, system = column_system(phi0=1e-4, phi=0.5)
     path = load_stepping(system, stabilisation=Stabilisation(**{option: value}), **STEPPING)
     phi, _ = column.angle_and_length(path.x)

@@ -1,0 +1,107 @@
+r"""A discretised nonlinear static problem, and the damping matrices stabilised solves use.
+
+A :class:`System` asks for x with
+
+.. math::  r(x, \lambda) = f_{int}(x) - \lambda f_{ext} = 0 \ \text{on the free dofs},
+           \qquad x_D = \lambda\, \bar x_D \ \text{on the fixed dofs},
+
+at a load factor :math:`\lambda`. A damping D (viscous forces of stabilised steps,
+the metric of a trust region) is given either as one value per dof, a lumped diagonal
+such as the unit-density mass :math:`M^*`, or as a sparse symmetric matrix such as
+:math:`M^* + \ell^2 G`; :func:`free_damping` turns either into a matrix on the free dofs.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+
+@dataclass
+class System:
+    r"""A nonlinear static problem f_int(x) = lam * external with x[fixed] = lam * prescribed.
+
+    ``internal(x)`` returns (f_int, K_T). ``prescribed`` holds the values of the fixed
+    dofs at lam = 1 (zeros if omitted). Optional, for stabilised runs and energy reports:
+    ``mass``, the lumped unit-density mass :math:`M^*_{ii}` per dof (zero on rotations
+    and other non-translational unknowns; see :func:`skwrinkle.assembly.lumped_mass`),
+    and ``energy(x)``, the strain energy (without it the strain energy is the
+    trapezoidal work of the internal forces along the path). ``gradient``: a symmetric
+    positive semi-definite matrix G (e.g. :math:`t\int\nabla w\cdot\nabla\hat w\,dA` of
+    the deflections, :meth:`skwrinkle.shell.ShellModel.deflection_gradient`) for a
+    damping :math:`M^* + \ell^2 G` that weighs short waves more
+    (``Stabilisation.gradient_length`` :math:`\ell`)."""
+
+    ndofs: int
+    internal: Callable[[np.ndarray], tuple[np.ndarray, sp.spmatrix]]
+    external: np.ndarray
+    fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    prescribed: np.ndarray | None = None
+    mass: np.ndarray | None = None
+    energy: Callable[[np.ndarray], float] | None = None
+    gradient: sp.spmatrix | None = None
+
+    def __post_init__(self):
+        self.external = np.asarray(self.external, dtype=float)
+        fixed = np.asarray(self.fixed, dtype=np.int64).ravel()
+        if self.external.shape != (self.ndofs,):
+            raise ValueError(f"external must have shape ({self.ndofs},), got {self.external.shape}")
+        prescribed = (np.zeros(fixed.size) if self.prescribed is None
+                      else np.asarray(self.prescribed, dtype=float).ravel())
+        if prescribed.shape != fixed.shape:
+            raise ValueError("prescribed must give one value per fixed dof "
+                             f"({fixed.size}), got shape {prescribed.shape}")
+        self.fixed, first = np.unique(fixed, return_index=True)   # sorted, with their values
+        self.prescribed = prescribed[first]
+        if self.fixed.size < fixed.size:
+            repeated = np.searchsorted(self.fixed, fixed)
+            if np.any(prescribed != self.prescribed[repeated]):
+                raise ValueError("a fixed dof is listed twice with different prescribed values")
+        if self.fixed.size and (self.fixed[0] < 0 or self.fixed[-1] >= self.ndofs):
+            raise ValueError(f"fixed dofs must lie in [0, {self.ndofs})")
+        if self.mass is not None:
+            self.mass = np.asarray(self.mass, dtype=float)
+            if self.mass.shape != (self.ndofs,):
+                raise ValueError(f"mass must be the lumped diagonal, shape ({self.ndofs},), "
+                                 f"got {self.mass.shape}")
+            if not np.all(np.isfinite(self.mass)) or np.any(self.mass < 0):
+                raise ValueError("mass must be finite and >= 0 at every dof")
+        if self.gradient is not None:
+            self.gradient = sp.csr_matrix(self.gradient, dtype=float)
+            if self.gradient.shape != (self.ndofs, self.ndofs):
+                raise ValueError(f"gradient must be a ({self.ndofs}, {self.ndofs}) matrix, "
+                                 f"got {self.gradient.shape}")
+            if abs(self.gradient - self.gradient.T).max() > 1e-12 * abs(self.gradient).max():
+                raise ValueError("gradient must be symmetric")
+        if self.energy is not None and not callable(self.energy):
+            raise TypeError(f"energy must be a function energy(x) -> float, got "
+                            f"{type(self.energy).__name__}")
+        self.free = np.setdiff1d(np.arange(self.ndofs), self.fixed)
+
+    def reactions(self, x: np.ndarray, lam: float = 1.0) -> np.ndarray:
+        """Support reactions f_int - lam f_ext at the fixed dofs."""
+        f, _ = self.internal(x)
+        return (f - lam * self.external)[self.fixed]
+
+    def residual_norm(self, x: np.ndarray, lam: float = 1.0) -> float:
+        """Norm of the out-of-balance force f_int - lam f_ext on the free dofs."""
+        f, _ = self.internal(x)
+        return float(np.linalg.norm((f - lam * self.external)[self.free]))
+
+
+def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:
+    """A damping on the dofs of ``system`` (one value per dof, or a sparse matrix) as a
+    CSR matrix on its free dofs; ``name`` is the argument named in the error."""
+    D = (sp.csr_matrix(damping, dtype=float) if sp.issparse(damping)
+         else sp.diags(np.asarray(damping, dtype=float)).tocsr())
+    if D.shape != (system.ndofs, system.ndofs):
+        raise ValueError(f"{name} must be a vector of {system.ndofs} values or a "
+                         f"({system.ndofs}, {system.ndofs}) matrix, got shape {D.shape}")
+    return D[system.free][:, system.free]
+
+
+def quadratic_form(D, v) -> float:
+    """:math:`v^T D v` for a damping D given as a diagonal (a vector) or a sparse matrix."""
+    return float(v @ (D @ v)) if sp.issparse(D) else float(D @ v**2)
