@@ -3,9 +3,10 @@
 condensation to the free dofs and the sparse direct solve; with the model set-up time,
 the linear solver used and the peak memory.
 
-The problem is a local-model-like one: a 500 x 500 mm sheet (t = 10 um, E = 3500 MPa)
-sheared by its top edge (u, v prescribed, w = 0 on the boundary), with a seeded random
-imperfection of 1e-4 t; the second Newton iteration is timed. Each size runs in its own
+The problem is a local-model-like one, :func:`skwrinkle.problems.plate.sheared_sheet`: a
+500 x 500 mm sheet (t = 10 um, E = 3500 MPa) sheared by its top edge (u, v prescribed,
+w = 0 on the boundary), with a seeded random imperfection of 1e-4 t; the second Newton
+iteration is timed. Each size runs in its own
 process, so the peak resident memory (``ru_maxrss``) belongs to that size alone.
 
     python benchmarks/shell.py [--max-dofs 500000] [--in-plane P1 P2] [--solver auto]
@@ -27,44 +28,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from skfem import MeshTri
-
-from skwrinkle.io import provenance, save_json
-from skwrinkle.materials import Elastic
 from skwrinkle import shell
-from skwrinkle.shell import shell_model
+from skwrinkle.io import provenance, save_json
+from skwrinkle.problems.plate import sheared_sheet
 from skwrinkle.solvers import linear_solver
 
 TARGET_DOFS = (10_000, 25_000, 50_000, 100_000, 200_000, 350_000, 500_000)
-SIDE = 500.0
-
-
-def cells_for(target: int, in_plane: str) -> int:
-    """Cells per side of the n x n x 2 triangle mesh with about ``target`` unknowns."""
-    # P1: 5 (n + 1)^2; P2: 5 (n + 1)^2 + 2 (3 n^2 + 2 n)
-    per_cell = 5.0 if in_plane == "P1" else 11.0
-    return max(4, int(round(np.sqrt(target / per_cell))))
-
-
-def sheared_sheet(target: int, in_plane: str):
-    """The sheared sheet with about ``target`` unknowns: (model, free dofs, x with the
-    boundary values at load factor 0.01, the wrinkling onset)."""
-    n = cells_for(target, in_plane)
-    grid = np.linspace(0.0, SIDE, n + 1)
-    mesh = MeshTri.init_tensor(grid, grid).with_defaults()
-    material = Elastic(3500.0, 0.3, 0.01)
-    rng = np.random.default_rng(2006)
-    w0 = np.zeros((3, mesh.nvertices))
-    w0[0, mesh.interior_nodes()] = 1e-4 * material.t * rng.uniform(-1, 1, mesh.interior_nodes().size)
-    model = shell_model(mesh, material, in_plane, w0=w0)
-    fixed, values = model.constraints({"bottom": {"u": 0.0, "v": 0.0, "w": 0.0},
-                                       "top": {"u": 1.0, "v": 0.2, "w": 0.0},
-                                       "left": {"w": 0.0}, "right": {"w": 0.0}})
-    free = np.setdiff1d(np.arange(model.ndofs), fixed)
-    x = model.zeros()
-    x[fixed] = 0.01 * values
-    return model, free, x
 
 
 def one_size(target: int, in_plane: str, solver: str, chunk: int) -> dict:
@@ -73,20 +42,20 @@ def one_size(target: int, in_plane: str, solver: str, chunk: int) -> dict:
     model, free, x = sheared_sheet(target, in_plane)
     setup = time.perf_counter() - t0
     mesh = model.mesh
-    solve = linear_solver(solver)
+    linear = linear_solver(solver)
     for _ in range(2):                      # time the second iteration
         t1 = time.perf_counter()
         f, K = model.internal(x)
         t2 = time.perf_counter()
         A = K[free][:, free]
         t3 = time.perf_counter()
-        x[free] += solve(A, -f[free])
+        x[free] += linear(A, -f[free])
         t4 = time.perf_counter()
     return {"in_plane": in_plane, "chunk": chunk, "elements": int(mesh.nelements), "vertices": int(mesh.nvertices),
             "dofs": int(model.ndofs), "free_dofs": int(free.size), "intorder": model.intorder,
             "quadrature_points": int(model.dx.size), "nnz": int(K.nnz),
             "setup_s": setup, "assembly_s": t2 - t1, "condense_s": t3 - t2, "solve_s": t4 - t3,
-            "elements_per_s": int(mesh.nelements) / (t2 - t1), "linear_solver": solve.name,
+            "elements_per_s": int(mesh.nelements) / (t2 - t1), "linear_solver": linear.name,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 

@@ -2,8 +2,9 @@
 mode) against PARDISO (unsymmetric LU mtype 11, symmetric indefinite LDL^T mtype -2,
 Cholesky mtype 2), through skwrinkle's LinearSolver, from 50k to 500k unknowns.
 
-``--matrix tangent`` (default): the true tangent of the sheared sheet of
-``benchmarks/shell.py`` (500 x 500 mm, t = 10 um, E = 3500 MPa, w = 0 on the edges) at
+``--matrix tangent`` (default): the true tangent of the sheared sheet
+(:func:`skwrinkle.problems.plate.sheared_sheet`, whose Newton iterations
+``benchmarks/shell.py`` times: 500 x 500 mm, t = 10 um, E = 3500 MPa, w = 0 on the edges) at
 the homogeneous in-plane state of load factor 0.01 (u = 0.01 y/500, v = 0.002 y/500 mm),
 condensed to the free unknowns: membrane stiffness, DKT bending (t^2/h^2 ~ 4e-6 to
 4e-5 below it, h the element size) and the geometric stiffness of the shear, already
@@ -27,11 +28,13 @@ built) is its own.
 Prints a table and writes benchmarks/results/solvers.json (solvers_surrogate.json for
 the surrogate). Needs pypardiso for the PARDISO cases (pip install 'skwrinkle[fast]');
 they are left out without it.
+
+Measured (``results/solvers.json``): SuperLU's symmetric mode factorises these tangents
+about 3.5x faster than its default LU, with half the fill.
 """
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import subprocess
@@ -84,12 +87,10 @@ def _memory_kb(field: str) -> int:
 def shell_tangent(unknowns: int) -> sp.csr_matrix:
     """The sheared sheet's tangent with about ``unknowns`` unknowns, condensed to the
     free ones (see the module docstring)."""
-    spec = importlib.util.spec_from_file_location("_shell_benchmark",
-                                                  Path(__file__).parent / "shell.py")
-    shell = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(shell)
-    model, free, x = shell.sheared_sheet(unknowns, "P1")
-    y = model.mesh.p[1] / shell.SIDE
+    from skwrinkle.problems.plate import SHEARED_SIDE, sheared_sheet
+
+    model, free, x = sheared_sheet(unknowns, "P1")
+    y = model.mesh.p[1] / SHEARED_SIDE
     x[model.dofs.u], x[model.dofs.v] = 0.01 * y, 0.002 * y
     _, K = model.internal(x)
     A = sp.csr_matrix(K)[free][:, free]
@@ -116,22 +117,22 @@ def run_case(case: str, unknowns: int, matrix: str = "tangent") -> dict:
     with open("/proc/self/clear_refs", "w") as refs:      # reset VmHWM to the current RSS
         refs.write("5")
     t0 = time.perf_counter()
-    factorization = solver.factorize(A)
+    factorisation = solver.factorise(A)
     first = time.perf_counter() - t0
     stats = solver.stats
     t0 = time.perf_counter()
-    x = factorization.solve(b)
+    x = factorisation.solve(b)
     solve = time.perf_counter() - t0
     residual = float(np.linalg.norm(A @ x - b) / np.linalg.norm(b))
     peak = _memory_kb("VmHWM")
-    del factorization
+    del factorisation
     B = (A + sp.diags(0.01 * A.diagonal())).tocsr()      # same pattern, new values
     for reuse in (True, False):
         refactor_solver = solver if reuse else LinearSolver(name, reuse_analysis=False, **options)
         if not reuse:
-            refactor_solver.factorize(A)
+            refactor_solver.factorise(A)
         t0 = time.perf_counter()
-        refactor_solver.factorize(B)
+        refactor_solver.factorise(B)
         if reuse:
             refactor = time.perf_counter() - t0
         else:
@@ -139,11 +140,11 @@ def run_case(case: str, unknowns: int, matrix: str = "tangent") -> dict:
     return {"case": case, "matrix": matrix, "solver": solver.name, "unknowns": A.shape[0],
             "nnz": int(A.nnz),
             "symmetric": bool(symmetric), "symmetry_check_s": check,
-            "first_factorization_s": first, "analysis_s": stats.analysis_seconds,
-            "solve_s": solve, "refactorization_reusing_analysis_s": refactor,
-            "refactorization_without_reuse_s": refactor_without_reuse,
+            "first_factorisation_s": first, "analysis_s": stats.analysis_seconds,
+            "solve_s": solve, "refactorisation_reusing_analysis_s": refactor,
+            "refactorisation_without_reuse_s": refactor_without_reuse,
             "matrix_mb": baseline / 1024, "peak_mb": peak / 1024,
-            "factorization_mb": (peak - baseline) / 1024, "relative_residual": residual,
+            "factorisation_mb": (peak - baseline) / 1024, "relative_residual": residual,
             "negative_pivots": solver.inertia, "threads": os.environ.get("OMP_NUM_THREADS", "all")}
 
 
@@ -181,10 +182,10 @@ def main(argv=None):
             r = json.loads(out.stdout.strip().splitlines()[-1])
             rows.append(r)
             print(f"{r['case']:>16} {r['unknowns']:9d} {r['nnz']:10d} "
-                  f"{r['first_factorization_s']:8.2f} {r['analysis_s']:8.2f} {r['solve_s']:7.3f} "
-                  f"{r['refactorization_reusing_analysis_s']:8.2f} "
-                  f"{r['refactorization_without_reuse_s']:8.2f} {r['peak_mb']:8.0f} "
-                  f"{r['factorization_mb']:9.0f} {r['relative_residual']:9.1e}", flush=True)
+                  f"{r['first_factorisation_s']:8.2f} {r['analysis_s']:8.2f} {r['solve_s']:7.3f} "
+                  f"{r['refactorisation_reusing_analysis_s']:8.2f} "
+                  f"{r['refactorisation_without_reuse_s']:8.2f} {r['peak_mb']:8.0f} "
+                  f"{r['factorisation_mb']:9.0f} {r['relative_residual']:9.1e}", flush=True)
     what = {"tangent": "P1 x DKT shell tangents (sheared sheet at the wrinkling onset)",
             "surrogate": "an SPD surrogate with the P1 x DKT shell pattern"}[args.matrix]
     save_json(args.out, {"benchmark": f"sparse direct solvers on {what}", "matrix": args.matrix,

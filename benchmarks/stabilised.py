@@ -3,14 +3,14 @@ Newton iterations, factorisations, seconds and peak memory, for the two post-buc
 problems of the test suite at three sizes each, with scipy's SuperLU and with PARDISO.
 
 * **plate**: the simply supported square under end shortening to 2.5 eps_cr with a
-  random imperfection of 1e-4 t (``tests/test_postbuckling.py``), union-jack meshes
+  random imperfection of 1e-4 t (:mod:`skwrinkle.problems.plate`), union-jack meshes
   refined 4, 5, 6 times (32, 64, 128 squares a side; 5.4k, 21k, 83k unknowns);
 * **sheet**: the stretched clamped sheet, W/t = 1000, gamma = 0.08
-  (``tests/test_stretched_sheet.py``), half model with 7, 14, 24 elements per
+  (:mod:`skwrinkle.problems.stretched_sheet`), half model with 7, 14, 24 elements per
   Cerda-Mahadevan wavelength (8.8k, 34k, 99k unknowns).
 
-The problems are imported from the tests, so the benchmark times exactly what they
-verify. Each (problem, size, solver) runs in its own process, so that its peak memory
+The problems are those the tests verify (``tests/test_postbuckling.py``,
+``tests/test_stretched_sheet.py``), so the benchmark times exactly what they check. Each (problem, size, solver) runs in its own process, so that its peak memory
 (VmHWM, reset once the model is built) is its own; ``load_stepping`` with the default
 ``Stabilisation()`` (eta = 2e-4, tolerance 0.05), settle, release and the final
 stability check (its shift-invert factorisation counts too) are all inside the timing.
@@ -26,7 +26,6 @@ Prints a table and writes benchmarks/results/stabilised.json. PARDISO needs pypa
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import subprocess
@@ -36,20 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "results"
 #: problem -> the size parameter of each of the three sizes
 SIZES = {"plate": (4, 5, 6),                 # mesh refinements of the union-jack square
          "sheet": (7.0, 14.0, 24.0)}         # elements per Cerda-Mahadevan wavelength
 SOLVERS = ("scipy", "pardiso")
-
-
-def load_test_module(name: str):
-    """A module of ``tests/`` by file path (tests/ is not a package)."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _memory_kb(field: str) -> int:
@@ -68,15 +58,15 @@ def _reset_peak_memory():
 def build(problem: str, size):
     """(system-like problem object, run function, answer function) of one case."""
     if problem == "plate":
-        plates = load_test_module("test_postbuckling")
+        from skwrinkle.problems import plate as plates
         plate = plates.random_plate(refinements=int(size))
 
         def answer(path):
             return {"W_over_t": abs(plate.centre_deflection(path.x)) / plates.THICKNESS,
                     "stress_over_critical": plate.mean_stress(path.x) / plates.SIGMA_CR}
-        return plate.system, (lambda solver: plates.stabilised(plate, solver)), answer
+        return plate.system, (lambda solver: plates.stabilised_path(plate, solver)), answer
     if problem == "sheet":
-        sheets = load_test_module("test_stretched_sheet")
+        from skwrinkle.problems import stretched_sheet as sheets
         sheet = sheets.stretched_sheet(elements_per_wavelength=float(size))
 
         def answer(path):
@@ -84,7 +74,7 @@ def build(problem: str, size):
             return {"lobes": m.count, "wavelength": m.wavelength,
                     "wavelength_cerda_mahadevan": sheet.wavelength_reference,
                     "max_height_over_t": m.max_height / sheet.thickness}
-        return sheet.system, (lambda solver: sheets.solve(sheet, solver)), answer
+        return sheet.system, (lambda solver: sheets.stabilised_path(sheet, solver)), answer
     raise ValueError(f"problem {problem!r} is not known: choose from {sorted(SIZES)}")
 
 
@@ -111,7 +101,7 @@ def run_case(problem: str, size, solver: str) -> dict:
             "rows": len(path.table), "loading_increments": len(loading),
             "accepted_increments": sum(bool(r.accepted) for r in loading),
             "newton_iterations": path.newton_iterations,
-            "analyses": stats.analyses, "factorizations": stats.factorizations,
+            "analyses": stats.analyses, "factorisations": stats.factorisations,
             "solves": stats.solves, "analysis_seconds": stats.analysis_seconds,
             "factor_seconds": stats.factor_seconds, "solve_seconds": stats.solve_seconds,
             "seconds": seconds, "setup_seconds": setup,
@@ -163,16 +153,16 @@ def main(argv=None):
                           f"{r['lobes']} lobes, lambda {r['wavelength']:.2f} mm")
                 print(f"{problem:>7} {r['unknowns']:8d} {r['solver']:>8} "
                       f"{r['accepted_increments']:5d} {r['newton_iterations']:5d} "
-                      f"{r['factorizations']:6d} {r['factor_seconds']:8.1f} "
+                      f"{r['factorisations']:6d} {r['factor_seconds']:8.1f} "
                       f"{r['solve_seconds']:7.1f} {r['seconds']:8.1f} "
                       f"{r['seconds_per_iteration']:6.2f} {r['peak_mb']:7.0f}  {answer}"
                       f"{'' if r['stable'] else '  UNSTABLE'}", flush=True)
     load = os.getloadavg()
     save_json(args.out, {"benchmark": "whole stabilised analyses (load_stepping with "
                                       "Stabilisation(), settle, release, stability check)",
-                         "cases": {"plate": "tests/test_postbuckling.py random_plate, "
+                         "cases": {"plate": "skwrinkle.problems.plate.random_plate, "
                                             "eps = 2.5 eps_cr, size = mesh refinements",
-                                   "sheet": "tests/test_stretched_sheet.py stretched_sheet, "
+                                   "sheet": "skwrinkle.problems.stretched_sheet.stretched_sheet, "
                                             "W/t = 1000, gamma = 0.08, size = elements per "
                                             "Cerda-Mahadevan wavelength"},
                          "cpus": os.cpu_count(), "load_average_at_end": load,

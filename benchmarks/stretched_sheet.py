@@ -2,8 +2,8 @@ r"""Wrinkles of the stretched clamped sheet over a sweep of thickness, against t
 Cerda-Mahadevan scaling (VERIFICATION.md §6.1; issue 5 item 4).
 
 The sheet, its boundary conditions and the wavelength measurement are those of
-``tests/test_stretched_sheet.py`` (imported from there, so test and sweep are one
-problem): L x W = 280 x 140 mm, E = 1.3158 MPa, nu = 0.49, nominal strain gamma = 0.08,
+:mod:`skwrinkle.problems.stretched_sheet` (which ``tests/test_stretched_sheet.py``
+verifies, so test and sweep are one problem): L x W = 280 x 140 mm, E = 1.3158 MPa, nu = 0.49, nominal strain gamma = 0.08,
 half model with the mirror plane x = L/2, random imperfection 1e-4 t. For each W/t
 the mesh has the same number of elements (7) per Cerda-Mahadevan wavelength, so the
 discretisation error is the same fraction of every wavelength and cannot bend the
@@ -45,30 +45,18 @@ sheet, and lambda against t for both protocols).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import time
 from pathlib import Path
 
 import numpy as np
 
+from skwrinkle.problems import stretched_sheet as sheet_problem
 from skwrinkle.solvers import (LinearSolver, NonConvergenceError, Stabilisation, System,
                                load_stepping, newton, stability)
 
-ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "results"
 SLENDERNESS = (1000.0, 1414.0, 2000.0, 2828.0, 4000.0)
-
-
-def load_test_module(name: str):
-    """A module of ``tests/`` by file path (tests/ is not a package)."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-sheet_problem = load_test_module("test_stretched_sheet")
 
 
 def _row(sheet, x, path, seconds, solver, label, **extra) -> dict:
@@ -88,7 +76,7 @@ def _row(sheet, x, path, seconds, solver, label, **extra) -> dict:
         "peaks": m.peaks, "strain_energy": float(sheet.model.strain_energy(x)),
         "max_energy_ratio": float(np.nanmax(path.energy_ratio)),
         "increments": len(loading), "newton_iterations": path.newton_iterations,
-        "factorizations": stats.factorizations, "factor_seconds": stats.factor_seconds,
+        "factorisations": stats.factorisations, "factor_seconds": stats.factor_seconds,
         "solver": LinearSolver(solver).name, "seconds": seconds, **extra}
 
 
@@ -107,7 +95,7 @@ def quasi_static(slenderness: float, strain: float, solver: str, label: str = "q
     sheet = sheet_problem.stretched_sheet(slenderness, strain, **options)
     t0 = time.perf_counter()
     try:
-        path = sheet_problem.solve(sheet, solver)
+        path = sheet_problem.stabilised_path(sheet, solver)
     except NonConvergenceError as err:
         print(f"  {label} W/t {slenderness:.0f}: {err}", flush=True)
         return {"label": label, "slenderness": slenderness, "failed": str(err),
@@ -155,7 +143,7 @@ def seeded(slenderness: float, strain: float, half_waves: int, solver: str,
     try:
         path = load_stepping(system_of(base.with_imperfection(base.w0 + seed)),
                              stabilisation=Stabilisation(), increment=0.05, max_increment=0.1,
-                             solve=linear)
+                             solver=linear)
     except NonConvergenceError as err:
         print(f"  seed {half_waves}: {err}", flush=True)
         return None, sheet, err.x
@@ -165,14 +153,14 @@ def seeded(slenderness: float, strain: float, half_waves: int, solver: str,
         system = system_of(base.with_imperfection(base.w0 + s * seed))
         for dofs, values in zip((d.w, d.w_x, d.w_y), seed):      # keep the total shape
             x[dofs] += (previous - s) * values
-        result = newton(system, x, 1.0, solve=linear)
+        result = newton(system, x, 1.0, solver=linear)
         iterations += result.iterations
         if not result.converged:
             print(f"  seed {half_waves}: Newton failed removing the seed at s = {s} "
                   f"({result.reason})", flush=True)
             return None, sheet, x
         x, previous = result.x, s
-    check = stability(system, x, solve=linear)
+    check = stability(system, x, solver=linear)
     row = _row(sheet, x, path, time.perf_counter() - t0, solver, f"seed {half_waves}",
                stable=bool(check.stable), lowest_eigenvalue=float(check.eigenvalues[0]),
                seed_half_waves=half_waves, seed_amplitude_over_t=amplitude_over_t,

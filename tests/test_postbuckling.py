@@ -1,29 +1,7 @@
-r"""Post-buckling of a simply supported square plate under end shortening, solved with
-the stabilised load stepping (DESIGN.md §4.6, issue 5 item 3).
-
-**Problem.** Square a x a, thickness t, E, nu; all edges simply supported (w = 0 and
-the slope along the edge = 0) and held straight: the loaded edges x = 0, a have a
-uniform prescribed u (end shortening :math:`\Delta`), the unloaded edges y = 0, a have
-a uniform v (y = 0 held, y = a tied and unloaded: free to move in-plane with zero
-resultant); no shear traction anywhere. Before buckling the stress is uniaxial and
-uniform, :math:`\sigma = E\varepsilon` with :math:`\varepsilon = \Delta/a`, and the plate
-buckles at (VERIFICATION.md §3)
-
-.. math::  \sigma_{cr} = \frac{4\pi^2 D}{a^2 t}, \qquad \varepsilon_{cr} = \sigma_{cr}/E .
-
-**Reference: Koiter's initial post-buckling = Marguerre's one-term solution.** The
-buckling mode :math:`w = W\sin(\pi x/a)\sin(\pi y/a)` is exact, and the stress
-function it drives, :math:`F = \tfrac{EW^2}{32}(\cos 2\pi x/a + \cos 2\pi y/a) -
-\tfrac12\bar\sigma y^2`, meets every boundary condition above (zero shear, straight
-edges, zero resultant on the unloaded ones), so the one-term Galerkin solution is
-Koiter's second-order field, exact as :math:`\varepsilon \to \varepsilon_{cr}`:
-
-.. math::  \frac{\bar\sigma}{\sigma_{cr}} = 1 + \frac12\Big(\frac{\varepsilon}
-           {\varepsilon_{cr}} - 1\Big), \qquad
-           \Big(\frac{W}{t}\Big)^2 = \frac{4}{3(1-\nu^2)}\Big(\frac{\varepsilon}
-           {\varepsilon_{cr}} - 1\Big)
-
-(post-buckling stiffness half the pre-buckling one). Checked here two ways:
+r"""Post-buckling of the simply supported square plate under end shortening
+(:mod:`skwrinkle.problems.plate`, VERIFICATION.md §3), solved with the stabilised load
+stepping (DESIGN.md §4.6, issue 5 item 3), against Koiter's initial post-buckling (the
+one-term Marguerre solution). Checked two ways:
 
 1. its *slopes* at the bifurcation, on the buckled branch traced back by Newton from
    the stabilised state to :math:`1.02\text{–}1.10\,\varepsilon_{cr}`: within 2 %
@@ -44,98 +22,21 @@ the eigenmode; tolerance 1e-3, as the imperfection perturbs the stable branch by
 O(w0/W) ~ 1e-4).
 """
 import dataclasses
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from skfem import MeshTri
 
-from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
+from skwrinkle.imperfections import eigenmode_imperfection
 from skwrinkle.materials import Elastic
-from skwrinkle.shell import ShellModel, Tied, linear_buckling, shell_model, tie, uniform_stress
-from skwrinkle.solvers import (LinearSolver, Stabilisation, System, UnstableEquilibriumWarning,
+from skwrinkle.problems.plate import (EPS_CR, FINAL_STRAIN_OVER_CRITICAL, IMPERFECTION,
+                                      MATERIAL, MESH_REFINEMENTS, NU, SEED, SIDE, SIGMA_CR,
+                                      STEPPING, THICKNESS, YOUNG, marguerre_deflection_squared,
+                                      marguerre_stress, plate_mesh, random_plate, square_plate,
+                                      stabilised_path)
+from skwrinkle.shell import linear_buckling, shell_model, uniform_stress
+from skwrinkle.solvers import (LinearSolver, Stabilisation, UnstableEquilibriumWarning,
                                least_stable_damping, load_stepping, newton, trust_region_newton)
-
-SIDE, THICKNESS, YOUNG, NU = 100.0, 1.0, 7.0e4, 0.3
-MESH_REFINEMENTS = 3                  # union-jack square refined 3 times: 16 x 16 squares
-FINAL_STRAIN_OVER_CRITICAL = 2.5      # the end shortening at load factor 1
-IMPERFECTION = 1e-4                   # random heights, fraction of t (the paper's 0.01 %)
-SEED = 1
-STEPPING = dict(increment=0.1)
-MATERIAL = Elastic(YOUNG, NU, THICKNESS)
-SIGMA_CR = 4 * np.pi**2 * MATERIAL.bending_stiffness / (SIDE**2 * THICKNESS)
-EPS_CR = SIGMA_CR / YOUNG
-
-
-def marguerre_stress(strain_ratio):
-    r""":math:`\bar\sigma/\sigma_{cr}` of the one-term solution at :math:`\varepsilon/\varepsilon_{cr}`."""
-    return 1.0 + 0.5 * (strain_ratio - 1.0)
-
-
-def marguerre_deflection_squared(strain_ratio):
-    """(W/t)^2 of the one-term solution."""
-    return 4.0 / (3.0 * (1.0 - NU**2)) * (strain_ratio - 1.0)
-
-
-@dataclass
-class Plate:
-    model: ShellModel        # with its imperfection w0
-    tied: Tied               # the unloaded edge y = a held straight
-    system: System           # on the tied dofs; load factor 1 = the final end shortening
-    fixed: np.ndarray        # fixed dofs of the untied model (for linear buckling)
-
-    def full(self, y):
-        return self.tied.full(y)
-
-    def centre_deflection(self, y) -> float:
-        """W: the deflection (from w0) at the centre of the plate [mm]."""
-        return float(self.model.deflection_at(self.full(y), [[SIDE / 2], [SIDE / 2]],
-                                              total=False)[0])
-
-    def mean_stress(self, y) -> float:
-        r""":math:`\bar\sigma` = the force on the loaded edge x = a over its area a t [MPa]."""
-        mesh = self.model.mesh
-        edge = np.unique(mesh.facets[:, mesh.boundaries["right"]])
-        f, _ = self.model.internal(self.full(y))
-        return float(-f[self.model.dofs.u[edge]].sum() / (SIDE * THICKNESS))
-
-
-def plate_mesh(refinements=MESH_REFINEMENTS) -> MeshTri:
-    """Union-jack square refined ``refinements`` times: 2^(refinements + 1) squares a side."""
-    return MeshTri.init_sqsymmetric().refined(refinements).scaled((SIDE, SIDE)).with_defaults()
-
-
-def square_plate(w0=None, refinements=MESH_REFINEMENTS) -> Plate:
-    """The plate of the module docstring with the initial deflection w0 (per-vertex
-    (3, nvertices) values; None: perfectly flat)."""
-    mesh = plate_mesh(refinements)
-    model = shell_model(mesh, MATERIAL, w0=w0)
-    shortening = FINAL_STRAIN_OVER_CRITICAL * EPS_CR * SIDE
-    fixed, prescribed = model.constraints({
-        "left": {"support": "simply_supported", "u": 0.0},
-        "right": {"support": "simply_supported", "u": -shortening},
-        "bottom": {"support": "simply_supported", "v": 0.0},
-        "top": "simply_supported"})
-    top = np.unique(mesh.facets[:, mesh.boundaries["top"]])
-    tied = tie(model, [model.dofs.v[top]])
-    system = System(tied.ndofs, tied.internal, np.zeros(tied.ndofs), tied.index(fixed), prescribed,
-                    mass=tied.reduce(model.lumped_mass()),
-                    energy=lambda y: model.strain_energy(tied.full(y)))
-    return Plate(model, tied, system, fixed)
-
-
-def random_plate(amplitude=IMPERFECTION, seed=SEED, refinements=MESH_REFINEMENTS) -> Plate:
-    """The plate with random heights of ``amplitude`` t on the interior vertices."""
-    w0 = random_imperfection(plate_mesh(refinements), amplitude * THICKNESS,
-                             np.random.default_rng(seed))
-    return square_plate(w0, refinements)
-
-
-def stabilised(plate: Plate, solver="scipy", **options):
-    """The stabilised run with the ABAQUS-like defaults (eta = 2e-4, tolerance 0.05)."""
-    return load_stepping(plate.system, stabilisation=Stabilisation(), solve=LinearSolver(solver),
-                         **STEPPING, **options)
 
 
 def relative_difference(plate, y_a, y_b) -> float:
@@ -150,13 +51,13 @@ def relative_difference(plate, y_a, y_b) -> float:
 @pytest.fixture(scope="module")
 def imperfect():
     plate = random_plate()
-    return plate, stabilised(plate, keep_states=True)
+    return plate, stabilised_path(plate, keep_states=True)
 
 
 @pytest.fixture(scope="module")
 def halved():
     plate = random_plate(0.5 * IMPERFECTION)
-    return plate, stabilised(plate)
+    return plate, stabilised_path(plate)
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +66,7 @@ def eigenmode():
     modes = linear_buckling(flat.model, uniform_stress(flat.model, Nxx=-1.0), flat.fixed, k=2,
                             part="bending")
     plate = square_plate(eigenmode_imperfection(modes, IMPERFECTION * THICKNESS))
-    return plate, stabilised(plate), modes
+    return plate, stabilised_path(plate), modes
 
 
 # ---------------------------------------------------------------------------- the buckled state
@@ -206,7 +107,7 @@ def test_initial_post_buckling_slopes_are_koiters(imperfect):
     y, stress, W2 = path.x, {}, {}
     solver = LinearSolver("scipy")
     for ratio in ratios:
-        result = newton(plate.system, y, ratio / FINAL_STRAIN_OVER_CRITICAL, solve=solver)
+        result = newton(plate.system, y, ratio / FINAL_STRAIN_OVER_CRITICAL, solver=solver)
         assert result.converged, ratio
         y = result.x
         stress[ratio] = plate.mean_stress(y) / SIGMA_CR
@@ -240,7 +141,7 @@ def test_accepting_indefinite_increments_reaches_the_same_buckled_state(imperfec
     follows to (1e-5 of the deflection), with fewer loading increments."""
     plate, strict = imperfect
     path = load_stepping(plate.system, stabilisation=Stabilisation(accept_indefinite_below=np.inf),
-                         solve=LinearSolver("scipy"), **STEPPING)
+                         solver=LinearSolver("scipy"), **STEPPING)
     notes = [row.note for row in path.table]
     assert any("damped tangent indefinite, accepted" in n for n in notes)
     assert not any(n == "cut back: damped tangent indefinite" for n in notes)
@@ -268,7 +169,7 @@ def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
         M, G = sp.diags(model.lumped_mass()).tocsr(), model.deflection_gradient()
         for length in (0.0, 5.0, 20.0):
             rates[refinements, length] = least_stable_damping(K, M + length**2 * G, free,
-                                                                solve=solver)
+                                                                solver=solver)
     print({k: f"{v:.4g}" for k, v in rates.items()})
     assert rates[2, 0.0] == rates[3, 0.0] == np.inf
     for length in (5.0, 20.0):
@@ -283,7 +184,7 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
     system = dataclasses.replace(plate.system,
                                  gradient=T.T @ plate.model.deflection_gradient() @ T)
     path = load_stepping(system, stabilisation=Stabilisation(gradient_length=10.0),
-                         solve=LinearSolver("scipy"), **STEPPING)
+                         solver=LinearSolver("scipy"), **STEPPING)
     assert path.stable and path.table[-1].note == "static"
     assert relative_difference(plate, strict.x, path.x) < 1e-5
     with pytest.raises(ValueError, match="gradient_length > 0 needs system.gradient"):
@@ -305,7 +206,7 @@ def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate
     K = sp.csr_matrix(system.internal(flat)[1])[system.free][:, system.free]
     negative = LinearSolver("scipy").factorize(K).negative_pivots
     assert negative > 0
-    res = trust_region_newton(system, flat, damping=system.mass, solve=LinearSolver("scipy"))
+    res = trust_region_newton(system, flat, damping=system.mass, solver=LinearSolver("scipy"))
     print(f"flat start: {negative} negative pivots; {len(res.residuals) - 1} updates, "
           f"{res.factorisations} factorisations")
     assert res.converged and res.negative_pivots == 0
@@ -318,7 +219,7 @@ def test_trust_region_newton_at_the_full_shortening_finds_the_same_buckled_plate
         flip = np.ones(plate.model.ndofs)
         flip[plate.model.dofs.bending] = -1.0
         mirrored = np.sign(plate.tied.T.T @ flip) * stepped.x
-        other = newton(system, mirrored, rtol=1e-10, solve=LinearSolver("scipy"))
+        other = newton(system, mirrored, rtol=1e-10, solver=LinearSolver("scipy"))
         assert other.converged
         reference = other.x
     assert relative_difference(plate, reference, res.x) < 1e-7      # measured 2.9e-9
@@ -333,9 +234,9 @@ def test_perfect_plate_past_buckling_is_reported_unstable():
     plate = square_plate(refinements=MESH_REFINEMENTS - 1)
     with pytest.warns(UnstableEquilibriumWarning, match="not a stable equilibrium"):
         plain = load_stepping(plate.system, increment=0.25, check_stability=True,
-                              solve=LinearSolver("scipy"))
+                              solver=LinearSolver("scipy"))
     with pytest.warns(UnstableEquilibriumWarning, match="not a stable equilibrium"):
-        damped = stabilised(plate)
+        damped = stabilised_path(plate)
     # eps = 2.5 eps_cr is past the first (eps_cr) and second (1.5625 eps_cr) critical
     # strains of the square: the flat state has two negative tangent eigenvalues
     for path in (plain, damped):
@@ -354,7 +255,7 @@ def test_perfect_plate_past_buckling_is_reported_unstable():
 
 def test_same_seed_gives_bit_identical_results(imperfect):
     plate, path = imperfect
-    again = stabilised(random_plate(), keep_states=True)
+    again = stabilised_path(random_plate(), keep_states=True)
     assert np.array_equal(plate.model.w0, random_plate().model.w0)
     assert np.array_equal(again.x, path.x)
     assert len(again.table) == len(path.table)
