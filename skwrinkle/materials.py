@@ -123,6 +123,11 @@ def plane_stress(E: float, nu: float) -> np.ndarray:
                                          [0.0, 0.0, 0.5 * (1.0 - nu)]])
 
 
+def voigt_to_tensor(s) -> np.ndarray:
+    """Voigt stress (xx, yy, xy) (3, ...) to a symmetric tensor (2, 2, ...)."""
+    return np.array([[s[0], s[2]], [s[2], s[1]]])
+
+
 def principal(a, b, c):
     """Principal values and the angle of the major one of the symmetric tensor
     [[a, c], [c, b]]: returns (p1 >= p2, theta) with theta from x to axis 1."""

@@ -28,7 +28,8 @@ from skfem.helpers import ddot, grad, mul, transpose
 
 from . import materials
 from .assembly import Scatter, basis_gradients
-from .materials import SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkling
+from .materials import (SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkling,
+                        voigt_to_tensor)
 
 ELEMENTS = {"P1": ElementTriP1, "P2": ElementTriP2, "Q1": ElementQuad1}
 #: default quadrature orders: exact for the (linear part of the) stiffness
@@ -60,11 +61,6 @@ def green_strain(grad_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Q = np.einsum("ki...,kj...->ij...", H, H)
     return F, np.array([H[0, 0] + 0.5 * Q[0, 0], H[1, 1] + 0.5 * Q[1, 1],
                         H[0, 1] + H[1, 0] + Q[0, 1]])
-
-
-def voigt_to_tensor(s: np.ndarray) -> np.ndarray:
-    """Voigt stress (3, ...) to a symmetric tensor (2, 2, ...)."""
-    return np.array([[s[0], s[2]], [s[2], s[1]]])
 
 
 def respond(material: Elastic, strain: np.ndarray) -> MaterialResponse:
@@ -217,7 +213,28 @@ class MembraneModel:
 
 def membrane_model(mesh, material: Elastic, element: str = "P1",
                    intorder: int | None = None) -> MembraneModel:
-    """The membrane model of ``material`` on ``mesh`` with 'P1', 'P2' or 'Q1' elements."""
+    """The total-Lagrangian membrane of ``material`` on ``mesh`` (the global model's field).
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri1 or skfem.MeshQuad1
+        Triangles for 'P1' and 'P2', quadrilaterals for 'Q1'; named boundaries
+        (``mesh.with_boundaries``) serve :func:`boundary_dofs` and :func:`edge_load`.
+    material : Elastic or Wrinkling
+        The plane-stress material with the thickness t [mm]; a
+        :class:`~skwrinkle.materials.Wrinkling` material adds the wrinkling law.
+    element : {'P1', 'P2', 'Q1'}
+        The Lagrange element of the displacement (u, v).
+    intorder : int, optional
+        The quadrature order (default :data:`INTORDER` of the element, exact for the
+        linear part of the stiffness).
+
+    Returns
+    -------
+    MembraneModel
+        The model: ``internal(x) -> (f_int, K)`` for the solvers, ``result(x)`` for the
+        strain, stress and wrinkle state of a solution.
+    """
     if not isinstance(material, Elastic):
         raise TypeError(f"material must be a skwrinkle.materials.Elastic or Wrinkling, "
                         f"got {type(material).__name__}")

@@ -70,10 +70,10 @@ def test_tangent_against_central_differences(in_plane):
 
 def test_kernel_does_not_depend_on_its_chunk_size(monkeypatch):
     """The test meshes fit in one chunk; split them into chunks of 7 elements."""
-    import skwrinkle.shell as shell
+    import skwrinkle.shell.kernel as kernel
     model, x = random_state(shell_model(distorted_mesh(), MATERIAL, "P2"), seed=6)
     f, K = model.internal(x)
-    monkeypatch.setattr(shell, "CHUNK", 7)
+    monkeypatch.setattr(kernel, "CHUNK", 7)
     assert model.nelements > 7 * 4
     f7, K7 = shell_model(model.mesh, MATERIAL, "P2", w0=model.w0).internal(x)
     assert np.abs(f7 - f).max() <= 1e-14 * np.abs(f).max()

@@ -1,0 +1,42 @@
+r"""The local model's field: a moderate-rotation (von Kármán type) shell on a flat
+reference, with DKT bending.
+
+One vector ``x`` holds the in-plane displacement (P1 or P2) and the deflection with
+its vertex slopes, measured from the stress-free initial shape :math:`w_0`; ``x = 0``
+is the unloaded, stress-free state. The modules, in reading order:
+
+1. :mod:`~skwrinkle.shell.forms`: the kinematics and energies as readable scikit-fem
+   forms (``shell_residual``, ``shell_tangent``, the geometric stiffness, the energies),
+   and the composite element.
+2. :mod:`~skwrinkle.shell.dofs`: where each unknown sits (``ShellDofs``).
+3. :mod:`~skwrinkle.shell.kernel`: the same forms vectorised over all elements for the
+   Newton loop (``ShellKernel``, ``ShellFields``); the tests check both agree.
+4. :mod:`~skwrinkle.shell.model`: ``ShellModel``, the object a user holds, and
+   ``shell_model``; its methods are an index of the modules below.
+5. :mod:`~skwrinkle.shell.loads`: pressure, edge and point loads.
+6. :mod:`~skwrinkle.shell.boundary_conditions`: conditions by boundary name, the
+   rigid-body check of the supports.
+7. :mod:`~skwrinkle.shell.mass`: the lumped mass and the deflection's gradient form of
+   the stabilisation's damping.
+8. :mod:`~skwrinkle.shell.buckling`: linear buckling under a membrane force state.
+
+Tied dofs (:func:`tie`, x = T y) live with the other changes of unknowns in
+:mod:`skwrinkle.supports`.
+"""
+from ..materials import voigt_to_tensor as voigt_stress_to_tensor
+from ..supports import Tied, tie
+from .boundary_conditions import SUPPORTS, SupportError, check_supports, rigid_body_modes
+from .buckling import BucklingModes, linear_buckling, uniform_stress
+from .dofs import PRESCRIBABLE, ShellDofs
+from .forms import (DEFAULT_INTORDER, IN_PLANE, bending_energy_form, geometric_stiffness_form,
+                    isotropic, membrane_energy_form, shell_basis, shell_element, shell_residual,
+                    shell_tangent, sym, voigt)
+from .kernel import CHUNK, ShellFields, ShellKernel
+from .model import ShellModel, shell_model
+
+__all__ = ["BucklingModes", "CHUNK", "DEFAULT_INTORDER", "IN_PLANE", "PRESCRIBABLE", "SUPPORTS",
+           "ShellDofs", "ShellFields", "ShellKernel", "ShellModel", "SupportError", "Tied",
+           "bending_energy_form", "check_supports", "geometric_stiffness_form", "isotropic",
+           "linear_buckling", "membrane_energy_form", "rigid_body_modes", "shell_basis",
+           "shell_element", "shell_model", "shell_residual", "shell_tangent", "sym", "tie",
+           "uniform_stress", "voigt", "voigt_stress_to_tensor"]

@@ -1,0 +1,108 @@
+r"""Dead loads on the shell as load vectors: a pressure over the surface, a force per
+length along a named boundary, point forces.
+
+The deflection that a load works through is the DKT's reconstructed cubic one
+(:func:`~skwrinkle.elements.deflection_basis`), so out-of-plane loads may also load the
+slopes; the in-plane ones work through the Lagrange shape functions.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..elements import deflection_basis, find_elements
+from .boundary_conditions import boundary_facets
+from .forms import IN_PLANE
+
+
+def pressure(model, q, kind: str = "lumped") -> np.ndarray:
+    r"""Load vector of a dead pressure q [MPa] along +z (a number or a callable
+    ``q(x)`` of the global coordinates x (2, nelems, nqp)): :math:`\int q\,\delta w\,dA`.
+    ``kind='lumped'`` puts :math:`\int q\,\lambda_a\,dA` on the w dof of each vertex
+    (the usual DKT load); ``'consistent'`` integrates q against the reduced cubic
+    Hermite deflection (:func:`~skwrinkle.elements.deflection_basis`), which also loads
+    the slopes."""
+    if kind not in ("lumped", "consistent"):
+        raise ValueError(f"kind = {kind!r} is not allowed: choose 'lumped' or 'consistent'")
+    xq = model.quadrature_points()
+    qv = np.broadcast_to(q(xq) if callable(q) else np.asarray(q, dtype=float), model.dx.shape)
+    X = model.kernel.scalar_basis.X
+    edofs = model.kernel.element_dofs[-9:]
+    if kind == "lumped":
+        lam = np.array([1.0 - X[0] - X[1], X[0], X[1]])
+        fa = np.einsum("aq,eq,eq->ae", lam, qv, model.dx)
+        f = np.zeros(model.ndofs)
+        np.add.at(f, edofs[0::3], fa)
+        return f
+    psi = deflection_basis(model.mesh, X)
+    fe = np.einsum("ieq,eq,eq->ie", psi, qv, model.dx)
+    return np.bincount(edofs.ravel(), weights=fe.ravel(), minlength=model.ndofs)
+
+
+def edge_load(model, boundary: str, force, intorder: int = 4) -> np.ndarray:
+    r"""Load vector of a force per length ``force = (f_x, f_y, f_z)`` [N/mm] on the
+    named boundary (each component a number or a callable of the coordinates
+    (2, nfacets, npoints)): :math:`\int_\Gamma f\cdot\delta(u, v, w)\,ds`. The
+    deflection along an edge is the cubic Hermite interpolant of the end values and
+    tangential slopes (the trace of the reconstructed w), so f_z also loads the
+    slopes."""
+    mesh = model.mesh
+    facets = boundary_facets(mesh, boundary)
+    if len(force) != 3:
+        raise ValueError(f"force must have three components (f_x, f_y, f_z), got {len(force)}")
+    s, wts = np.polynomial.legendre.leggauss(int(np.ceil((intorder + 1) / 2)))
+    s, wts = 0.5 * (s + 1.0), 0.5 * wts
+    a, b = mesh.p[:, mesh.facets[0, facets]], mesh.p[:, mesh.facets[1, facets]]
+    xq = a[:, :, None] + (b - a)[:, :, None] * s
+    length = np.linalg.norm(b - a, axis=0)
+    values = [np.broadcast_to(fc(xq) if callable(fc) else np.asarray(fc, dtype=float),
+                              xq.shape[1:]) for fc in force]
+    f = np.zeros(model.ndofs)
+    ends = mesh.facets[:, facets]
+    d = model.dofs
+    # in-plane: Lagrange shape functions along the edge
+    if model.in_plane == "P1":
+        shapes = [(1.0 - s, ends[0]), (s, ends[1])]
+        mid = None
+    else:
+        shapes = [((1.0 - s) * (1.0 - 2.0 * s), ends[0]), (s * (2.0 * s - 1.0), ends[1])]
+        mid = 4.0 * s * (1.0 - s)
+    for comp, (vdofs, mdofs) in enumerate(((d.u, d.u_mid), (d.v, d.v_mid))):
+        for phi, nodes in shapes:
+            np.add.at(f, vdofs[nodes], (values[comp] * phi * wts).sum(axis=1) * length)
+        if mid is not None:
+            np.add.at(f, mdofs[facets], (values[comp] * mid * wts).sum(axis=1) * length)
+    # out of plane: cubic Hermite along the edge, slopes along the unit tangent
+    tangent = (b - a) / length
+    h_w = [(1 - 3 * s**2 + 2 * s**3, ends[0]), (3 * s**2 - 2 * s**3, ends[1])]
+    h_s = [(s - 2 * s**2 + s**3, ends[0]), (-s**2 + s**3, ends[1])]
+    for h, nodes in h_w:
+        np.add.at(f, d.w[nodes], (values[2] * h * wts).sum(axis=1) * length)
+    for h, nodes in h_s:
+        m = (values[2] * h * wts).sum(axis=1) * length**2
+        np.add.at(f, d.w_x[nodes], m * tangent[0])
+        np.add.at(f, d.w_y[nodes], m * tangent[1])
+    return f
+
+
+def point_load(model, points, forces) -> np.ndarray:
+    """Load vector of point forces ``forces`` (3, npoints) = (F_x, F_y, F_z) [N] at
+    ``points`` (2, npoints) (a single point and force may be given as 2- and
+    3-vectors). F_z acts through the reconstructed deflection, so a force at a
+    vertex loads only its w dof."""
+    points = np.asarray(points, dtype=float).reshape(2, -1)
+    forces = np.asarray(forces, dtype=float).reshape(3, -1)
+    if forces.shape[1] != points.shape[1]:
+        raise ValueError(f"forces must have shape (3, {points.shape[1]}) for "
+                         f"{points.shape[1]} points, got {forces.shape}")
+    cells, X = find_elements(model.mesh, points)
+    edofs = model.kernel.element_dofs[:, cells]
+    ns = model.kernel.nscalar
+    element = IN_PLANE[model.in_plane]()
+    f = np.zeros(model.ndofs)
+    for s_ in range(ns):
+        phi, _ = element.lbasis(X, s_)
+        np.add.at(f, edofs[2 * s_], forces[0] * phi)
+        np.add.at(f, edofs[2 * s_ + 1], forces[1] * phi)
+    psi = deflection_basis(model.mesh, X[:, :, None], elements=cells)[:, :, 0]
+    np.add.at(f, edofs[2 * ns:], forces[2] * psi)
+    return f
