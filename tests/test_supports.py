@@ -7,7 +7,7 @@ from skfem import MeshTri
 from skwrinkle.materials import Elastic
 from skwrinkle.membrane import boundary_dofs, edge_load, membrane_model
 from skwrinkle.solvers import System, newton
-from skwrinkle.supports import in_rotated_frame, rotation_matrix
+from skwrinkle.supports import Reduced, in_rotated_frame, rotation_matrix, tie
 
 
 def test_rotated_frame_reproduces_the_solution_and_skew_reaction():
@@ -50,3 +50,26 @@ def test_rotated_frame_carries_the_damping_gradient_form():
     y = np.array([0.3, -1.2, 0.5, 2.0])
     x = T @ y
     assert float(y @ (rotated.gradient @ y)) == pytest.approx(float(x @ (G @ x)), rel=1e-14)
+
+
+def test_tied_and_rotated_frames_are_one_change_of_unknowns():
+    """tie and in_rotated_frame go through one x = T y: T^T f, T^T K T, and the reduced
+    index of a dof is the unknown in its slot (a tied dof's group's first dof)."""
+    rng = np.random.default_rng(0)
+    A = sp.random(8, 8, density=0.5, random_state=1) + sp.identity(8)
+    K = sp.csr_matrix(A + A.T)
+    parent = System(8, lambda x: (K @ x, K), np.zeros(8))
+    tied = tie(parent, [[5, 2, 7]])
+    T = tied.T.toarray()
+    assert tied.ndofs == 6 and T[[2, 5, 7]].argmax(axis=1).tolist() == [tied.index([5])[0]] * 3
+    with pytest.raises(ValueError, match="tied to others"):
+        tied.index([2])
+    R = rotation_matrix(8, [1, 4], [3, 6], [0.4, -1.3])
+    for frame, Tm in ((tied, T), (Reduced(parent, R), R.toarray())):
+        y = rng.standard_normal(frame.ndofs)
+        f, Kr = frame.internal(y)
+        assert np.allclose(f, Tm.T @ (K @ (Tm @ y)), rtol=1e-14, atol=1e-14)
+        assert np.abs(Kr.toarray() - Tm.T @ K.toarray() @ Tm).max() < 1e-14 * abs(K).max()
+    rotated = in_rotated_frame(parent, R)
+    y = rng.standard_normal(8)
+    assert np.array_equal(rotated.internal(y)[1].toarray(), Reduced(parent, R).internal(y)[1].toarray())
