@@ -1,18 +1,14 @@
-"""Meshes of the corner-loaded square membrane: the cut-corner square, the mesh
-families GMk/CMk and LMi of Woo & Jenkins (2006, Tables 1-2), and mesh file I/O.
+"""Generic operations on 2-D scikit-fem meshes (quadrilaterals ``MeshQuad1`` and triangles
+``MeshTri1``): nothing here knows the paper's membrane.
 
-The square spans [0, 500]^2 mm; its four corners are cut at 45 degrees by 14 mm
-edges that carry the steel pins. Corners are numbered counter-clockwise from
-(0, 0). Every mesh carries named boundaries: ``bottom``, ``right``, ``top``,
-``left`` (the straight edges), ``cut1``..``cut4`` (the cut edge at each corner)
-and, on local meshes, ``interface`` (the interior boundary Gamma).
-
-All families derive from one density-1 base mesh (element size about 7 mm, each
-cut edge two facets with the pin midpoint as the node between them) by integer
-subdivision: density k splits every quadrilateral into k x k and every triangle
-into k^2. The families are therefore nested, CMk is GM1 subdivided k times per
-edge, and a local mesh is a set of GM1 elements subdivided, so its interior
-boundary runs along GM1 mesh lines and contains the GM1 nodes there.
+* :func:`triangulated` splits quadrilaterals into triangles, :func:`subdivided` refines
+  every element m x m; both carry the named boundaries and subdomains over.
+* :func:`facets_of_node_pairs` finds facets by their end nodes; :func:`boundary_chain`
+  sorts the facets of a named boundary into a path.
+* :func:`nearest_vertex`, :func:`points_in_polygon` and :func:`local_mesh` find points and
+  select and refine a region of a base mesh, its interior boundary tagged ``interface``.
+* :func:`element_angles`, :func:`element_areas`, :func:`edge_aspect_ratios` measure
+  element quality.
 
 Node and element numbering of ``subdivided(mesh, m)``: the first ``mesh.nvertices``
 nodes are the parent's nodes (same order); sub-element ``j`` of parent element
@@ -21,183 +17,52 @@ triangles ``2e`` and ``2e + 1``.
 """
 from __future__ import annotations
 
-import json
+from dataclasses import dataclass
 from numbers import Integral
-from pathlib import Path
-from typing import Callable, Dict, NamedTuple, Optional
+from typing import Callable, Dict, Optional
 
 import numpy as np
 from skfem import MeshQuad1, MeshTri1
 from skfem.generic_utils import OrientedBoundary
 
-SIDE = 500.0
-CUT_EDGE = 14.0
-CELLS_PER_SIDE = 72
-DEFAULT_PATCH_SIZE = 175.0
-CORNERS = (1, 2, 3, 4)
 ELEMENT_TYPES = {"quad": MeshQuad1, "tri": MeshTri1}
-OUTER_BOUNDARIES = ("bottom", "right", "top", "left", "cut1", "cut2", "cut3", "cut4")
-GLOBAL_DENSITIES = (1, 2, 3, 4, 5)
-LOCAL_DENSITIES = (1, 2, 3, 4, 5, 6, 8, 10, 12)
-PAPER_GLOBAL_ELEMENTS = {1: 5092, 2: 20176, 3: 45252, 4: 80320, 5: 125380}
-PAPER_GLOBAL_BEAMS = {1: 8, 2: 16, 3: 24, 4: 32, 5: 40}
-PAPER_LOCAL_ELEMENTS = {1: 628, 2: 2462, 3: 5502, 4: 9748, 5: 15200,
-                        6: 21858, 7: 38792, 8: 60550, 9: 87132}
-PAPER_LOCAL_BEAMS = {1: 2, 2: 4, 3: 6, 4: 8, 5: 10, 6: 12, 7: 16, 8: 20, 9: 24}
+#: relative tolerance of the geometric checks along a chain of vertices (to its length)
+GEOMETRY_TOLERANCE = 1e-8
 
 BoundaryTests = Dict[str, Callable[[np.ndarray], np.ndarray]]
 
 
 # ---------------------------------------------------------------- validation
 
-def _check_positive_int(value, name: str) -> int:
+def check_positive_int(value, name: str) -> int:
+    """``value`` as an int if it is a positive integer, else a ValueError naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, Integral) or value < 1:
         raise ValueError(f"{name} must be a positive integer (1, 2, 3, ...), got {value!r}")
     return int(value)
 
 
-def _check_element(element: str):
+def check_element(element: str):
+    """The mesh class of an element name (``"quad"`` or ``"tri"``), else a ValueError."""
     if element not in ELEMENT_TYPES:
         raise ValueError(f"element must be one of {sorted(ELEMENT_TYPES)}, got {element!r}")
     return ELEMENT_TYPES[element]
 
 
-def _check_corner(corner) -> int:
-    if isinstance(corner, (bool, np.bool_)) or corner not in CORNERS:
-        raise ValueError(f"corner must be one of {CORNERS} (counter-clockwise from (0, 0)), "
-                         f"got {corner!r}")
-    return int(corner)
-
-
-def _check_mesh_type(mesh):
+def check_mesh_type(mesh):
+    """A TypeError unless ``mesh`` is a ``MeshQuad1`` or a ``MeshTri1``."""
     if type(mesh) not in (MeshQuad1, MeshTri1):
         raise TypeError(f"mesh must be a MeshQuad1 or MeshTri1, got {type(mesh).__name__}")
 
 
-# ---------------------------------------------------------------- geometry
-
-class CutEdge(NamedTuple):
-    """A cut corner: its end points (counter-clockwise along the membrane boundary),
-    the pin midpoint and the outward unit normal (the cable direction)."""
-
-    start: np.ndarray
-    end: np.ndarray
-    midpoint: np.ndarray
-    outward_normal: np.ndarray
-
-
-def _corner_map(corner: int, side: float):
-    """Map from corner-1 coordinates to corner ``corner``: rotation by
-    90 degrees * (corner - 1) about the centre, written exactly (no cos/sin)."""
-    maps = {
-        1: lambda x, y: (x, y),
-        2: lambda x, y: (side - y, x),
-        3: lambda x, y: (side - x, side - y),
-        4: lambda x, y: (y, side - x),
-    }
-    return maps[corner]
-
-
-def cut_edge_geometry(corner: int, side: float = SIDE, cut_edge: float = CUT_EDGE) -> CutEdge:
-    """Geometry of the cut edge (pin) at ``corner``."""
-    corner = _check_corner(corner)
-    leg = cut_edge / np.sqrt(2.0)
-    f = _corner_map(corner, side)
-    start = np.array(f(0.0, leg))
-    end = np.array(f(leg, 0.0))
-    mid = np.array(f(leg / 2, leg / 2))
-    normal = np.array(f(-1.0, -1.0)) - np.array(f(0.0, 0.0))
-    return CutEdge(start, end, mid, normal / np.linalg.norm(normal))
-
-
-def outer_boundary_tests(side: float = SIDE, cut_edge: float = CUT_EDGE) -> BoundaryTests:
-    """Predicates on facet midpoints for the eight outer boundary names."""
-    leg = cut_edge / np.sqrt(2.0)
-    tol = 1e-9 * side
-    return {
-        "bottom": lambda x: np.abs(x[1]) < tol,
-        "right": lambda x: np.abs(x[0] - side) < tol,
-        "top": lambda x: np.abs(x[1] - side) < tol,
-        "left": lambda x: np.abs(x[0]) < tol,
-        "cut1": lambda x: np.abs(x[0] + x[1] - leg) < tol,
-        "cut2": lambda x: np.abs((side - x[0]) + x[1] - leg) < tol,
-        "cut3": lambda x: np.abs((side - x[0]) + (side - x[1]) - leg) < tol,
-        "cut4": lambda x: np.abs(x[0] + (side - x[1]) - leg) < tol,
-    }
-
-
-# ---------------------------------------------------------------- base mesh
-
-def cut_square_mesh(cells_per_side: int = CELLS_PER_SIDE, side: float = SIDE,
-                    cut_edge: float = CUT_EDGE, element: str = "quad"):
-    """The density-1 cut-corner square, tagged.
-
-    A uniform grid of ``cells_per_side``^2 squares (h = side / cells_per_side; the
-    default 72 gives h = 6.94 mm, a node at the centre and a mesh symmetric about
-    both mid-lines) whose 2 x 2 corner blocks are replaced by three quadrilaterals
-    fanning out from the pin midpoint. Each cut edge is two facets, the pin
-    midpoint is the node between them and no element has two facets on it.
-    ``element="tri"`` splits each quadrilateral into two triangles.
-    """
-    n = _check_positive_int(cells_per_side, "cells_per_side")
-    _check_element(element)
-    if n < 4:
-        raise ValueError(f"cells_per_side must be at least 4 so the corner blocks "
-                         f"do not overlap, got {n}")
-    if not (isinstance(side, (int, float, np.number)) and np.isfinite(side) and side > 0):
-        raise ValueError(f"side must be a positive length in mm, got {side!r}")
-    h = side / n
-    leg = cut_edge / np.sqrt(2.0)
-    if not (0.8 * h <= leg <= 1.6 * h):
-        raise ValueError(
-            f"cut_edge must be between {0.8 * h * np.sqrt(2):.4g} and "
-            f"{1.6 * h * np.sqrt(2):.4g} mm for {n} cells per side (the corner "
-            f"template needs cut_edge/sqrt(2) within 0.8-1.6 element sizes), "
-            f"got {cut_edge!r}")
-
-    idx = np.arange(n + 1)
-    near = np.minimum(idx, n - idx) <= 1
-    removed = near[:, None] & near[None, :]          # [i, j], grid nodes of corner blocks
-    grid_id = -np.ones((n + 1, n + 1), dtype=np.int64)
-    kept = np.argwhere(~removed)
-    grid_id[kept[:, 0], kept[:, 1]] = np.arange(len(kept))
-    points = [side * kept.T / n]
-
-    cells = np.arange(n)
-    cell_near = np.minimum(cells, n - 1 - cells) <= 1
-    i, j = np.nonzero(~(cell_near[:, None] & cell_near[None, :]))
-    quads = [np.array([grid_id[i, j], grid_id[i + 1, j],
-                       grid_id[i + 1, j + 1], grid_id[i, j + 1]])]
-
-    index_maps = {1: lambda a, b: (a, b), 2: lambda a, b: (n - b, a),
-                  3: lambda a, b: (n - a, n - b), 4: lambda a, b: (b, n - a)}
-    next_id = len(kept)
-    for corner in CORNERS:
-        f = _corner_map(corner, side)
-        g = index_maps[corner]
-        cut = np.array([f(leg, 0.0), f(leg / 2, leg / 2), f(0.0, leg)]).T
-        points.append(cut)
-        c0, c1, c2 = next_id, next_id + 1, next_id + 2
-        next_id += 3
-        g20, g21, g22, g12, g02 = (grid_id[g(*ij)] for ij in
-                                   ((2, 0), (2, 1), (2, 2), (1, 2), (0, 2)))
-        quads.append(np.array([[c1, c0, g20, g21],
-                               [c1, g21, g22, g12],
-                               [c1, g12, g02, c2]]).T)
-
-    mesh = MeshQuad1(np.hstack(points), np.hstack(quads))
-    mesh = mesh.with_boundaries(outer_boundary_tests(side, cut_edge))
-    if element == "tri":
-        mesh = triangulated(mesh)
-    return mesh
-
+# ---------------------------------------------------------------- triangulation
 
 def triangulated(mesh: MeshQuad1) -> MeshTri1:
     """Split every quadrilateral into two triangles, keeping nodes and tags.
 
     The diagonal giving the larger smallest angle is used; on ties (squares) the
-    one parallel to the cut edge of the nearest corner, which keeps the
-    triangulation symmetric. Quad ``e`` becomes triangles ``2e`` and ``2e + 1``.
+    one across the diagonal through the nearest corner of the bounding box (parallel
+    to a cut edge there), which keeps the triangulation symmetric. Quad ``e``
+    becomes triangles ``2e`` and ``2e + 1``.
     """
     if type(mesh) is not MeshQuad1:
         raise TypeError(f"mesh must be a MeshQuad1, got {type(mesh).__name__}")
@@ -326,8 +191,8 @@ def subdivided(mesh, m: int, return_parents: bool = False):
     each new element. Oriented boundaries keep their orientation; ``m = 1``
     returns ``mesh`` itself.
     """
-    _check_mesh_type(mesh)
-    m = _check_positive_int(m, "m")
+    check_mesh_type(mesh)
+    m = check_positive_int(m, "m")
     mesh_type = type(mesh)
     nel = mesh.nelements
     if m == 1:
@@ -381,63 +246,75 @@ def subdivided(mesh, m: int, return_parents: bool = False):
     return (out, parents) if return_parents else out
 
 
-# ---------------------------------------------------------------- families
+# ---------------------------------------------------------------- chains and regions
 
-def global_mesh(k: int, element: str = "quad", boundaries: Optional[BoundaryTests] = None,
-                *, cells_per_side: int = CELLS_PER_SIDE, side: float = SIDE,
-                cut_edge: float = CUT_EDGE):
-    """GMk / CMk: the whole membrane at density ``k`` (element size ~ 7/k mm).
+@dataclass(frozen=True)
+class BoundaryChain:
+    """Mesh vertices along a named boundary in their order along it, and the facets
+    between them: ``facets[i]`` joins ``vertices[i]`` and ``vertices[i + 1]``."""
 
-    ``boundaries`` adds named facet sets, as in skfem's ``with_boundaries``: a
-    dict of name -> predicate on facet midpoints (2, nfacets), outer boundary
-    facets only.
-    """
-    k = _check_positive_int(k, "k")
-    _check_element(element)
-    mesh = subdivided(cut_square_mesh(cells_per_side, side, cut_edge, element), k)
-    return mesh.with_boundaries(boundaries) if boundaries else mesh
+    vertices: np.ndarray   # (n,)
+    facets: np.ndarray     # (n - 1,)
+    points: np.ndarray     # (2, n) reference coordinates of the vertices
 
 
-def local_density(i: int) -> int:
-    """Density of the paper's local mesh LMi, i = 1..9."""
-    i = _check_positive_int(i, "i")
-    if i > len(LOCAL_DENSITIES):
-        raise ValueError(f"i must be between 1 and {len(LOCAL_DENSITIES)} "
-                         f"(LM1..LM{len(LOCAL_DENSITIES)}), got {i}")
-    return LOCAL_DENSITIES[i - 1]
+def boundary_chain(mesh, name: str, start=None) -> BoundaryChain:
+    """The vertices of the boundary ``name`` of a 2-D skfem mesh, sorted along it.
+
+    The facets of ``mesh.boundaries[name]`` must form one open path. The chain starts at
+    the end nearest to the point ``start`` if given, else at the end with the smaller x
+    (the smaller y if the ends share x)."""
+    boundaries = mesh.boundaries or {}
+    if name not in boundaries:
+        raise ValueError(f"name = {name!r} is not a named boundary of the mesh; "
+                         f"known: {sorted(boundaries)}")
+    if mesh.p.shape[0] != 2:
+        raise ValueError(f"mesh must be 2-D, got a {mesh.p.shape[0]}-D mesh")
+    facets = np.asarray(boundaries[name], dtype=np.int64)
+    if facets.size == 0:
+        raise ValueError(f"boundary {name!r} has no facets")
+    ends = mesh.facets[:, facets]
+    vertices, counts = np.unique(ends, return_counts=True)
+    if np.any(counts > 2):
+        raise ValueError(f"boundary {name!r} branches at vertices "
+                         f"{vertices[counts > 2].tolist()}: a chain must be one open path")
+    tips = vertices[counts == 1]
+    if tips.size != 2:
+        raise ValueError(f"boundary {name!r} is closed or in several pieces "
+                         f"({tips.size} loose ends): a chain must be one open path")
+    a, b = mesh.p[:, tips[0]], mesh.p[:, tips[1]]
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        first = tips[0] if np.linalg.norm(a - start) <= np.linalg.norm(b - start) else tips[1]
+    else:
+        same_x = abs(a[0] - b[0]) <= GEOMETRY_TOLERANCE * np.linalg.norm(a - b)
+        key = 1 if same_x else 0
+        first = tips[0] if a[key] <= b[key] else tips[1]
+
+    incident = {}
+    for k, (i, j) in enumerate(ends.T):
+        incident.setdefault(i, []).append(k)
+        incident.setdefault(j, []).append(k)
+    order, facet_order, used = [first], [], np.zeros(facets.size, bool)
+    current = first
+    while True:
+        nxt = [k for k in incident[current] if not used[k]]
+        if not nxt:
+            break
+        k = nxt[0]
+        used[k] = True
+        facet_order.append(k)
+        current = ends[1, k] if ends[0, k] == current else ends[0, k]
+        order.append(current)
+    if not used.all():
+        raise ValueError(f"boundary {name!r} is in several pieces: a chain must be one open path")
+    order = np.array(order)
+    return BoundaryChain(order, facets[np.array(facet_order)], mesh.p[:, order])
 
 
-def _corner_point(mesh, corner):
-    lo, hi = mesh.p.min(axis=1), mesh.p.max(axis=1)
-    return {1: (lo[0], lo[1]), 2: (hi[0], lo[1]), 3: (hi[0], hi[1]), 4: (lo[0], hi[1])}[corner]
-
-
-def corner_region_elements(mesh, corner: int = 3, size: float = DEFAULT_PATCH_SIZE):
-    """Elements of ``mesh`` lying inside the square patch of side ``size`` mm at
-    ``corner`` (all their vertices in it).
-
-    Whole elements only, so the patch boundary runs along mesh lines and a
-    triangulated mesh gives the same patch as its quadrilaterals. The default
-    175 mm patch of GM1 has 624 quadrilaterals (25 x 25 cells less the corner),
-    the paper's LM1 628.
-    """
-    _check_mesh_type(mesh)
-    corner = _check_corner(corner)
-    width = float(np.min(mesh.p.max(axis=1) - mesh.p.min(axis=1)))
-    if isinstance(size, bool) or not isinstance(size, (int, float, np.number)) \
-            or not (np.isfinite(size) and 0 < size <= width):
-        raise ValueError(f"size must be a patch side in (0, {width:g}] mm "
-                         f"(the membrane side), got {size!r}")
-    cx, cy = _corner_point(mesh, corner)
-    tol = 1e-9 * width
-    x = mesh.p[:, mesh.t]
-    inside = np.all((np.abs(x[0] - cx) <= size + tol) & (np.abs(x[1] - cy) <= size + tol),
-                    axis=0)
-    elements = np.nonzero(inside)[0]
-    if len(elements) == 0:
-        raise ValueError(f"size={size!r} mm selects no element at corner {corner}; "
-                         f"use a patch larger than the elements at the corner")
-    return elements
+def nearest_vertex(mesh, point) -> int:
+    """Index of the vertex of ``mesh`` nearest to ``point`` (x, y)."""
+    return int(np.argmin(np.sum((mesh.p - np.asarray(point, float)[:, None])**2, axis=0)))
 
 
 def points_in_polygon(points, polygon) -> np.ndarray:
@@ -480,9 +357,9 @@ def _region_to_elements(region, base):
 
 def local_mesh(region, density: int, element: str = "quad", base=None,
                boundaries: Optional[BoundaryTests] = None, return_base_nodes: bool = False):
-    """A local mesh: the base (GM1) elements of ``region`` subdivided ``density`` times.
+    """A local mesh: the base elements of ``region`` subdivided ``density`` times.
 
-    ``region`` is element indices or a mask of ``base`` (default
+    ``region`` is element indices or a mask of ``base`` (default GM1, the paper's
     ``global_mesh(1, element)``), or a polygon (n, 2) in mm containing the
     element centroids. Facets on the membrane's outer boundary keep their names
     (``top``, ``cut3``, ...; names with no facet inside are dropped); the other
@@ -493,10 +370,12 @@ def local_mesh(region, density: int, element: str = "quad", base=None,
     ``return_base_nodes`` also return ``base_nodes`` such that local node ``i``
     is base node ``base_nodes[i]`` for ``i < len(base_nodes)``.
     """
-    density = _check_positive_int(density, "density")
-    _check_element(element)
-    base = global_mesh(1, element) if base is None else base
-    _check_mesh_type(base)
+    density = check_positive_int(density, "density")
+    check_element(element)
+    if base is None:
+        from .cut_square import global_mesh
+        base = global_mesh(1, element)
+    check_mesh_type(base)
     if type(base) is not ELEMENT_TYPES[element]:
         raise ValueError(f"base mesh is a {type(base).__name__} but element={element!r}")
     elements = _region_to_elements(region, base)
@@ -514,41 +393,12 @@ def local_mesh(region, density: int, element: str = "quad", base=None,
     return (mesh, base_nodes) if return_base_nodes else mesh
 
 
-def paper_local_mesh(i: int, element: str = "quad", corner: int = 3,
-                     size: float = DEFAULT_PATCH_SIZE):
-    """LMi: the corner patch of GM1 at the density of Table 2 (i = 1..9)."""
-    density = local_density(i)
-    base = global_mesh(1, element)
-    return local_mesh(corner_region_elements(base, corner, size), density, element, base)
-
-
-# ---------------------------------------------------------------- queries
-
-def cut_edge_nodes(mesh, corner: int) -> np.ndarray:
-    """Nodes on the cut edge ``cut<corner>``, ordered from its start to its end
-    (counter-clockwise along the membrane boundary)."""
-    corner = _check_corner(corner)
-    name = f"cut{corner}"
-    if mesh.boundaries is None or name not in mesh.boundaries:
-        raise ValueError(f"mesh has no boundary named {name!r}; "
-                         f"it has {sorted(mesh.boundaries or {})}")
-    nodes = np.unique(mesh.facets[:, mesh.boundaries[name]])
-    geometry = cut_edge_geometry(corner)
-    return nodes[np.argsort((geometry.end - geometry.start) @ mesh.p[:, nodes])]
-
-
-def pin_midpoint_node(mesh, corner: int) -> int:
-    """The node at the middle of the cut edge of ``corner`` (where the cable attaches)."""
-    nodes = cut_edge_nodes(mesh, corner)
-    if len(nodes) % 2 == 0:
-        raise ValueError(f"cut{corner} has an odd number of facets; no midpoint node")
-    return int(nodes[len(nodes) // 2])
-
+# ---------------------------------------------------------------- element quality
 
 def element_angles(mesh) -> np.ndarray:
     """Interior angles in degrees, shape (nverts, nelements); above 180 means a
     non-convex element (orientation taken from each element's signed area)."""
-    _check_mesh_type(mesh)
+    check_mesh_type(mesh)
     x = mesh.p[:, mesh.t]                              # (2, nv, nel)
     nxt, prv = np.roll(x, -1, axis=1) - x, np.roll(x, 1, axis=1) - x
     area = 0.5 * np.sum(x[0] * np.roll(x[1], -1, axis=0) - np.roll(x[0], -1, axis=0) * x[1],
@@ -560,7 +410,7 @@ def element_angles(mesh) -> np.ndarray:
 
 def element_areas(mesh) -> np.ndarray:
     """Signed-free areas of the (straight-sided) elements."""
-    _check_mesh_type(mesh)
+    check_mesh_type(mesh)
     x = mesh.p[:, mesh.t]
     return 0.5 * np.abs(np.sum(x[0] * np.roll(x[1], -1, axis=0)
                                - np.roll(x[0], -1, axis=0) * x[1], axis=0))
@@ -568,149 +418,7 @@ def element_areas(mesh) -> np.ndarray:
 
 def edge_aspect_ratios(mesh) -> np.ndarray:
     """Longest over shortest edge, per element."""
-    _check_mesh_type(mesh)
+    check_mesh_type(mesh)
     x = mesh.p[:, mesh.t]
     lengths = np.linalg.norm(np.roll(x, -1, axis=1) - x, axis=0)
     return lengths.max(axis=0) / lengths.min(axis=0)
-
-
-# ---------------------------------------------------------------- I/O
-
-def save_mesh(mesh, path) -> Path:
-    """Write ``mesh`` with its named boundaries and subdomains through meshio.
-
-    Tags are stored in skfem's cell-data encoding, read back by
-    :func:`load_mesh` (and skfem's ``Mesh.load``), in any meshio format with
-    cell data: ``.vtk``, ``.vtu``, ``.msh`` (binary Gmsh 2.2: meshio 5.3 writes
-    unreadable ASCII cell data under NumPy 2, and cannot read back extra cell
-    data next to physical line groups, so names are not written as groups).
-    """
-    import meshio
-    from skfem.io.meshio import to_meshio
-
-    _check_mesh_type(mesh)
-    path = Path(path)
-    mio = to_meshio(mesh)
-    points = np.hstack((mesh.p.T, np.zeros((mesh.nvertices, 1))))
-    cell_data = dict(mio.cell_data)
-    if path.suffix == ".msh":
-        zeros = [np.zeros(mesh.nelements, dtype=np.int32)]
-        cell_data.update({"gmsh:physical": zeros, "gmsh:geometrical": zeros})
-        meshio.write(path, meshio.Mesh(points, mio.cells, cell_data=cell_data),
-                     file_format="gmsh22", binary=True)
-    else:
-        meshio.write(path, meshio.Mesh(points, mio.cells, cell_data=cell_data))
-    return path
-
-
-def load_mesh(path):
-    """Read a quadrilateral or triangle mesh through meshio, with its named boundaries.
-
-    Tags written by :func:`save_mesh` are decoded. Gmsh physical groups become
-    named boundaries (dimension 1, matched to facets by their nodes; a group
-    without a name is called ``physical<tag>``) and subdomains (dimension 2).
-    Nodes used by no element are dropped."""
-    import meshio
-    from skfem.io.meshio import from_meshio
-
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"path {str(path)!r} does not exist")
-    mio = meshio.read(path)
-    cell_types = {block.type for block in mio.cells}
-    if {"quad", "triangle"} <= cell_types:
-        raise ValueError(f"{path}: mixed quadrilateral/triangle meshes are not supported")
-    if not cell_types & {"quad", "triangle"}:
-        raise ValueError(f"{path}: no quad or triangle cells (found {sorted(cell_types)})")
-    cell_type = "quad" if "quad" in cell_types else "triangle"
-    cells = mio.cells_dict[cell_type]
-    used = np.unique(cells)
-    renumber = -np.ones(len(mio.points), dtype=np.int64)
-    renumber[used] = np.arange(len(used))
-    skfem_data = {key: [np.concatenate([np.asarray(data) for data, block in zip(value, mio.cells)
-                                        if block.type == cell_type])]
-                  for key, value in mio.cell_data.items() if key.startswith("skfem:")}
-    mesh = from_meshio(meshio.Mesh(mio.points[used], [(cell_type, renumber[cells])],
-                                   cell_data=skfem_data))
-
-    physical = mio.cell_data_dict.get("gmsh:physical", {})
-    names = {(int(v[0]), int(v[1])): name for name, v in mio.field_data.items() if len(v) >= 2}
-    boundaries = dict(mesh.boundaries or {})
-    subdomains = dict(mesh.subdomains or {})
-    if "line" in physical:
-        lines = renumber[mio.cells_dict["line"]]
-        for tag in np.unique(physical["line"][physical["line"] > 0]):
-            name = names.get((int(tag), 1), f"physical{int(tag)}")
-            chosen = lines[physical["line"] == tag]
-            if np.any(chosen < 0):
-                raise ValueError(f"{path}: physical line group {name!r} uses nodes "
-                                 f"of no {cell_type} element")
-            try:
-                facets = facets_of_node_pairs(mesh, chosen[:, 0], chosen[:, 1])
-            except ValueError as error:
-                raise ValueError(f"{path}: physical line group {name!r}: {error}") from None
-            boundaries[name] = np.unique(facets).astype(np.int32)
-    if cell_type in physical:
-        for tag in np.unique(physical[cell_type][physical[cell_type] > 0]):
-            name = names.get((int(tag), 2), f"physical{int(tag)}")
-            subdomains[name] = np.nonzero(physical[cell_type] == tag)[0].astype(np.int32)
-    return type(mesh)(mesh.p, mesh.t, _boundaries=boundaries or None,
-                      _subdomains=subdomains or None)
-
-
-# ---------------------------------------------------------------- Tables 1-2
-
-def mesh_table(element_types=("quad", "tri")) -> list:
-    """Element and node counts of GM1..5 and LM1..9 beside the paper's Tables 1-2.
-
-    Each row: ``mesh``, ``density``, ``paper_elements``, ``paper_beams`` and per
-    element type ``<type>_elements``, ``<type>_nodes``; for quads also
-    ``quad_rel_diff`` (relative to the paper) and ``pin_facets`` (facets on the
-    pins, the paper's beam elements).
-    """
-    rows = []
-    for k in GLOBAL_DENSITIES:
-        rows.append({"mesh": f"GM{k}", "density": k,
-                     "paper_elements": PAPER_GLOBAL_ELEMENTS[k],
-                     "paper_beams": PAPER_GLOBAL_BEAMS[k],
-                     "_build": lambda el, k=k: global_mesh(k, el)})
-    for i, d in enumerate(LOCAL_DENSITIES, start=1):
-        rows.append({"mesh": f"LM{i}", "density": d,
-                     "paper_elements": PAPER_LOCAL_ELEMENTS[i],
-                     "paper_beams": PAPER_LOCAL_BEAMS[i],
-                     "_build": lambda el, i=i: paper_local_mesh(i, el)})
-    for row in rows:
-        build = row.pop("_build")
-        for el in element_types:
-            mesh = build(el)
-            row[f"{el}_elements"] = int(mesh.nelements)
-            row[f"{el}_nodes"] = int(mesh.nvertices)
-            if el == "quad":
-                paper = row["paper_elements"]
-                row["quad_rel_diff"] = (mesh.nelements - paper) / paper
-                row["pin_facets"] = int(sum(len(mesh.boundaries[n]) for n in mesh.boundaries
-                                            if n.startswith("cut")))
-    return rows
-
-
-def mesh_table_markdown(rows) -> str:
-    """The rows of :func:`mesh_table` as a markdown table."""
-    has_tri = "tri_elements" in rows[0]
-    head = ["mesh", "density", "paper elements", "quad elements", "rel. diff",
-            "quad nodes"] + (["tri elements", "tri nodes"] if has_tri else []) + \
-        ["paper beams", "pin facets"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        cells = [r["mesh"], str(r["density"]), f"{r['paper_elements']:,}",
-                 f"{r['quad_elements']:,}", f"{100 * r['quad_rel_diff']:+.1f} %",
-                 f"{r['quad_nodes']:,}"]
-        if has_tri:
-            cells += [f"{r['tri_elements']:,}", f"{r['tri_nodes']:,}"]
-        cells += [str(r["paper_beams"]), str(r["pin_facets"])]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def mesh_table_json(rows) -> str:
-    """The rows of :func:`mesh_table` as JSON text."""
-    return json.dumps(rows, indent=2)
