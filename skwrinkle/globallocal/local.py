@@ -21,16 +21,16 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from . import lines, meshes
-from .assembly import Coupled
-from .boundaries import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements,
+from .. import lines, meshes
+from ..assembly import Coupled
+from ..boundaries import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements,
                          local_boundary, region_from_wrinkles, w_supports)
-from .imperfections import DISTRIBUTIONS, random_imperfection
-from .materials import Elastic
-from .postprocess import Line, interior_height, wrinkle_metrics
-from .shell import ShellModel, shell_model
-from .solvers import Path, Stabilisation, System, load_stepping
-from .supports import in_rotated_frame, rotation_matrix
+from ..imperfections import DISTRIBUTIONS, random_imperfection
+from ..materials import Elastic
+from ..postprocess import Line, interior_height, wrinkle_metrics
+from ..shell import ShellModel, shell_model
+from ..solvers import Path, Stabilisation, System, load_stepping
+from ..supports import in_rotated_frame, rotation_matrix
 
 #: band [mm] along the membrane's edges left out of the interior wrinkle height: thin
 #: free edges lift in a long wave that shrinks with mesh refinement (figures/README.md)
