@@ -22,23 +22,12 @@ motion exactly and leaves the small-strain beam in the frame, so a rigid rotatio
 no energy at any angle (a linear beam would resist it with a force growing like the
 angle).
 
-Wiring a pin along the boundary ``"pin"`` of a membrane model and a cable from the
-pin's midpoint along the diagonal, loaded by T at its tip::
-
-    nodes = membrane_line_nodes(membrane.basis, boundary_chain(mesh, "pin"))
-    n, N = nodes.u.size, membrane.ndofs
-    theta, tip = extra_dofs(N, n), extra_dofs(N + n, 2)
-    ndofs, mid = N + n + 2, midpoint_node(nodes.points)
-    pin = Beam2D(ndofs, nodes.points, nodes.u, nodes.v, theta, STEEL_PIN)
-    cable = Rod(ndofs, cable_points(nodes.points[:, mid], (1.0, 1.0)),
-                [[nodes.u[mid], tip[0]], [nodes.v[mid], tip[1]]], KEVLAR_CABLE)
-    model = Coupled(ndofs, (membrane, pin, cable))
-    load = tip_load(ndofs, tip, T * np.array([1.0, 1.0]) / np.sqrt(2.0))
-
-At zero tension the cable tip has no stiffness across the cable, so the tangent of the
-unloaded state is singular there: start Newton from a slightly taut cable (e.g.
-``x0[tip] = 1e-3 * direction``), hold the tip's transverse dof, or use the stabilised
-solver.
+:func:`skwrinkle.globallocal.pinned.pins_and_cables` hangs pins and cables on a membrane
+(nodes from :func:`membrane_line_nodes`, a :class:`Beam2D`) or a shell
+(:func:`shell_line_nodes`, a :class:`Beam3D`). At zero tension the cable tip has no
+stiffness across the cable, so the tangent of the unloaded state is singular there:
+start Newton from slightly taut cables, hold the tip's transverse dof, or use the
+stabilised solver.
 
 Units: mm, N, MPa.
 """
@@ -50,9 +39,7 @@ import numpy as np
 
 from .assembly import Scatter
 from .materials import check_range
-
-#: relative tolerance of the straightness and midpoint checks (to the chain length)
-GEOMETRY_TOLERANCE = 1e-8
+from .meshes.operations import GEOMETRY_TOLERANCE, BoundaryChain, boundary_chain  # noqa: F401
 
 
 # ---------------------------------------------------------------------------- sections
@@ -127,77 +114,17 @@ def extra_dofs(start: int, count: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class BoundaryChain:
-    """Mesh vertices along a named boundary in their order along it, and the facets
-    between them: ``facets[i]`` joins ``vertices[i]`` and ``vertices[i + 1]``."""
-
-    vertices: np.ndarray   # (n,)
-    facets: np.ndarray     # (n - 1,)
-    points: np.ndarray     # (2, n) reference coordinates of the vertices
-
-
-def boundary_chain(mesh, name: str, start=None) -> BoundaryChain:
-    """The vertices of the boundary ``name`` of a 2-D skfem mesh, sorted along it.
-
-    The facets of ``mesh.boundaries[name]`` must form one open path. The chain starts at
-    the end nearest to the point ``start`` if given, else at the end with the smaller x
-    (the smaller y if the ends share x)."""
-    boundaries = mesh.boundaries or {}
-    if name not in boundaries:
-        raise ValueError(f"name = {name!r} is not a named boundary of the mesh; "
-                         f"known: {sorted(boundaries)}")
-    if mesh.p.shape[0] != 2:
-        raise ValueError(f"mesh must be 2-D, got a {mesh.p.shape[0]}-D mesh")
-    facets = np.asarray(boundaries[name], dtype=np.int64)
-    if facets.size == 0:
-        raise ValueError(f"boundary {name!r} has no facets")
-    ends = mesh.facets[:, facets]
-    vertices, counts = np.unique(ends, return_counts=True)
-    if np.any(counts > 2):
-        raise ValueError(f"boundary {name!r} branches at vertices "
-                         f"{vertices[counts > 2].tolist()}: a chain must be one open path")
-    tips = vertices[counts == 1]
-    if tips.size != 2:
-        raise ValueError(f"boundary {name!r} is closed or in several pieces "
-                         f"({tips.size} loose ends): a chain must be one open path")
-    a, b = mesh.p[:, tips[0]], mesh.p[:, tips[1]]
-    if start is not None:
-        start = np.asarray(start, dtype=float)
-        first = tips[0] if np.linalg.norm(a - start) <= np.linalg.norm(b - start) else tips[1]
-    else:
-        same_x = abs(a[0] - b[0]) <= GEOMETRY_TOLERANCE * np.linalg.norm(a - b)
-        key = 1 if same_x else 0
-        first = tips[0] if a[key] <= b[key] else tips[1]
-
-    incident = {}
-    for k, (i, j) in enumerate(ends.T):
-        incident.setdefault(i, []).append(k)
-        incident.setdefault(j, []).append(k)
-    order, facet_order, used = [first], [], np.zeros(facets.size, bool)
-    current = first
-    while True:
-        nxt = [k for k in incident[current] if not used[k]]
-        if not nxt:
-            break
-        k = nxt[0]
-        used[k] = True
-        facet_order.append(k)
-        current = ends[1, k] if ends[0, k] == current else ends[0, k]
-        order.append(current)
-    if not used.all():
-        raise ValueError(f"boundary {name!r} is in several pieces: a chain must be one open path")
-    order = np.array(order)
-    return BoundaryChain(order, facets[np.array(facet_order)], mesh.p[:, order])
-
-
-@dataclass(frozen=True)
 class LineNodes:
     """The nodes of a line on a 2-D field: reference coordinates and the global dof
-    indices of the in-plane displacements u, v at each node, in order along the line."""
+    indices of the in-plane displacements u, v at each node, in order along the line;
+    on a shell also those of the deflection and its slopes (None on a membrane)."""
 
     points: np.ndarray   # (2, m)
     u: np.ndarray        # (m,)
     v: np.ndarray        # (m,)
+    w: np.ndarray | None = None
+    w_x: np.ndarray | None = None
+    w_y: np.ndarray | None = None
 
 
 def membrane_line_nodes(basis, chain: BoundaryChain) -> LineNodes:
@@ -224,6 +151,14 @@ def membrane_line_nodes(basis, chain: BoundaryChain) -> LineNodes:
     u[0::2], v[0::2] = basis.nodal_dofs[0, vertices], basis.nodal_dofs[1, vertices]
     u[1::2], v[1::2] = basis.facet_dofs[0, facets], basis.facet_dofs[1, facets]
     return LineNodes(basis.doflocs[:, u], u, v)
+
+
+def shell_line_nodes(dofs, chain: BoundaryChain) -> LineNodes:
+    """The u, v, w, w_x, w_y dofs of a shell at the vertices of ``chain``; ``dofs`` has
+    them per vertex (:class:`skwrinkle.shell.ShellDofs`)."""
+    vertices = chain.vertices
+    return LineNodes(chain.points, dofs.u[vertices], dofs.v[vertices], dofs.w[vertices],
+                     dofs.w_x[vertices], dofs.w_y[vertices])
 
 
 def midpoint_node(points) -> int:
@@ -284,6 +219,14 @@ def _dof_indices(name, dofs, ndofs, length=None):
         raise ValueError(f"{name} must lie in [0, ndofs = {ndofs}), got "
                          f"[{dofs.min()}, {dofs.max()}]")
     return dofs.astype(np.int64)
+
+
+def _element_values(x, ndofs, element_dofs) -> np.ndarray:
+    """The values of ``x`` (ndofs,) at the dofs of every element, shape (nel, nloc)."""
+    x = np.asarray(x, dtype=float)
+    if x.shape != (ndofs,):
+        raise ValueError(f"x must have shape ({ndofs},), got {x.shape}")
+    return x[element_dofs.T]
 
 
 def _chain_points(name, points, require_straight):
@@ -400,20 +343,17 @@ class _CorotationalBeam:
     def _state(self, x):
         """Element dof values, generalised strains, their derivatives and the forces."""
         g = self._geometry
-        x = np.asarray(x, dtype=float)
-        if x.shape != (self.ndofs,):
-            raise ValueError(f"x must have shape ({self.ndofs},), got {x.shape}")
-        xe = x[g["element_dofs"].T]                                  # (nel, nloc)
+        xe = _element_values(x, self.ndofs, g["element_dofs"])
         q = xe @ g["T"].T
         k = self.translations
         e, grad, H = _corotational_strains(g["D"], q[:, :k], q[:, k:], g["L0"])
         sigma = np.einsum("eij,ej->ei", g["C"], e)
-        return xe, grad, H, sigma
+        return xe, e, grad, H, sigma
 
     def internal(self, x: np.ndarray):
         """Internal force f_int(x) and tangent K(x) of the beam, global size ``ndofs``."""
         g = self._geometry
-        xe, grad, H, sigma = self._state(x)
+        xe, _, grad, H, sigma = self._state(x)
         T = g["T"]
         fq = np.einsum("ek,eki->ei", sigma, grad)
         Kq = (np.einsum("eki,ekl,elj->eij", grad, g["C"], grad)
@@ -428,10 +368,7 @@ class _CorotationalBeam:
         r"""Strain energy :math:`\sum_e \tfrac12 \varepsilon^T C \varepsilon` (plus the
         linear out-of-plane part of :class:`Beam3D`)."""
         g = self._geometry
-        xe, _, _, sigma = self._state(x)
-        k = self.translations
-        e, _, _ = _corotational_strains(g["D"], (xe @ g["T"].T)[:, :k], (xe @ g["T"].T)[:, k:],
-                                        g["L0"])
+        xe, e, _, _, sigma = self._state(x)
         total = 0.5 * np.einsum("ei,ei->", sigma, e)
         if "K_linear" in g:
             total += 0.5 * np.einsum("ei,eij,ej->", xe, g["K_linear"], xe)
@@ -439,11 +376,11 @@ class _CorotationalBeam:
 
     def axial_force(self, x: np.ndarray) -> np.ndarray:
         """Axial force N = EA (l - L0)/L0 of each element (tension positive)."""
-        return self._state(x)[3][:, 0]
+        return self._state(x)[4][:, 0]
 
     def end_moments(self, x: np.ndarray) -> np.ndarray:
         """In-plane bending moments (M1, M2) of each element, shape (nel, 2)."""
-        return self._state(x)[3][:, 1:]
+        return self._state(x)[4][:, 1:]
 
 
 @dataclass(frozen=True)
@@ -589,10 +526,8 @@ class Rod:
     its EA is multiplied by ``slack_stiffness`` (a tiny residual that keeps the
     tangent regular).
 
-    A cable from the pin's midpoint node to a free tip: ``points = cable_points(...)``,
-    ``dofs = [[u_mid, u_tip], [v_mid, v_tip]]`` with the tip dofs from
-    :func:`extra_dofs`. At zero tension the tip has no transverse stiffness: constrain
-    its transverse motion, start from a taut state, or use a stabilised solver."""
+    :func:`skwrinkle.globallocal.pinned.pins_and_cables` hangs one from a pin's midpoint
+    node to a free tip."""
 
     ndofs: int
     points: np.ndarray
@@ -630,10 +565,7 @@ class Rod:
 
     def _state(self, x):
         g = self._geometry
-        x = np.asarray(x, dtype=float)
-        if x.shape != (self.ndofs,):
-            raise ValueError(f"x must have shape ({self.ndofs},), got {x.shape}")
-        xe = x[g["element_dofs"].T]
+        xe = _element_values(x, self.ndofs, g["element_dofs"])
         k = g["D"].shape[1]
         delta = xe[:, k:] - xe[:, :k]
         d, L0 = g["D"] + delta, g["L0"]

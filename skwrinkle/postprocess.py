@@ -136,6 +136,11 @@ def distance_to_facets(mesh, facets, points=None) -> np.ndarray:
     return best
 
 
+#: band [mm] along a membrane's free and pinned edges left out of the interior wrinkle
+#: height (:func:`interior_height`): a thin free edge lifts in a long wave that is no wrinkle
+EDGE_BAND = 20.0
+
+
 def interior_height(mesh, w, facets, band: float) -> tuple[float, float]:
     """(max |w| farther than ``band`` from ``facets``, max |w| within it) over the mesh
     vertices: wrinkle heights apart from what happens along those edges (a free edge of

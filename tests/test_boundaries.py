@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from skwrinkle import meshes
-from skwrinkle.boundaries import (LocalRegion, boundary_displacements, local_boundary,
-                                  region_from_polygon, w_supports)
+from skwrinkle.globallocal.boundary import boundary_displacements, local_boundary, w_supports
+from skwrinkle.globallocal.region import LocalRegion, region_from_polygon
 from skwrinkle.membrane import ELEMENT_PARTLY_WRINKLED, ELEMENT_TAUT, ELEMENT_WRINKLED
 
 BASE = meshes.global_mesh(1, "quad")

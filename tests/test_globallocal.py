@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from skwrinkle.boundaries import (LBCS, boundary_displacements, local_boundary,
-                                  region_from_polygon, region_from_wrinkles, w_supports)
-from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model,
-                                   solve_conventional, solve_local, with_gamma_displacements)
+from skwrinkle.globallocal import (LBCS, LocalOptions, boundary_displacements, conventional_model,
+                                   local_boundary, local_model, region_from_polygon,
+                                   region_from_wrinkles, solve_conventional, solve_local,
+                                   w_supports, with_gamma_displacements)
 from skwrinkle.materials import TAUT, WRINKLED
 from skwrinkle.membrane import ELEMENT_TAUT
 from skwrinkle.postprocess import wrinkle_metrics
@@ -141,7 +141,7 @@ def test_with_the_conventional_u_v_on_gamma_the_local_model_matches_it_closer(pa
 
 def test_resume_from_a_checkpoint_gives_the_uninterrupted_local_result(global_small, tmp_path):
     model = local_model(global_small, LocalOptions(density=1, size=PATCH))
-    full = solve_local(model, solve="scipy")
+    full = solve_local(model, solver="scipy")
     accepted = []
 
     def stop_after_twelve(row):
@@ -150,10 +150,10 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_local_result(global_sm
             raise Interrupt
     target = tmp_path / "local.npz"
     with pytest.raises(Interrupt):
-        solve_local(model, solve="scipy", checkpoint=target, progress=stop_after_twelve)
+        solve_local(model, solver="scipy", checkpoint=target, progress=stop_after_twelve)
     meta, _ = read_checkpoint(target)
     assert meta["stage"] == "loading" and meta["accepted"] == 10 and 0 < meta["lam"] < 1
-    resumed = solve_local(model, solve="scipy", checkpoint=target, resume=target)
+    resumed = solve_local(model, solver="scipy", checkpoint=target, resume=target)
     assert np.array_equal(resumed.x, full.x) and np.array_equal(resumed.w_line, full.w_line)
     assert table_without_times(resumed.path) == table_without_times(full.path)
     assert resumed.path.stable == full.path.stable
@@ -161,7 +161,7 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_local_result(global_sm
 
     other = local_model(global_small, LocalOptions(density=2, size=PATCH))
     with pytest.raises(ValueError, match="dofs"):
-        solve_local(other, solve="scipy", resume=target)
+        solve_local(other, solver="scipy", resume=target)
 
 
 # -------------------------------------------------- (c) bad input

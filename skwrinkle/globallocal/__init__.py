@@ -1,2 +1,28 @@
-"""The global/local procedure (being split into one module per step: see local)."""
-from .local import *  # noqa: F401,F403
+r"""The global/local procedure of Woo & Jenkins (paper §II, §IV; DESIGN.md §1, §4.5-4.6),
+one module per step, in the order they run:
+
+1. Global analysis: the wrinkling membrane with its pins and cables finds the wrinkled
+   regions (:func:`skwrinkle.problems.corner.solve_global`). Every model of the
+   procedure is a 2-D field with pins and cables on one dof vector
+   (:mod:`~skwrinkle.globallocal.pinned`).
+2. :mod:`~skwrinkle.globallocal.region`: where the local model goes, a patch around a
+   wrinkled corner laid along the global mesh lines (or any polygon).
+3. :mod:`~skwrinkle.globallocal.boundary`: the refined local mesh, its interior boundary
+   :math:`\Gamma` split into taut :math:`\Gamma_T` and wrinkled :math:`\Gamma_W`, u, v on
+   :math:`\Gamma` by a cubic spline of the global nodal displacements, w by LBC1/2/3.
+4. :mod:`~skwrinkle.globallocal.local`: the local shell with the pin, cable and tip load
+   of its corner, seeded with a random imperfection and solved with the stabilised
+   solver; the wrinkles along AA' and over the region.
+5. Post-processing (:mod:`skwrinkle.postprocess`) and the reference,
+   :mod:`~skwrinkle.globallocal.conventional`: CMk, the whole membrane as a shell, with
+   the same solver and imperfection statistics.
+"""
+from ..postprocess import EDGE_BAND
+from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
+from .conventional import ConventionalModel, conventional_model, solve_conventional
+from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
+                    global_local, imperfect_shell, local_model, shell_with_lines, solve_local,
+                    solve_shell, with_gamma_displacements)
+from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables,
+                     slightly_taut)
+from .region import LocalRegion, corner_patch, region_from_polygon, region_from_wrinkles

@@ -1,17 +1,13 @@
-r"""The global/local procedure of Woo & Jenkins (paper §II, §IV; DESIGN.md §1, §4.5-4.6).
+r"""Step 4 of the procedure: the local shell and its solution (paper §II, §IV; DESIGN.md §4.5-4.6).
 
-1. Global analysis: the wrinkling membrane finds the wrinkled regions
-   (:func:`skwrinkle.problems.corner.solve_global`).
-2. A local region around a wrinkled corner (:mod:`skwrinkle.boundaries`).
-3. Local boundary conditions from the global solution: u, v on :math:`\Gamma` by a cubic
-   spline of the global nodal displacements, w by LBC1/2/3, the pin, cable and tip load
-   of the corner.
-4. The local shell (:mod:`skwrinkle.shell`), seeded with a random imperfection
-   (:mod:`skwrinkle.imperfections`), solved with the stabilised solver
-   (:func:`skwrinkle.solvers.load_stepping`); the wrinkles along AA' and over the region.
-
-:func:`conventional_model` is the reference: the whole membrane as a shell (CMk), with
-the same solver and imperfection statistics.
+:func:`local_model` builds the shell of a region (:mod:`skwrinkle.shell`) with the pin,
+cable and tip load of its corner, seeded with a random imperfection
+(:mod:`skwrinkle.imperfections`); u, v on :math:`\Gamma` come from the global membrane
+(:func:`~skwrinkle.globallocal.boundary.boundary_displacements`), w = 0 where the LBC says
+(:func:`~skwrinkle.globallocal.boundary.w_supports`) and at the cable tip.
+:func:`solve_local` steps the load with the stabilised solver
+(:func:`skwrinkle.solvers.load_stepping`) and measures the wrinkles along AA' and over
+the region; :func:`global_local` runs steps 2-4 on a global result.
 """
 from __future__ import annotations
 
@@ -21,20 +17,17 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from .. import lines, meshes
-from ..assembly import Coupled
-from ..boundaries import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements,
-                         local_boundary, region_from_wrinkles, w_supports)
+from .. import meshes
+from .._compat import renamed_keyword
 from ..imperfections import DISTRIBUTIONS, random_imperfection
+from ..lines import shell_line_nodes
 from ..materials import Elastic
-from ..postprocess import Line, interior_height, wrinkle_metrics
+from ..postprocess import EDGE_BAND, Line, interior_height, wrinkle_metrics
 from ..shell import ShellModel, shell_model
 from ..solvers import Path, Stabilisation, System, load_stepping
-from ..supports import in_rotated_frame, rotation_matrix
-
-#: band [mm] along the membrane's edges left out of the interior wrinkle height: thin
-#: free edges lift in a long wave that shrinks with mesh refinement (figures/README.md)
-EDGE_BAND = 20.0
+from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
+from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
+from .region import region_from_wrinkles
 
 
 @dataclass(frozen=True)
@@ -66,33 +59,24 @@ class LocalOptions:
         if not (np.isfinite(self.imperfection) and self.imperfection >= 0):
             raise ValueError(f"imperfection = {self.imperfection!r} is not allowed: a fraction "
                              "of the thickness, >= 0")
-        meshes._check_corner(self.corner)
+        meshes.check_corner(self.corner)
         if self.margin is not None and not (np.isfinite(self.margin) and self.margin >= 0):
             raise ValueError(f"margin = {self.margin!r} is not allowed: a length in mm, >= 0")
 
 
 @dataclass(frozen=True)
-class ShellParts:
+class ShellParts(PinnedField):
     """A shell with its pins and cables on one dof vector: the pieces of a local or a
     conventional model."""
 
-    shell: ShellModel
-    corners: tuple            # (corner, Beam3D, Rod, tip dofs (3,), direction)
-    coupled: Coupled
-    external: np.ndarray
-
     @property
-    def ndofs(self) -> int:
-        return self.coupled.ndofs
-
-    def tip_dofs(self) -> np.ndarray:
-        return np.concatenate([c[3] for c in self.corners])
+    def shell(self) -> ShellModel:
+        return self.field
 
     def counts(self) -> dict:
         return {"shell_elements": int(self.shell.mesh.nelements),
                 "nodes": int(self.shell.mesh.nvertices),
-                "beam_elements": int(sum(c[1].points.shape[1] - 1 for c in self.corners)),
-                "rod_elements": len(self.corners), "dofs": int(self.ndofs)}
+                **line_counts(self.corners), "dofs": int(self.ndofs)}
 
     def mass(self) -> np.ndarray:
         """Lumped unit-density mass (zero on slopes, pin rotations and cable tips)."""
@@ -106,48 +90,33 @@ class ShellParts:
         G = self.shell.deflection_gradient().tocoo()
         return sp.csr_matrix((G.data, (G.row, G.col)), shape=(self.ndofs,) * 2)
 
-    def initial_state(self) -> np.ndarray:
-        """Zero, but with the cables slightly taut (a cable at zero tension has no
-        transverse stiffness)."""
-        x = np.zeros(self.ndofs)
-        for corner, pin, rod, tip, direction in self.corners:
-            x[tip[:2]] = 1e-3 * direction
-        return x
 
-
-def _outward_normal(points: np.ndarray, inside: np.ndarray) -> np.ndarray:
-    """Unit normal of a straight chain of points pointing away from the point ``inside``."""
-    chord = points[:, -1] - points[:, 0]
-    normal = np.array([chord[1], -chord[0]]) / np.linalg.norm(chord)
-    return normal if normal @ (points.mean(axis=1) - inside) > 0 else -normal
-
-
-def shell_with_lines(mesh, material: Elastic, corners, loads, pin: lines.CircularSection,
-                     cable: lines.CircularSection, cable_length: float,
+def shell_with_lines(mesh, material: Elastic, corners, loads, pin, cable, cable_length: float,
                      w0: np.ndarray | None = None) -> ShellParts:
     """The shell on ``mesh`` with a 3-D pin along ``cut<c>`` and a 3-D cable from its
-    midpoint for every corner c in ``corners``, loaded at the tips by ``loads[c]`` N."""
+    midpoint for every corner c in ``corners``, loaded at the tips by ``loads[c]`` N
+    (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`)."""
     shell = shell_model(mesh, material, "P1", w0=w0)
-    d = shell.dofs
-    chains = [lines.boundary_chain(mesh, f"cut{c}") for c in corners]
-    n = shell.ndofs
-    ndofs = n + sum(ch.vertices.size for ch in chains) + 3 * len(chains)
-    parts, offset, f = [], n, np.zeros(ndofs)
-    for c, chain in zip(corners, chains):
-        nodes = chain.vertices
-        theta = lines.extra_dofs(offset, nodes.size)
-        tip = lines.extra_dofs(offset + nodes.size, 3)
-        offset += nodes.size + 3
-        beam = lines.Beam3D(ndofs, chain.points, d.u[nodes], d.v[nodes], d.w[nodes],
-                            d.w_x[nodes], d.w_y[nodes], theta, pin)
-        mid = nodes[lines.midpoint_node(chain.points)]
-        direction = _outward_normal(chain.points, mesh.p.mean(axis=1))
-        rod = lines.Rod(ndofs, lines.cable_points(mesh.p[:, mid], direction, cable_length),
-                        [[d.u[mid], tip[0]], [d.v[mid], tip[1]], [d.w[mid], tip[2]]], cable)
-        f += lines.tip_load(ndofs, tip[:2], loads[c] * direction)
-        parts.append((c, beam, rod, tip, direction))
-    coupled = Coupled(ndofs, (shell, *[p[1] for p in parts], *[p[2] for p in parts]))
-    return ShellParts(shell, tuple(parts), coupled, f)
+    inside = mesh.p.mean(axis=1)
+    pins = []
+    for c in corners:
+        chain = meshes.boundary_chain(mesh, f"cut{c}")
+        pins.append(PinAndCable(c, shell_line_nodes(shell.dofs, chain),
+                                outward_normal(chain.points, inside), loads[c]))
+    pinned = pins_and_cables(shell, pins, pin, cable, cable_length)
+    return ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
+
+
+def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: int = 0,
+                    distribution: str = "uniform") -> ShellParts:
+    """The shell of ``problem`` (its E, nu, t, pins, cables and corner loads) on ``mesh``
+    with the pin, cable and tip load of each of ``corners``, seeded with a random
+    imperfection of amplitude ``imperfection`` t (:func:`random_imperfection`)."""
+    material = Elastic(problem.E, problem.nu, problem.thickness)
+    w0 = random_imperfection(mesh, imperfection * problem.thickness,
+                             np.random.default_rng(seed), distribution)
+    return shell_with_lines(mesh, material, corners, {c: problem.load(c) for c in corners},
+                            problem.pin, problem.cable, problem.cable_length, w0)
 
 
 @dataclass(frozen=True)
@@ -167,21 +136,38 @@ class LocalModel:
 
 def local_model(global_result, options: LocalOptions = LocalOptions(),
                 boundary: LocalBoundary | None = None) -> LocalModel:
-    """Build the local model of ``options.corner`` from a global result."""
+    r"""Build the local model of ``options.corner`` from a global result.
+
+    Parameters
+    ----------
+    global_result : GlobalResult
+        The global analysis (:func:`skwrinkle.problems.corner.solve_global`): its problem
+        gives the material, pins, cables and loads, its membrane the element states and
+        the displacements transferred to :math:`\Gamma`.
+    options : LocalOptions
+        Density, LBC, transfer, imperfection and region of the local analysis.
+    boundary : LocalBoundary, optional
+        The local mesh and its split :math:`\Gamma` (default: the corner patch of
+        :func:`~skwrinkle.globallocal.region.region_from_wrinkles` refined
+        ``options.density`` times by :func:`~skwrinkle.globallocal.boundary.local_boundary`).
+        Its region must hold the pin of its corner.
+
+    Returns
+    -------
+    LocalModel
+        The shell with its pin and cable, the boundary data and the System (u, v on
+        :math:`\Gamma` and w by the LBC prescribed, w = 0 at the cable tip).
+    """
     problem = global_result.problem
     if boundary is None:
         region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
         boundary = local_boundary(region, global_result.membrane.element_class, options.density)
     mesh = boundary.mesh
-    material = Elastic(problem.E, problem.nu, problem.thickness)
-    rng = np.random.default_rng(options.seed)
-    w0 = random_imperfection(mesh, options.imperfection * problem.thickness, rng,
-                             options.distribution)
     corner = boundary.region.corner
     if corner is None or f"cut{corner}" not in mesh.boundaries:
         raise ValueError("the local region must contain the pin of its corner (cut edge)")
-    parts = shell_with_lines(mesh, material, (corner,), {corner: problem.load(corner)},
-                             problem.pin, problem.cable, problem.cable_length, w0)
+    parts = imperfect_shell(problem, mesh, (corner,), options.imperfection, options.seed,
+                            options.distribution)
     uv = boundary_displacements(boundary, global_result.membrane.displacement, options.transfer)
     d = parts.shell.dofs
     gamma = boundary.chain
@@ -266,10 +252,13 @@ class ShellResult:
 
 
 def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabilisation=None,
-                progress=None, increment: float = 0.025, solve=None, checkpoint=None,
-                resume=None, max_iter: int = 25, metadata=None) -> ShellResult:
+                progress=None, increment: float = 0.025, solver=None, checkpoint=None,
+                resume=None, max_iter: int = 25, metadata=None, solve=None) -> ShellResult:
     """Stabilised load stepping of a shell model from ``x0`` (default: the unloaded
-    state with taut cables); the deflection along ``line``."""
+    state with taut cables); the deflection along ``line``. ``solver`` is the linear
+    solver (a ``LinearSolver``, a name or None); the other options go to
+    :func:`skwrinkle.solvers.load_stepping`."""
+    solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_shell")
     t0 = time.perf_counter()
     stabilisation = Stabilisation() if stabilisation is None else stabilisation
     if resume is None and x0 is None:
@@ -277,60 +266,35 @@ def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabi
     elif resume is not None:
         x0 = None
     path = load_stepping(system, x0, increment=increment, max_iter=max_iter,
-                         stabilisation=stabilisation, progress=progress, solve=solve,
+                         stabilisation=stabilisation, progress=progress, solve=solver,
                          checkpoint=checkpoint, resume=resume, metadata=metadata)
     x = path.x
     w_line = parts.shell.deflection_at(x[:parts.shell.ndofs], line.points)
     return ShellResult(parts, x, path, line, w_line, time.perf_counter() - t0)
 
 
-def solve_local(model: LocalModel, **solver) -> ShellResult:
-    """Solve the local model (see :func:`solve_shell` for the solver options)."""
-    return solve_shell(model.parts, model.system, model.boundary.region.aa_line(), **solver)
+def solve_local(model: LocalModel, *, solver=None, solve=None, **options) -> ShellResult:
+    """Solve the local model: stabilised load stepping, then w along its AA' line.
 
+    Parameters
+    ----------
+    model : LocalModel
+        From :func:`local_model`.
+    solver : LinearSolver, str or None
+        The linear solver ("auto", "pardiso", "scipy" or a ``LinearSolver``; None: the
+        default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
+    **options
+        ``x0``, ``stabilisation``, ``progress``, ``increment``, ``checkpoint``,
+        ``resume``, ``max_iter``, ``metadata`` of :func:`solve_shell`.
 
-@dataclass(frozen=True)
-class ConventionalModel:
-    """CMk: the whole membrane as a shell. ``system`` is in the rotated frame of the
-    skew support (x = T y)."""
-
-    problem: object
-    density: int
-    parts: ShellParts
-    system: System
-    T: object
-
-
-def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: int = 0,
-                       distribution: str = "uniform") -> ConventionalModel:
-    """CMk: the whole membrane as a shell with its four pins, cables and tip loads, the
-    in-plane supports of the global model and w = 0 at the four cable tips; the same
-    imperfection statistics as the local model."""
-    mesh = meshes.global_mesh(density, "tri", side=problem.side, cut_edge=problem.cut_edge,
-                              cells_per_side=problem.cells_per_side)
-    material = Elastic(problem.E, problem.nu, problem.thickness)
-    w0 = random_imperfection(mesh, imperfection * problem.thickness,
-                             np.random.default_rng(seed), distribution)
-    loads = {c: problem.load(c) for c in meshes.CORNERS}
-    parts = shell_with_lines(mesh, material, meshes.CORNERS, loads, problem.pin, problem.cable,
-                             problem.cable_length, w0)
-    d = parts.shell.dofs
-    near = lambda q: int(np.argmin(np.sum((mesh.p - np.asarray(q, float)[:, None])**2, axis=0)))  # noqa: E731
-    centre, diagonal = near((0.5 * problem.side,) * 2), near((0.75 * problem.side,) * 2)
-    T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
-    fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]], parts.tip_dofs()[2::3]])
-    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
-                    energy=parts.coupled.strain_energy, gradient=parts.gradient())
-    return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T)
-
-
-def solve_conventional(model: ConventionalModel, line: Line, **solver) -> ShellResult:
-    """Solve CMk (see :func:`solve_shell`); the result is in x-y axes."""
-    x0 = None if solver.get("resume") else model.T.T @ model.parts.initial_state()
-    result = solve_shell(model.parts, model.system, line, x0=x0, **solver)
-    x = model.T @ result.x
-    w_line = model.parts.shell.deflection_at(x[:model.parts.shell.ndofs], line.points)
-    return ShellResult(model.parts, x, result.path, line, w_line, result.seconds)
+    Returns
+    -------
+    ShellResult
+        The converged state, its load path and the deflection along AA'.
+    """
+    solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_local")
+    return solve_shell(model.parts, model.system, model.boundary.region.aa_line(), solver=solver,
+                       **options)
 
 
 @dataclass(frozen=True)
@@ -358,7 +322,28 @@ class GlobalLocalResult:
                 "wrinkle_count_AA": local["wrinkle_count_AA"]}
 
 
-def global_local(global_result, options: LocalOptions = LocalOptions(), **solver) -> GlobalLocalResult:
-    """Steps 2-4 of the procedure on a global result."""
+def global_local(global_result, options: LocalOptions = LocalOptions(), *, solver=None,
+                 solve=None, **stepping) -> GlobalLocalResult:
+    """Steps 2-4 of the procedure on a global result: the region, its boundary, the local
+    model and its solution.
+
+    Parameters
+    ----------
+    global_result : GlobalResult
+        The global analysis (:func:`skwrinkle.problems.corner.solve_global`).
+    options : LocalOptions
+        Density, LBC, transfer, imperfection and region of the local analysis.
+    solver : LinearSolver, str or None
+        The linear solver (see :func:`solve_local`); ``solve=`` is its old name.
+    **stepping
+        The other options of :func:`solve_local`.
+
+    Returns
+    -------
+    GlobalLocalResult
+        The global result, the local model and its solution; ``summary()`` gives the
+        numbers of the run.
+    """
+    solver = renamed_keyword(solver, solve, new="solver", old="solve", where="global_local")
     model = local_model(global_result, options)
-    return GlobalLocalResult(global_result, model, solve_local(model, **solver))
+    return GlobalLocalResult(global_result, model, solve_local(model, solver=solver, **stepping))

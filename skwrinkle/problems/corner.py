@@ -19,11 +19,18 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import lines, meshes
+from .._compat import renamed_keyword
 from ..assembly import Coupled
+from ..globallocal.pinned import Corner, PinAndCable, line_counts, pins_and_cables, slightly_taut
 from ..materials import WRINKLED, Wrinkling
 from ..membrane import MembraneModel, MembraneResult, membrane_model
+from ..meshes import quadrant_of
 from ..solvers import Path, System, load_stepping
 from ..supports import in_rotated_frame, rotation_matrix
+
+__all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
+           "global_model", "GlobalResult", "quadrant_of", "wrinkled_area_by_corner",
+           "solve_global"]
 
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
@@ -91,7 +98,7 @@ class CornerMembrane:
     @classmethod
     def small_wrinkling(cls, **changes) -> "CornerMembrane":
         """A 100 mm membrane that wrinkles at its corners and that a conventional shell
-        model resolves in about a minute (the global/local tests): 16 cells a side
+        model resolves on a laptop (the global/local tests): 16 cells a side
         (6.25 mm elements), t = 20 um, thinner pins and cables than :meth:`small` (whose
         stiff 0.75 mm pins spread the load so that no element is fully wrinkled), the
         paper's load ratio T1/T2 = 0.75 at T2/(side t) = 18 MPa (three times the paper's)."""
@@ -120,19 +127,19 @@ class CornerMembrane:
         return meshes.global_mesh(self.density, self.element, side=self.side,
                                   cut_edge=self.cut_edge, cells_per_side=self.cells_per_side)
 
+    def support_vertices(self, mesh) -> tuple[int, int]:
+        """The vertices of ``mesh`` held against rigid-body motion: the centre (u = v = 0)
+        and the one on the diagonal x = y nearest (3L/4, 3L/4), held across the diagonal
+        (by symmetry it stays on it)."""
+        centre = meshes.nearest_vertex(mesh, (0.5 * self.side, 0.5 * self.side))
+        on_diagonal = meshes.nearest_vertex(mesh, (0.75 * self.side, 0.75 * self.side))
+        if abs(mesh.p[0, on_diagonal] - mesh.p[1, on_diagonal]) > 1e-9 * self.side:
+            raise ValueError("the mesh has no node on the diagonal x = y near (3L/4, 3L/4) "
+                             "for the skew support")
+        return centre, on_diagonal
+
     def as_dict(self) -> dict:
         return asdict(self)
-
-
-@dataclass(frozen=True)
-class Corner:
-    """The pin, cable and tip unknowns of one corner in the global dof vector."""
-
-    corner: int
-    pin: lines.Beam2D
-    cable: lines.Rod
-    tip: np.ndarray           # (2,) dofs of the cable tip
-    direction: np.ndarray     # outward unit vector of the cable
 
 
 @dataclass(frozen=True)
@@ -156,51 +163,29 @@ class GlobalModel:
     def counts(self) -> dict:
         mesh = self.membrane.basis.mesh
         return {"membrane_elements": int(mesh.nelements), "nodes": int(mesh.nvertices),
-                "beam_elements": int(sum(c.pin.points.shape[1] - 1 for c in self.corners)),
-                "rod_elements": len(self.corners), "dofs": int(self.ndofs)}
-
-
-def _nearest_node(mesh, point):
-    return int(np.argmin(np.sum((mesh.p - np.asarray(point, float)[:, None])**2, axis=0)))
+                **line_counts(self.corners), "dofs": int(self.ndofs)}
 
 
 def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
-    """Assemble the global model of ``problem`` (on ``mesh``, default GMk)."""
+    """Assemble the global model of ``problem`` (on ``mesh``, default GMk): the membrane
+    with a pin along each cut edge and a cable from its midpoint along the diagonal."""
     mesh = problem.mesh() if mesh is None else mesh
     membrane = membrane_model(mesh, problem.material, MEMBRANE_ELEMENT[problem.element])
     basis = membrane.basis
-    chains = [lines.membrane_line_nodes(basis, lines.boundary_chain(mesh, f"cut{c}"))
-              for c in meshes.CORNERS]
-    n = basis.N
-    ndofs = n + sum(ch.u.size for ch in chains) + 2 * len(chains)
-    corners, offset, f_ext = [], n, np.zeros(ndofs)
-    for c, chain in zip(meshes.CORNERS, chains):
-        theta = lines.extra_dofs(offset, chain.u.size)
-        offset += chain.u.size
-        tip = lines.extra_dofs(offset, 2)
-        offset += 2
-        mid = lines.midpoint_node(chain.points)
-        direction = meshes.cut_edge_geometry(c, problem.side, problem.cut_edge).outward_normal
-        pin = lines.Beam2D(ndofs, chain.points, chain.u, chain.v, theta, problem.pin)
-        cable = lines.Rod(ndofs, lines.cable_points(chain.points[:, mid], direction,
-                                                    problem.cable_length),
-                          [[chain.u[mid], tip[0]], [chain.v[mid], tip[1]]], problem.cable)
-        f_ext += lines.tip_load(ndofs, tip, problem.load(c) * direction)
-        corners.append(Corner(c, pin, cable, tip, direction))
-    coupled = Coupled(ndofs, (membrane, *[c.pin for c in corners], *[c.cable for c in corners]))
-
-    centre = _nearest_node(mesh, (0.5 * problem.side, 0.5 * problem.side))
-    on_diagonal = _nearest_node(mesh, (0.75 * problem.side, 0.75 * problem.side))
-    if abs(mesh.p[0, on_diagonal] - mesh.p[1, on_diagonal]) > 1e-9 * problem.side:
-        raise ValueError("the mesh has no node on the diagonal x = y near (3L/4, 3L/4) "
-                         "for the skew support")
+    pins = [PinAndCable(c, lines.membrane_line_nodes(basis, meshes.boundary_chain(mesh, f"cut{c}")),
+                        meshes.cut_edge_geometry(c, problem.side, problem.cut_edge).outward_normal,
+                        problem.load(c))
+            for c in meshes.CORNERS]
+    pinned = pins_and_cables(membrane, pins, problem.pin, problem.cable, problem.cable_length)
+    ndofs = pinned.ndofs
+    centre, on_diagonal = problem.support_vertices(mesh)
     u, v = basis.nodal_dofs
     T = rotation_matrix(ndofs, [u[on_diagonal]], [v[on_diagonal]], np.pi / 4)
     supports = {"centre_u": int(u[centre]), "centre_v": int(v[centre]),
                 "diagonal_across": int(v[on_diagonal])}
-    system = in_rotated_frame(System(ndofs, coupled.internal, f_ext, list(supports.values()),
-                                     energy=coupled.strain_energy), T)
-    return GlobalModel(problem, membrane, tuple(corners), coupled, system, T, supports)
+    system = in_rotated_frame(System(ndofs, pinned.coupled.internal, pinned.external,
+                                     list(supports.values()), energy=pinned.coupled.strain_energy), T)
+    return GlobalModel(problem, membrane, pinned.corners, pinned.coupled, system, T, supports)
 
 
 @dataclass(frozen=True)
@@ -239,12 +224,6 @@ class GlobalResult:
                 "wall_time_s": self.seconds}
 
 
-def quadrant_of(points, side: float) -> np.ndarray:
-    """Corner number 1..4 of the quadrant containing each point (2, ...)."""
-    right, upper = points[0] > 0.5 * side, points[1] > 0.5 * side
-    return np.select([~right & ~upper, right & ~upper, right & upper], [1, 2, 3], 4)
-
-
 def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
     """Wrinkled area [mm^2] per corner quadrant, keyed ``corner1`` .. ``corner4``."""
     quadrant = quadrant_of(np.asarray(result.basis.global_coordinates()), side)
@@ -253,17 +232,38 @@ def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
     return {f"corner{c}": float(dx[wrinkled & (quadrant == c)].sum()) for c in meshes.CORNERS}
 
 
-def solve_global(problem: CornerMembrane, mesh=None, progress=None, **stepping) -> GlobalResult:
-    """Global analysis: build, step the loads with Newton, collect the result."""
+def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=None, solve=None,
+                 **stepping) -> GlobalResult:
+    """Global analysis: build the model, step the loads with Newton, collect the result.
+
+    Parameters
+    ----------
+    problem : CornerMembrane
+        The membrane, its pins, cables and loads.
+    mesh : skfem.Mesh, optional
+        The global mesh (default: ``problem.mesh()``, GMk).
+    progress : callable, optional
+        Called with every load increment (e.g. :func:`skwrinkle.solvers.print_progress`).
+    solver : LinearSolver, str or None
+        The linear solver ("auto", "pardiso", "scipy" or a ``LinearSolver``; None: the
+        default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
+    **stepping
+        Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
+        0.25, ``rtol`` to 1e-8).
+
+    Returns
+    -------
+    GlobalResult
+        The displacements in x-y axes, the membrane's stresses, strains and states, the
+        load path, the support reactions and the wall times.
+    """
+    solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_global")
     t0 = time.perf_counter()
     model = global_model(problem, mesh)
     t1 = time.perf_counter()
-    y0 = np.zeros(model.ndofs)
-    for c in model.corners:                      # slightly taut cables: see lines.Rod
-        y0[c.tip] = 1e-3 * c.direction
-    y0 = model.T.T @ y0
+    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
     options = {"increment": 0.25, "rtol": 1e-8, **stepping}
-    path = load_stepping(model.system, y0, progress=progress, **options)
+    path = load_stepping(model.system, y0, progress=progress, solve=solver, **options)
     t2 = time.perf_counter()
     x = model.T @ path.x
     reactions = model.system.reactions(path.x)

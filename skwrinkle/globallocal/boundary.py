@@ -1,0 +1,167 @@
+r"""Step 3 of the procedure: the local boundary conditions (paper §II, Fig. 1b; DESIGN.md §4.5).
+
+1. :func:`local_boundary` builds the refined local mesh of a region and splits its interior
+   boundary :math:`\Gamma` into taut :math:`\Gamma_T` and wrinkled :math:`\Gamma_W` runs
+   from the global element states next to it, exposed as named facet sets (``taut``,
+   ``wrinkled``, ``taut_1``, ``wrinkled_1``, ..., and ``gamma1``, the short middle portion
+   used by LBC2).
+2. :func:`boundary_displacements` transfers u, v to the local boundary nodes: a cubic
+   spline over arc length through the global nodal values, segment by segment between
+   the corners of :math:`\Gamma` (the paper's choice), or the FE trace of the global
+   field (piecewise linear for P1/Q1).
+3. :func:`w_supports` says where w = 0 for LBC1 (on :math:`\Gamma_T`), LBC2 (on
+   :math:`\Gamma_1` only) and LBC3 (on all of :math:`\Gamma`); rotations are free in all.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from skfem import MeshQuad1, MeshTri1
+
+from .. import meshes
+from ..membrane import ELEMENT_TAUT
+from .region import LocalRegion
+
+LBCS = ("LBC1", "LBC2", "LBC3")
+TRANSFERS = ("spline", "fe")
+
+
+@dataclass(frozen=True)
+class LocalBoundary:
+    """The local mesh with Gamma split into taut and wrinkled runs.
+
+    ``mesh`` carries the named facet sets; ``chain`` lists the vertices of Gamma in
+    order with their arc length ``s``; ``kind`` is 'taut' or 'wrinkled' for each
+    facet of the chain; ``base_nodes[i]`` is the global node of local node i for the
+    first ``len(base_nodes)`` local nodes."""
+
+    region: LocalRegion
+    density: int
+    mesh: object
+    base_nodes: np.ndarray
+    parents: np.ndarray              # global element of every local element
+    chain: np.ndarray                # (n,) local vertices along Gamma
+    s: np.ndarray                    # (n,) arc length along Gamma [mm]
+    kind: np.ndarray                 # (n - 1,) 'taut' / 'wrinkled' per chain facet
+    segments: tuple                  # ((name, kind, s_start, s_end), ...)
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1])
+
+    def nodes(self, name: str) -> np.ndarray:
+        """Vertices of the named facet set."""
+        facets = (self.mesh.boundaries or {}).get(name)
+        if facets is None:
+            raise ValueError(f"boundary {name!r} is not known: {sorted(self.mesh.boundaries)}")
+        return np.unique(self.mesh.facets[:, facets])
+
+
+def _local_parents(region: LocalRegion, density: int, element: str):
+    """Local mesh, base nodes and the global element of each local element."""
+    base = region.base
+    elements = np.asarray(region.elements)
+    if element == "tri" and isinstance(base, MeshQuad1):
+        base = meshes.triangulated(base)
+        elements = np.sort(np.concatenate([2 * elements, 2 * elements + 1]))
+        to_global = elements // 2
+    elif element == "quad" and isinstance(base, MeshTri1):
+        raise ValueError("a quadrilateral local mesh needs a quadrilateral global mesh")
+    else:
+        to_global = elements
+    mesh, base_nodes = meshes.local_mesh(elements, density, element, base, return_base_nodes=True)
+    parents = to_global[np.arange(mesh.nelements) // density**2]
+    return mesh, base_nodes, parents
+
+
+def local_boundary(region: LocalRegion, element_class: np.ndarray, density: int,
+                   element: str = "tri", gamma1_fraction: float = 0.1) -> LocalBoundary:
+    """Refine the region ``density`` times and split Gamma by the global element classes
+    (taut elements give Gamma_T; partly wrinkled, wrinkled and slack give Gamma_W)."""
+    if not 0 < gamma1_fraction < 1:
+        raise ValueError(f"gamma1_fraction = {gamma1_fraction} is not allowed: it must lie in (0, 1)")
+    element_class = np.asarray(element_class)
+    if element_class.shape != (region.base.nelements,):
+        raise ValueError(f"element_class must have one entry per global element "
+                         f"({region.base.nelements}), got shape {element_class.shape}")
+    mesh, base_nodes, parents = _local_parents(region, density, element)
+    if "interface" not in (mesh.boundaries or {}) or len(mesh.boundaries["interface"]) == 0:
+        raise ValueError("the region has no interior boundary: it covers the whole membrane")
+    start = None
+    if region.corner is not None:
+        start = region.aa_line().start
+    chain = meshes.boundary_chain(mesh, "interface", start=start)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(chain.points, axis=1), axis=0))])
+    owner = mesh.f2t[0, chain.facets]
+    taut = element_class[parents[owner]] == ELEMENT_TAUT
+    kind = np.where(taut, "taut", "wrinkled")
+
+    runs = np.split(np.arange(kind.size), np.flatnonzero(kind[1:] != kind[:-1]) + 1)
+    tags = dict(mesh.boundaries)
+    segments, count = [], {"taut": 0, "wrinkled": 0}
+    for run in runs:
+        k = str(kind[run[0]])
+        count[k] += 1
+        name = f"{k}_{count[k]}"
+        tags[name] = chain.facets[run].astype(np.int32)
+        segments.append((name, k, float(s[run[0]]), float(s[run[-1] + 1])))
+    for k in ("taut", "wrinkled"):
+        tags[k] = chain.facets[kind == k].astype(np.int32)
+    mid = 0.5 * (s[:-1] + s[1:])
+    near_middle = np.abs(mid - 0.5 * s[-1]) <= 0.5 * gamma1_fraction * s[-1]
+    if not near_middle.any():
+        near_middle[np.argmin(np.abs(mid - 0.5 * s[-1]))] = True
+    tags["gamma1"] = chain.facets[near_middle].astype(np.int32)
+    mesh = type(mesh)(mesh.p, mesh.t, _boundaries=tags, _subdomains=mesh.subdomains)
+    return LocalBoundary(region, density, mesh, np.asarray(base_nodes), parents, chain.vertices,
+                         s, kind, tuple(segments))
+
+
+def w_supports(boundary: LocalBoundary, lbc: str) -> np.ndarray:
+    """Local vertices where w = 0: on Gamma_T (LBC1), on Gamma_1 (LBC2), on Gamma (LBC3)."""
+    if lbc not in LBCS:
+        raise ValueError(f"lbc = {lbc!r} is not known: choose one of {LBCS}")
+    if lbc == "LBC3":
+        return np.asarray(boundary.chain)
+    name = "taut" if lbc == "LBC1" else "gamma1"
+    facets = boundary.mesh.boundaries[name]
+    return np.unique(boundary.mesh.facets[:, facets]) if len(facets) else np.zeros(0, int)
+
+
+def _corners_of_chain(points: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """Indices where a polyline turns (plus its two ends)."""
+    d = np.diff(points, axis=1)
+    d = d / np.linalg.norm(d, axis=0)
+    turn = np.abs(d[0, :-1] * d[1, 1:] - d[1, :-1] * d[0, 1:]) > tol
+    return np.concatenate([[0], np.flatnonzero(turn) + 1, [points.shape[1] - 1]])
+
+
+def boundary_displacements(boundary: LocalBoundary, displacement: np.ndarray,
+                           method: str = "spline") -> np.ndarray:
+    """(u, v) at the local vertices of Gamma (in chain order), shape (2, n), from the
+    global nodal ``displacement`` (2, n_global_nodes).
+
+    'spline': a cubic spline over arc length through the global nodes on Gamma, one per
+    straight segment between corners of Gamma; 'fe': the FE trace of the global field,
+    piecewise linear along the global edges (P1 and Q1)."""
+    if method not in TRANSFERS:
+        raise ValueError(f"method = {method!r} is not known: choose one of {TRANSFERS}")
+    chain, s = boundary.chain, boundary.s
+    is_global = chain < len(boundary.base_nodes)
+    if is_global.sum() < 2:
+        raise ValueError("fewer than two global nodes lie on Gamma")
+    g_nodes = boundary.base_nodes[chain[is_global]]
+    g_s, g_u = s[is_global], np.asarray(displacement)[:, g_nodes]
+    if method == "fe":
+        return np.array([np.interp(s, g_s, g_u[c]) for c in range(2)])
+    points = boundary.mesh.p[:, chain[is_global]]
+    corners = _corners_of_chain(points)
+    out = np.zeros((2, chain.size))
+    for a, b in zip(corners[:-1], corners[1:]):
+        lo, hi = g_s[a], g_s[b]
+        inside = (s >= lo - 1e-9) & (s <= hi + 1e-9)
+        spline = CubicSpline(g_s[a:b + 1], g_u[:, a:b + 1], axis=1)
+        out[:, inside] = spline(s[inside])
+    return out
