@@ -12,7 +12,7 @@ process, so the peak resident memory (``ru_maxrss``) belongs to that size alone.
     python benchmarks/shell.py [--max-dofs 500000] [--in-plane P1 P2] [--solver auto]
                                [--chunks 512 16384]
 
-``--chunks``: elements per chunk of the vectorised kernel (``skwrinkle.shell.CHUNK``),
+``--chunks``: elements per chunk of the vectorised kernel (``skwrinkle.shell.kernel.CHUNK``),
 each size run once per value (the temporaries of a small chunk stay in the cache).
 The bending stiffness, constant, is assembled in the first iteration and reused.
 
@@ -28,7 +28,7 @@ import sys
 import time
 from pathlib import Path
 
-from skwrinkle import shell
+from skwrinkle.shell import kernel
 from skwrinkle.io import provenance, save_json
 from skwrinkle.problems.plate import sheared_sheet
 from skwrinkle.solvers import linear_solver
@@ -37,7 +37,7 @@ TARGET_DOFS = (10_000, 25_000, 50_000, 100_000, 200_000, 350_000, 500_000)
 
 
 def one_size(target: int, in_plane: str, solver: str, chunk: int) -> dict:
-    shell.CHUNK = chunk
+    kernel.CHUNK = chunk
     t0 = time.perf_counter()
     model, free, x = sheared_sheet(target, in_plane)
     setup = time.perf_counter() - t0
@@ -66,7 +66,7 @@ def main(argv=None):
     parser.add_argument("--in-plane", nargs="+", default=["P1", "P2"], choices=["P1", "P2"])
     parser.add_argument("--solver", default="auto", choices=["auto", "scipy", "pardiso"])
     parser.add_argument("--out", default=Path(__file__).parent / "results" / "shell.json")
-    parser.add_argument("--chunks", nargs="+", type=int, default=[shell.CHUNK],
+    parser.add_argument("--chunks", nargs="+", type=int, default=[kernel.CHUNK],
                         help="elements per kernel chunk, each timed (default %(default)s)")
     parser.add_argument("--single", nargs=3, metavar=("TARGET", "IN_PLANE", "CHUNK"),
                         help=argparse.SUPPRESS)

@@ -1,0 +1,424 @@
+"""Generic operations on 2-D scikit-fem meshes (quadrilaterals ``MeshQuad1`` and triangles
+``MeshTri1``): nothing here knows the paper's membrane.
+
+* :func:`triangulated` splits quadrilaterals into triangles, :func:`subdivided` refines
+  every element m x m; both carry the named boundaries and subdomains over.
+* :func:`facets_of_node_pairs` finds facets by their end nodes; :func:`boundary_chain`
+  sorts the facets of a named boundary into a path.
+* :func:`nearest_vertex`, :func:`points_in_polygon` and :func:`local_mesh` find points and
+  select and refine a region of a base mesh, its interior boundary tagged ``interface``.
+* :func:`element_angles`, :func:`element_areas`, :func:`edge_aspect_ratios` measure
+  element quality.
+
+Node and element numbering of ``subdivided(mesh, m)``: the first ``mesh.nvertices``
+nodes are the parent's nodes (same order); sub-element ``j`` of parent element
+``e`` has index ``e * m**d + j`` (d = 2). ``triangulated`` maps quad ``e`` to
+triangles ``2e`` and ``2e + 1``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from numbers import Integral
+from typing import Callable, Dict, Optional
+
+import numpy as np
+from skfem import MeshQuad1, MeshTri1
+from skfem.generic_utils import OrientedBoundary
+
+ELEMENT_TYPES = {"quad": MeshQuad1, "tri": MeshTri1}
+#: relative tolerance of the geometric checks along a chain of vertices (to its length)
+GEOMETRY_TOLERANCE = 1e-8
+
+BoundaryTests = Dict[str, Callable[[np.ndarray], np.ndarray]]
+
+
+# ---------------------------------------------------------------- validation
+
+def check_positive_int(value, name: str) -> int:
+    """``value`` as an int if it is a positive integer, else a ValueError naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer (1, 2, 3, ...), got {value!r}")
+    return int(value)
+
+
+def check_element(element: str):
+    """The mesh class of an element name (``"quad"`` or ``"tri"``), else a ValueError."""
+    if element not in ELEMENT_TYPES:
+        raise ValueError(f"element must be one of {sorted(ELEMENT_TYPES)}, got {element!r}")
+    return ELEMENT_TYPES[element]
+
+
+def check_mesh_type(mesh):
+    """A TypeError unless ``mesh`` is a ``MeshQuad1`` or a ``MeshTri1``."""
+    if type(mesh) not in (MeshQuad1, MeshTri1):
+        raise TypeError(f"mesh must be a MeshQuad1 or MeshTri1, got {type(mesh).__name__}")
+
+
+# ---------------------------------------------------------------- triangulation
+
+def triangulated(mesh: MeshQuad1) -> MeshTri1:
+    """Split every quadrilateral into two triangles, keeping nodes and tags.
+
+    The diagonal giving the larger smallest angle is used; on ties (squares) the
+    one across the diagonal through the nearest corner of the bounding box (parallel
+    to a cut edge there), which keeps the triangulation symmetric. Quad ``e``
+    becomes triangles ``2e`` and ``2e + 1``.
+    """
+    if type(mesh) is not MeshQuad1:
+        raise TypeError(f"mesh must be a MeshQuad1, got {type(mesh).__name__}")
+    p, t = mesh.p, mesh.t
+    option_a = np.array([[0, 1, 2], [0, 2, 3]])      # diagonal 0-2
+    option_b = np.array([[0, 1, 3], [1, 2, 3]])      # diagonal 1-3
+
+    def smallest_angle(option):
+        tris = t[option.ravel()].reshape(2, 3, -1)
+        return np.minimum(*[_triangle_angles(p, tris[k]).min(axis=0) for k in range(2)])
+
+    angle_a, angle_b = smallest_angle(option_a), smallest_angle(option_b)
+    centre = p[:, t].mean(axis=1)
+    mid = 0.5 * (p.min(axis=1) + p.max(axis=1))
+    west, south = centre[0] < mid[0], centre[1] < mid[1]
+    cut_direction = np.where(west == south, 1.0, -1.0)  # corners 1, 3: (1, -1); 2, 4: (1, 1)
+    diag_a = p[:, t[2]] - p[:, t[0]]
+    diag_b = p[:, t[3]] - p[:, t[1]]
+
+    # cosine of the angle between each diagonal and the cut direction (1, -c)
+    cos_a = np.abs(diag_a[0] - cut_direction * diag_a[1]) / np.linalg.norm(diag_a, axis=0)
+    cos_b = np.abs(diag_b[0] - cut_direction * diag_b[1]) / np.linalg.norm(diag_b, axis=0)
+    tie = np.abs(angle_a - angle_b) < 1e-9
+    use_a = np.where(tie, cos_a >= cos_b, angle_a > angle_b)
+    tri = np.where(use_a[None, None, :],
+                   t[option_a.ravel()].reshape(2, 3, -1),
+                   t[option_b.ravel()].reshape(2, 3, -1))
+    tri = tri.transpose(1, 2, 0).reshape(3, -1)      # quad e -> 2e, 2e + 1
+    out = MeshTri1(p, tri)
+    parents = np.repeat(np.arange(mesh.nelements), 2)
+    return _with_carried_tags(out, mesh, parents, 2,
+                              lambda f: (mesh.facets[0, f][:, None], mesh.facets[1, f][:, None]))
+
+
+def _triangle_angles(p, tri):
+    """Interior angles (radians) of triangles ``tri`` (3, ntri)."""
+    out = []
+    for k in range(3):
+        a, b, c = p[:, tri[k]], p[:, tri[(k + 1) % 3]], p[:, tri[(k + 2) % 3]]
+        u, v = b - a, c - a
+        out.append(np.arccos(np.clip(np.sum(u * v, 0) / (np.linalg.norm(u, axis=0)
+                                                      * np.linalg.norm(v, axis=0)), -1, 1)))
+    return np.array(out)
+
+
+# ---------------------------------------------------------------- subdivision
+
+def facets_of_node_pairs(mesh, a, b) -> np.ndarray:
+    """Indices of the facets of ``mesh`` joining nodes ``a[i]`` and ``b[i]``.
+
+    Raises ``ValueError`` if a pair is not a facet of the mesh."""
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    n = np.int64(mesh.nvertices)
+    keys = mesh.facets[0].astype(np.int64) * n + mesh.facets[1]
+    order = np.argsort(keys)
+    wanted = np.minimum(a, b) * n + np.maximum(a, b)
+    pos = np.clip(np.searchsorted(keys[order], wanted), 0, len(keys) - 1)
+    found = keys[order][pos] == wanted
+    if not np.all(found):
+        raise ValueError(f"{np.count_nonzero(~found)} node pairs are not facets of the mesh")
+    return order[pos]
+
+
+def _with_carried_tags(new_mesh, parent, parents, nsub, sub_facet_pairs):
+    """Copy the parent's named boundaries and subdomains to a derived mesh.
+
+    ``parents[e]`` is the parent element of new element ``e``; sub-element ``j``
+    of parent ``e`` is ``e * nsub + j``. ``sub_facet_pairs(f)`` gives the node
+    pairs (a, b), each shaped (len(f), nparts), of the new facets making up the
+    parent facets ``f``."""
+    boundaries = {}
+    for name, facets in (parent.boundaries or {}).items():
+        ori = getattr(facets, "ori", None)
+        facets = np.asarray(facets, dtype=np.int64)
+        a, b = sub_facet_pairs(facets)
+        new = facets_of_node_pairs(new_mesh, a.ravel(), b.ravel())
+        if ori is not None:
+            inside = parent.f2t[np.asarray(ori), facets]
+            inside = np.repeat(inside, a.shape[1])
+            new_ori = np.where(parents[new_mesh.f2t[0, new]] == inside, 0, 1)
+            boundaries[name] = OrientedBoundary(new.astype(np.int32), new_ori)
+        else:
+            boundaries[name] = new.astype(np.int32)
+    subdomains = {
+        name: (np.asarray(elements, dtype=np.int64)[:, None] * nsub
+               + np.arange(nsub)).ravel().astype(np.int32)
+        for name, elements in (parent.subdomains or {}).items()
+    }
+    return type(new_mesh)(new_mesh.p, new_mesh.t,
+                          _boundaries=boundaries or None,
+                          _subdomains=subdomains or None)
+
+
+def _reference_pattern(mesh_type, m):
+    """Local points (reference coordinates) and sub-elements of the m-subdivided
+    reference element."""
+    if mesh_type is MeshQuad1:
+        i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="xy")
+        i, j = i.ravel(), j.ravel()
+        local = {(a, b): k for k, (a, b) in enumerate(zip(i, j))}
+        sub = np.array([[local[a, b], local[a + 1, b], local[a + 1, b + 1], local[a, b + 1]]
+                        for b in range(m) for a in range(m)]).T
+        xi, eta = i / m, j / m
+        shape = np.array([(1 - xi) * (1 - eta), xi * (1 - eta), xi * eta, (1 - xi) * eta])
+    else:
+        ij = [(a, b) for b in range(m + 1) for a in range(m + 1 - b)]
+        local = {p: k for k, p in enumerate(ij)}
+        up = [[local[a, b], local[a + 1, b], local[a, b + 1]]
+              for b in range(m) for a in range(m - b)]
+        down = [[local[a + 1, b], local[a + 1, b + 1], local[a, b + 1]]
+                for b in range(m - 1) for a in range(m - 1 - b)]
+        sub = np.array(up + down).T
+        i, j = np.array(ij).T
+        xi, eta = i / m, j / m
+        shape = np.array([1 - xi - eta, xi, eta])
+    return shape, sub
+
+
+def subdivided(mesh, m: int, return_parents: bool = False):
+    """Split every element into m x m quadrilaterals (bilinear map) or m^2
+    triangles (barycentric), sharing nodes between neighbours.
+
+    Named boundaries and subdomains carry over to the sub-facets and sub-elements.
+    Parent nodes keep their indices; sub-element ``j`` of parent ``e`` is
+    ``e * m**2 + j``. With ``return_parents`` also return the parent element of
+    each new element. Oriented boundaries keep their orientation; ``m = 1``
+    returns ``mesh`` itself.
+    """
+    check_mesh_type(mesh)
+    m = check_positive_int(m, "m")
+    mesh_type = type(mesh)
+    nel = mesh.nelements
+    if m == 1:
+        return (mesh, np.arange(nel)) if return_parents else mesh
+    shape, sub = _reference_pattern(mesh_type, m)
+    p, t, t2f, facets = mesh.p, mesh.t, mesh.t2f, mesh.facets
+    nv, nf = mesh.nvertices, mesh.nfacets
+    ref_facets = mesh.elem.refdom.facets
+    nloc = shape.shape[1]
+
+    is_vertex = np.isclose(shape, 1.0)
+    on_facet = np.array([np.isclose(shape[list(f)].sum(axis=0), 1.0) for f in ref_facets])
+    vertex_of = np.where(is_vertex.any(axis=0), is_vertex.argmax(axis=0), -1)
+    edge_of = np.where((vertex_of < 0) & on_facet.any(axis=0), on_facet.argmax(axis=0), -1)
+    interior = (vertex_of < 0) & (edge_of < 0)
+    nint = int(interior.sum())
+
+    local_to_global = np.empty((nloc, nel), dtype=np.int64)
+    for k in np.nonzero(vertex_of >= 0)[0]:
+        local_to_global[k] = t[vertex_of[k]]
+    for k in np.nonzero(edge_of >= 0)[0]:
+        e = edge_of[k]
+        a, b = ref_facets[e]
+        s = int(np.rint(m * shape[b, k]))              # position from local a to b
+        f = t2f[e]
+        forward = t[a] == facets[0, f]
+        position = np.where(forward, s, m - s)
+        local_to_global[k] = nv + f.astype(np.int64) * (m - 1) + position - 1
+    first_interior = nv + nf * (m - 1)
+    local_to_global[interior] = (first_interior + np.arange(nel)[None, :] * nint
+                                 + np.arange(nint)[:, None])
+
+    s = np.arange(1, m) / m
+    edge_points = (p[:, facets[0]][:, :, None] * (1 - s)
+                   + p[:, facets[1]][:, :, None] * s).reshape(2, -1)
+    interior_points = np.einsum("kr,dke->der", shape[:, interior], p[:, t]).reshape(2, -1)
+    points = np.hstack((p, edge_points, interior_points))
+
+    new_t = local_to_global[sub]                       # (nverts, nsub, nel)
+    new_t = new_t.transpose(0, 2, 1).reshape(sub.shape[0], -1)
+    nsub = sub.shape[1]
+    parents = np.repeat(np.arange(nel), nsub)
+    new_mesh = mesh_type(points, new_t)
+
+    def sub_facet_pairs(f):
+        inner = nv + f[:, None] * (m - 1) + np.arange(m - 1)[None, :]
+        chain = np.hstack((facets[0, f][:, None], inner, facets[1, f][:, None]))
+        return chain[:, :-1], chain[:, 1:]
+
+    out = _with_carried_tags(new_mesh, mesh, parents, nsub, sub_facet_pairs)
+    return (out, parents) if return_parents else out
+
+
+# ---------------------------------------------------------------- chains and regions
+
+@dataclass(frozen=True)
+class BoundaryChain:
+    """Mesh vertices along a named boundary in their order along it, and the facets
+    between them: ``facets[i]`` joins ``vertices[i]`` and ``vertices[i + 1]``."""
+
+    vertices: np.ndarray   # (n,)
+    facets: np.ndarray     # (n - 1,)
+    points: np.ndarray     # (2, n) reference coordinates of the vertices
+
+
+def boundary_chain(mesh, name: str, start=None) -> BoundaryChain:
+    """The vertices of the boundary ``name`` of a 2-D skfem mesh, sorted along it.
+
+    The facets of ``mesh.boundaries[name]`` must form one open path. The chain starts at
+    the end nearest to the point ``start`` if given, else at the end with the smaller x
+    (the smaller y if the ends share x)."""
+    boundaries = mesh.boundaries or {}
+    if name not in boundaries:
+        raise ValueError(f"name = {name!r} is not a named boundary of the mesh; "
+                         f"known: {sorted(boundaries)}")
+    if mesh.p.shape[0] != 2:
+        raise ValueError(f"mesh must be 2-D, got a {mesh.p.shape[0]}-D mesh")
+    facets = np.asarray(boundaries[name], dtype=np.int64)
+    if facets.size == 0:
+        raise ValueError(f"boundary {name!r} has no facets")
+    ends = mesh.facets[:, facets]
+    vertices, counts = np.unique(ends, return_counts=True)
+    if np.any(counts > 2):
+        raise ValueError(f"boundary {name!r} branches at vertices "
+                         f"{vertices[counts > 2].tolist()}: a chain must be one open path")
+    tips = vertices[counts == 1]
+    if tips.size != 2:
+        raise ValueError(f"boundary {name!r} is closed or in several pieces "
+                         f"({tips.size} loose ends): a chain must be one open path")
+    a, b = mesh.p[:, tips[0]], mesh.p[:, tips[1]]
+    if start is not None:
+        start = np.asarray(start, dtype=float)
+        first = tips[0] if np.linalg.norm(a - start) <= np.linalg.norm(b - start) else tips[1]
+    else:
+        same_x = abs(a[0] - b[0]) <= GEOMETRY_TOLERANCE * np.linalg.norm(a - b)
+        key = 1 if same_x else 0
+        first = tips[0] if a[key] <= b[key] else tips[1]
+
+    incident = {}
+    for k, (i, j) in enumerate(ends.T):
+        incident.setdefault(i, []).append(k)
+        incident.setdefault(j, []).append(k)
+    order, facet_order, used = [first], [], np.zeros(facets.size, bool)
+    current = first
+    while True:
+        nxt = [k for k in incident[current] if not used[k]]
+        if not nxt:
+            break
+        k = nxt[0]
+        used[k] = True
+        facet_order.append(k)
+        current = ends[1, k] if ends[0, k] == current else ends[0, k]
+        order.append(current)
+    if not used.all():
+        raise ValueError(f"boundary {name!r} is in several pieces: a chain must be one open path")
+    order = np.array(order)
+    return BoundaryChain(order, facets[np.array(facet_order)], mesh.p[:, order])
+
+
+def nearest_vertex(mesh, point) -> int:
+    """Index of the vertex of ``mesh`` nearest to ``point`` (x, y)."""
+    return int(np.argmin(np.sum((mesh.p - np.asarray(point, float)[:, None])**2, axis=0)))
+
+
+def points_in_polygon(points, polygon) -> np.ndarray:
+    """Even-odd test of ``points`` (2, n) against ``polygon`` vertices (nv, 2)."""
+    x, y = np.asarray(points, dtype=float)
+    poly = np.asarray(polygon, dtype=float)
+    inside = np.zeros(x.shape, dtype=bool)
+    for (x0, y0), (x1, y1) in zip(poly, np.roll(poly, -1, axis=0)):
+        crosses = (y0 > y) != (y1 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+        inside ^= crosses & (x < x_cross)
+    return inside
+
+
+def _region_to_elements(region, base):
+    arr = np.asarray(region)
+    if arr.ndim == 2 and arr.shape[1] == 2 and arr.shape[0] >= 3 and arr.dtype.kind in "fi":
+        centre = base.p[:, base.t].mean(axis=1)
+        elements = np.nonzero(points_in_polygon(centre, arr))[0]
+    elif arr.ndim == 1 and arr.dtype == bool:
+        if arr.shape[0] != base.nelements:
+            raise ValueError(f"region mask must have one entry per base element "
+                             f"({base.nelements}), got {arr.shape[0]}")
+        elements = np.nonzero(arr)[0]
+    elif arr.ndim == 1 and arr.dtype.kind in "iu":
+        elements = np.unique(arr)
+        if len(elements) and (elements[0] < 0 or elements[-1] >= base.nelements):
+            raise ValueError(f"region element indices must lie in [0, {base.nelements}), "
+                             f"got {elements[0]}..{elements[-1]}")
+    else:
+        raise ValueError("region must be element indices (1-D int), an element mask "
+                         "(1-D bool) or a polygon ((n >= 3, 2) vertices in mm), got "
+                         f"an array of shape {arr.shape} and dtype {arr.dtype}")
+    if len(elements) == 0:
+        raise ValueError("region contains no element of the base mesh "
+                         "(polygon: no element centroid inside it)")
+    return elements
+
+
+def local_mesh(region, density: int, element: str = "quad", base=None,
+               boundaries: Optional[BoundaryTests] = None, return_base_nodes: bool = False):
+    """A local mesh: the base elements of ``region`` subdivided ``density`` times.
+
+    ``region`` is element indices or a mask of ``base`` (default GM1, the paper's
+    ``global_mesh(1, element)``), or a polygon (n, 2) in mm containing the
+    element centroids. Facets on the membrane's outer boundary keep their names
+    (``top``, ``cut3``, ...; names with no facet inside are dropped); the other
+    boundary facets are tagged ``interface`` (Gamma). ``boundaries`` adds named
+    facet sets by predicates on facet midpoints.
+
+    The base nodes of the region come first, in base order: with
+    ``return_base_nodes`` also return ``base_nodes`` such that local node ``i``
+    is base node ``base_nodes[i]`` for ``i < len(base_nodes)``.
+    """
+    density = check_positive_int(density, "density")
+    check_element(element)
+    if base is None:
+        from .cut_square import global_mesh
+        base = global_mesh(1, element)
+    check_mesh_type(base)
+    if type(base) is not ELEMENT_TYPES[element]:
+        raise ValueError(f"base mesh is a {type(base).__name__} but element={element!r}")
+    elements = _region_to_elements(region, base)
+    patch, base_nodes = base.restrict(elements, return_mapping=True)
+    patch_boundary = patch.boundary_facets()
+    base_facets = facets_of_node_pairs(base, base_nodes[patch.facets[0, patch_boundary]],
+                                       base_nodes[patch.facets[1, patch_boundary]])
+    is_outer = base.f2t[1, base_facets] == -1
+    tags = {name: f for name, f in (patch.boundaries or {}).items() if len(f)}
+    tags["interface"] = patch_boundary[~is_outer].astype(np.int32)
+    patch = type(patch)(patch.p, patch.t, _boundaries=tags, _subdomains=patch.subdomains)
+    mesh = subdivided(patch, density)
+    if boundaries:
+        mesh = mesh.with_boundaries(boundaries)
+    return (mesh, base_nodes) if return_base_nodes else mesh
+
+
+# ---------------------------------------------------------------- element quality
+
+def element_angles(mesh) -> np.ndarray:
+    """Interior angles in degrees, shape (nverts, nelements); above 180 means a
+    non-convex element (orientation taken from each element's signed area)."""
+    check_mesh_type(mesh)
+    x = mesh.p[:, mesh.t]                              # (2, nv, nel)
+    nxt, prv = np.roll(x, -1, axis=1) - x, np.roll(x, 1, axis=1) - x
+    area = 0.5 * np.sum(x[0] * np.roll(x[1], -1, axis=0) - np.roll(x[0], -1, axis=0) * x[1],
+                        axis=0)
+    cross = np.sign(area) * (nxt[0] * prv[1] - nxt[1] * prv[0])
+    dot = np.sum(nxt * prv, axis=0)
+    return np.degrees(np.arctan2(cross, dot)) % 360.0
+
+
+def element_areas(mesh) -> np.ndarray:
+    """Signed-free areas of the (straight-sided) elements."""
+    check_mesh_type(mesh)
+    x = mesh.p[:, mesh.t]
+    return 0.5 * np.abs(np.sum(x[0] * np.roll(x[1], -1, axis=0)
+                               - np.roll(x[0], -1, axis=0) * x[1], axis=0))
+
+
+def edge_aspect_ratios(mesh) -> np.ndarray:
+    """Longest over shortest edge, per element."""
+    check_mesh_type(mesh)
+    x = mesh.p[:, mesh.t]
+    lengths = np.linalg.norm(np.roll(x, -1, axis=1) - x, axis=0)
+    return lengths.max(axis=0) / lengths.min(axis=0)
