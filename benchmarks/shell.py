@@ -6,8 +6,8 @@ the linear solver used and the peak memory.
 The problem is a local-model-like one, :func:`skwrinkle.problems.plate.sheared_sheet`: a
 500 x 500 mm sheet (t = 10 um, E = 3500 MPa) sheared by its top edge (u, v prescribed,
 w = 0 on the boundary), with a seeded random imperfection of 1e-4 t; the second Newton
-iteration is timed. Each size runs in its own
-process, so the peak resident memory (``ru_maxrss``) belongs to that size alone.
+iteration is timed. Each size runs in its own process, so the peak resident memory
+(``ru_maxrss``) belongs to that size alone.
 
     python benchmarks/shell.py [--max-dofs 500000] [--in-plane P1 P2] [--solver auto]
                                [--chunks 512 16384]

@@ -10,8 +10,9 @@ problems of the test suite at three sizes each, with scipy's SuperLU and with PA
   Cerda-Mahadevan wavelength (8.8k, 34k, 99k unknowns).
 
 The problems are those the tests verify (``tests/test_postbuckling.py``,
-``tests/test_stretched_sheet.py``), so the benchmark times exactly what they check. Each (problem, size, solver) runs in its own process, so that its peak memory
-(VmHWM, reset once the model is built) is its own; ``load_stepping`` with the default
+``tests/test_stretched_sheet.py``), so the benchmark times exactly what they check.
+Each (problem, size, solver) runs in its own process, so that its peak memory (VmHWM,
+reset once the model is built) is its own; ``load_stepping`` with the default
 ``Stabilisation()`` (eta = 2e-4, tolerance 0.05), settle, release and the final
 stability check (its shift-invert factorisation counts too) are all inside the timing.
 The answer of each run (plate: W/t and sigma/sigma_cr; sheet: lobes, wavelength) is

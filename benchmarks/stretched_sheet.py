@@ -3,11 +3,11 @@ Cerda-Mahadevan scaling (VERIFICATION.md §6.1; issue 5 item 4).
 
 The sheet, its boundary conditions and the wavelength measurement are those of
 :mod:`skwrinkle.problems.stretched_sheet` (which ``tests/test_stretched_sheet.py``
-verifies, so test and sweep are one problem): L x W = 280 x 140 mm, E = 1.3158 MPa, nu = 0.49, nominal strain gamma = 0.08,
-half model with the mirror plane x = L/2, random imperfection 1e-4 t. For each W/t
-the mesh has the same number of elements (7) per Cerda-Mahadevan wavelength, so the
-discretisation error is the same fraction of every wavelength and cannot bend the
-fitted exponent of
+verifies, so test and sweep are one problem): L x W = 280 x 140 mm, E = 1.3158 MPa,
+nu = 0.49, nominal strain gamma = 0.08, half model with the mirror plane x = L/2,
+random imperfection 1e-4 t. For each W/t the mesh has the same number of elements (7)
+per Cerda-Mahadevan wavelength, so the discretisation error is the same fraction of
+every wavelength and cannot bend the fitted exponent of
 
 .. math::  \lambda = \frac{(2\pi L t)^{1/2}}{[3(1-\nu^2)\gamma]^{1/4}} \propto t^{1/2}.
 

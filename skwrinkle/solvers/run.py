@@ -1,6 +1,7 @@
-r"""One load-stepping run: its settings, solver and :class:`~.checkpoint.RunState`, and
-the bookkeeping every stage shares: a Newton attempt from the state, a row of the
-table, an accepted state, a checkpoint, the :class:`~.loadpath.LoadPath` at the end.
+r"""One load-stepping run: its settings, solver and
+:class:`~skwrinkle.solvers.checkpoint.RunState`, and the bookkeeping every stage shares:
+a Newton attempt from the state, a row of the table, an accepted state, a checkpoint,
+the :class:`~skwrinkle.solvers.loadpath.LoadPath` at the end.
 
 The stages are functions of a :class:`Run`: the loading in
 :mod:`~skwrinkle.solvers.stepping`, the settle, push and release at the final load in

@@ -9,7 +9,7 @@ state. With a :class:`~skwrinkle.solvers.stabilisation.Stabilisation` the increm
 are damped steps in the pseudo time :math:`\tau = \lambda` (see that module), and at
 the final load the run settles and releases the damping
 (:mod:`~skwrinkle.solvers.settle`). This module holds the loading stage,
-:func:`load`, and the entry point that runs the stages.
+:func:`load_increments`, and the entry point that runs the stages.
 """
 from __future__ import annotations
 
@@ -148,7 +148,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                              max_increment=max_increment, target=target, rtol=rtol,
                              max_iter=int(max_iter), easy_iterations=easy_iterations))
     run.start(x0, resume)
-    load(run, target, checkpoint_every)
+    load_increments(run, target, checkpoint_every)
     if run.state.stage == "loading":
         if stabilisation is not None and run.state.damping > 0:
             run.save()                       # a resumed run goes straight on to the settle
@@ -162,7 +162,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     return run.result()
 
 
-def load(run, target: float, checkpoint_every: int) -> None:
+def load_increments(run, target: float, checkpoint_every: int) -> None:
     r"""Increments up to the target load factor. With stabilisation, an increment
     whose damped tangent :math:`K + (c/\Delta\tau)M^*` has negative pivots is cut
     back: for a mode of eigenvalue :math:`-\mu` the implicit step amplifies by
