@@ -8,27 +8,18 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .. import assembly
 from .buckling import uniform_stress
 
 
 def lumped_mass(model, thickness: float | None = None) -> np.ndarray:
-    r"""Lumped unit-density mass per dof (``System.mass``): :math:`t\,|e|/3` of each
-    triangle on the u, v, w dofs of its vertices (P1), for P2 in-plane the HRZ
-    diagonal (vertex share 3/57, midpoint share 16/57 of :math:`t|e|`, from
-    :math:`\int\phi_i^2`); zero on the slopes w_x, w_y."""
+    r"""Lumped unit-density mass per dof (``System.mass``): the HRZ diagonal of
+    :func:`skwrinkle.assembly.lumped_mass` on u, v (P1 or P2) and w (at the vertices,
+    :math:`t\,|e|/3` of each triangle); zero on the slopes w_x, w_y."""
     t = model.material.t if thickness is None else float(thickness)
-    g = model.kernel
-    area = np.abs(g.scalar_basis.dx.sum(axis=1)) * t
-    ns = g.nscalar
-    mass = np.zeros(model.ndofs)
-    shares = [1.0 / 3.0] * 3 if ns == 3 else [3.0 / 57.0] * 3 + [16.0 / 57.0] * 3
-    for s_, share in enumerate(shares):
-        for c in range(2):
-            np.add.at(mass, g.element_dofs[2 * s_ + c], share * area)
-    np.add.at(mass, g.element_dofs[2 * ns], area / 3.0)
-    np.add.at(mass, g.element_dofs[2 * ns + 3], area / 3.0)
-    np.add.at(mass, g.element_dofs[2 * ns + 6], area / 3.0)
-    return mass
+    d = model.dofs
+    translations = [np.r_[d.u, d.u_mid], np.r_[d.v, d.v_mid], d.w]
+    return assembly.lumped_mass(model.basis, translations, thickness=t, ndofs=model.ndofs)
 
 
 def deflection_gradient(model, thickness: float | None = None) -> sp.csr_matrix:
