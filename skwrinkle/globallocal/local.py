@@ -24,7 +24,7 @@ from ..lines import shell_line_nodes
 from ..materials import Elastic
 from ..postprocess import EDGE_BAND, Line, interior_height, wrinkle_metrics
 from ..shell import ShellModel, shell_model
-from ..solvers import Path, Stabilisation, System, load_stepping
+from ..solvers import LoadPath, Stabilisation, System, load_stepping
 from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
 from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
 from .region import region_from_wrinkles
@@ -202,7 +202,7 @@ class ShellResult:
 
     parts: ShellParts
     x: np.ndarray
-    path: Path
+    path: LoadPath
     line: Line
     w_line: np.ndarray                  # total deflection w0 + w along the line [mm]
     seconds: float
@@ -266,7 +266,7 @@ def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabi
     elif resume is not None:
         x0 = None
     path = load_stepping(system, x0, increment=increment, max_iter=max_iter,
-                         stabilisation=stabilisation, progress=progress, solve=solver,
+                         stabilisation=stabilisation, progress=progress, solver=solver,
                          checkpoint=checkpoint, resume=resume, metadata=metadata)
     x = path.x
     w_line = parts.shell.deflection_at(x[:parts.shell.ndofs], line.points)

@@ -23,7 +23,7 @@ from skfem import MeshQuad, MeshTri
 from .._compat import renamed_keyword
 from ..materials import WRINKLED, Wrinkling
 from ..membrane import MembraneModel, MembraneResult, boundary_dofs, edge_load, membrane_model
-from ..solvers import Path, System, load_stepping
+from ..solvers import LoadPath, System, load_stepping
 
 
 @dataclass(frozen=True)
@@ -98,12 +98,12 @@ class LameAnnulus:
         fixed = np.concatenate([boundary_dofs(b, "xsym", ("u",)), boundary_dofs(b, "ysym", ("v",))])
         return System(model.ndofs, model.internal, f, fixed)
 
-    def solve(self, *, solver=None, solve=None, **stepping) -> tuple[MembraneResult, Path]:
+    def solve(self, *, solver=None, solve=None, **stepping) -> tuple[MembraneResult, LoadPath]:
         """Load stepping with the linear ``solver`` (``solve=`` is its old name) and the
         options ``stepping`` of :func:`skwrinkle.solvers.load_stepping`."""
         solver = renamed_keyword(solver, solve, new="solver", old="solve", where="LameAnnulus.solve")
         model = self.model()
-        path = load_stepping(self.system(model), solve=solver, **stepping)
+        path = load_stepping(self.system(model), solver=solver, **stepping)
         return model.result(path.x), path
 
 

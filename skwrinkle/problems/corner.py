@@ -25,7 +25,7 @@ from ..globallocal.pinned import Corner, PinAndCable, line_counts, pins_and_cabl
 from ..materials import WRINKLED, Wrinkling
 from ..membrane import MembraneModel, MembraneResult, membrane_model
 from ..meshes import quadrant_of
-from ..solvers import Path, System, load_stepping
+from ..solvers import LoadPath, System, load_stepping
 from ..supports import in_rotated_frame, rotation_matrix
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
@@ -195,7 +195,7 @@ class GlobalResult:
     model: GlobalModel
     x: np.ndarray                    # dofs in x-y axes (membrane, pin rotations, cable tips)
     membrane: MembraneResult
-    path: Path
+    path: LoadPath
     reactions: dict                  # support name -> reaction [N]
     seconds: dict                    # wall time per stage
 
@@ -263,7 +263,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     t1 = time.perf_counter()
     y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
     options = {"increment": 0.25, "rtol": 1e-8, **stepping}
-    path = load_stepping(model.system, y0, progress=progress, solve=solver, **options)
+    path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
     t2 = time.perf_counter()
     x = model.T @ path.x
     reactions = model.system.reactions(path.x)
