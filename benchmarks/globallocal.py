@@ -6,15 +6,15 @@ and peak memory of GM1 + LMd and of CMd at equal mesh density d.
                                      [--stabilisation NAME=VALUE ...] [--checkpoint]
 
 Each case runs in its own process so that its peak memory (ru_maxrss) is its own. The
-solved cases go into the cache of figures/fig04_05_global_local_vs_conventional.py, so
-the figure re-plots them without solving again. ``--estimate`` extrapolates time and
-memory to another density by a power law in the unknowns fitted to the measured ones.
-Prints a table and writes benchmarks/results/globallocal.json.
+solved cases go into the cache of figures/fig04_05_global_local_vs_conventional.py
+(:mod:`skwrinkle.studies.pairs`), so the figure re-plots them without solving again.
+``--estimate`` extrapolates time and memory to another density by a power law in the
+unknowns fitted to the measured ones. Prints a table and writes
+benchmarks/results/globallocal.json.
 """
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import subprocess
@@ -26,17 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from skwrinkle.solvers import Stabilisation
+from skwrinkle.studies import pairs
 
 HERE = Path(__file__).parent
-FIGURE = HERE.parent / "figures" / "fig04_05_global_local_vs_conventional.py"
-
-
-def figure_module():
-    """The figure script, imported as a module (it holds the solve-and-cache code)."""
-    spec = importlib.util.spec_from_file_location("fig04_05", FIGURE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+#: the cache folder of figures/fig04_05_global_local_vs_conventional.py
+FIGURE_CACHE = HERE.parent / "figures" / "cache_fig04_05"
 
 
 def run_case(kind: str, density: int, solver: str, cache: Path | None,
@@ -63,19 +57,20 @@ def run_case(kind: str, density: int, solver: str, cache: Path | None,
 def child(kind: str, density: int, solver: str, cache: str | None, numbers_path: str,
           stabilisation: list[str] = (), checkpoint: bool = False):
     """Inside the child: solve, cache, write the numbers."""
-    fig = figure_module()
-    settings = fig.case_settings(kind, density, fig.paper_problem(), stabilisation=(
+    from skwrinkle.io import save_json
+    from skwrinkle.solvers import print_progress
+
+    settings = pairs.case_settings(kind, density, pairs.paper_problem(), stabilisation=(
         Stabilisation.from_strings(stabilisation) if stabilisation else None))
     ckpt = None
     if checkpoint:
         if cache is None:
             raise SystemExit("--checkpoint needs the cache folder (it writes beside the case)")
-        ckpt = fig.checkpoint_path(fig.cache_path(Path(cache), settings))
-    numbers, arrays = fig.solve_case(settings, solver, fig.print_progress, ckpt)
+        ckpt = pairs.checkpoint_path(pairs.cache_path(Path(cache), settings))
+    numbers, arrays = pairs.solve_case(settings, solver, print_progress, ckpt)
     if cache is not None:
-        fig.save_case(fig.cache_path(Path(cache), settings), numbers, arrays)
-    numbers["peak_memory_mb"] = fig.peak_memory_mb()
-    from skwrinkle.io import save_json
+        pairs.pair_cache(cache).save(pairs.case_name(settings), numbers, arrays)
+    numbers["peak_memory_mb"] = pairs.peak_memory_mb()
     save_json(numbers_path, numbers)
 
 
@@ -109,14 +104,14 @@ def shell_unknowns(kind: str, density: int) -> int:
     """Unknowns of LMd or CMd without building the shell: 5 per vertex (u, v, w, w_x, w_y),
     a pin rotation per pin vertex and 3 per cable tip."""
     from skwrinkle import meshes
-    fig = figure_module()
-    problem = fig.paper_problem()
+    problem = pairs.paper_problem()
     if kind == "conventional":
         mesh = meshes.global_mesh(density, "tri")
         corners = 4
     else:
+        from skwrinkle.boundaries import region_from_wrinkles
         from skwrinkle.problems.corner import solve_global
-        region = fig.region_from_wrinkles(solve_global(problem, max_iter=30), 3)
+        region = region_from_wrinkles(solve_global(problem, max_iter=30), 3)
         tri = meshes.triangulated(region.base)
         elements = np.sort(np.concatenate([2 * region.elements, 2 * region.elements + 1]))
         mesh = meshes.local_mesh(elements, density, "tri", tri)
@@ -162,7 +157,7 @@ def main(argv=None):
     parser.add_argument("--solver", default="auto", help="linear solver: auto, pardiso, scipy")
     parser.add_argument("--estimate", type=int, nargs="*", default=[5],
                         help="densities to extrapolate time and memory to (default 5)")
-    parser.add_argument("--cache", type=Path, default=FIGURE.parent / "cache_fig04_05",
+    parser.add_argument("--cache", type=Path, default=FIGURE_CACHE,
                         help="the figure's cache folder to fill")
     parser.add_argument("--no-cache", action="store_true", help="do not write the cache")
     parser.add_argument("--out", type=Path, default=HERE / "results" / "globallocal.json")

@@ -58,28 +58,16 @@ def run_one(name: str, solver_name: str, cache: str, checkpoint: str | None, que
         queue.put({"case": name, "error": f"{type(err).__name__}: {err}"})
 
 
-def _helpers():
-    """The figure scripts' solve_case (run_case with progress, solver object, checkpoint
-    and the stabilised-state fallback), loaded from figures/fig06_07_mesh_convergence.py."""
-    import importlib.util
-    import sys
-    spec = importlib.util.spec_from_file_location(
-        "_fig06_07", ROOT / "figures" / "fig06_07_mesh_convergence.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def _run_one(name, solver_name, cache, checkpoint, options=()):
     from skwrinkle.globallocal import LocalOptions
     from skwrinkle.solvers import LinearSolver, Stabilisation, print_progress
-    from skwrinkle.studies import Case
+    from skwrinkle.studies import Case, cache_file, run_case
 
     index, density, thickness = CASES[name]
-    case = Case(_problem(thickness), LocalOptions(density=density), solver_name, label=f"LM{index}")
-    stabilisation = Stabilisation.from_strings(options) if options else None
-    if _helpers().case_file(case, cache, stabilisation).exists():
+    case = Case(_problem(thickness), LocalOptions(density=density), solver_name, label=f"LM{index}",
+                stabilisation=Stabilisation.from_strings(options) if options else None)
+    stabilisation = case.stabilisation
+    if cache_file(case, cache).exists():
         raise RuntimeError(f"{name} is already in the cache {cache}: nothing to time "
                            "(remove its case file to run it again)")
     load0 = os.getloadavg()
@@ -93,8 +81,8 @@ def _run_one(name, solver_name, cache, checkpoint, options=()):
             resume = ckpt
             print(f"{name}: resuming from its checkpoint {ckpt}", flush=True)
     t0 = time.perf_counter()
-    r = _helpers().solve_case(case, cache, solve=solver, progress=print_progress, checkpoint=ckpt,
-                              stabilisation=stabilisation, resume=resume)
+    r = run_case(case, cache, solver=solver, progress=print_progress, checkpoint=ckpt,
+                 resume=resume)
     total = time.perf_counter() - t0
     summary = r.summary
     local = summary["local"]

@@ -7,10 +7,12 @@ nodes; the region and the local mesh stay GM1's).
 
     python figures/fig04_05_gamma_from_conventional.py [--density 5] [--global-density K]
                                                        [--stabilisation NAME=VALUE ...]
+                                                       [--cache DIR] [--out DIR]
 
 Needs the LMd and CMd cases of fig04_05_global_local_vs_conventional.py with the same
 --stabilisation in its cache (the conventional case keeps u, v at every node). Writes
-fig04_05_gamma_from_conventional[-stabilisation-<hash>][-GMK].json next to this script.
+fig04_05_gamma_from_conventional[-stabilisation-<hash>][-GMK].json next to this script
+(or into --out).
 """
 from __future__ import annotations
 
@@ -27,9 +29,10 @@ from skwrinkle.globallocal import (LocalOptions, local_model, solve_local,
                                    with_gamma_displacements)
 from skwrinkle.problems.corner import solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
+from skwrinkle.studies.pairs import (KINDS, gamma_transfer, paper_problem, percent,
+                                     region_box, region_heights)
 
-HERE = Path(__file__).parent
-pairs = io.load_script(HERE / "fig04_05_global_local_vs_conventional.py", "_fig04_05")
+from pairs import CACHE, HERE, solved
 
 
 def gamma_from_conventional(model, conventional: dict):
@@ -45,10 +48,11 @@ def gamma_from_conventional(model, conventional: dict):
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
 
 
-def gamma_from_finer_global(model, problem, density: int, solve):
+def gamma_from_finer_global(model, problem, density: int, solver):
     """The local model with u, v on Gamma from the global membrane GM``density`` (its FE
     field at Gamma's nodes) and the largest change of a prescribed value [mm]."""
-    finer = solve_global(dataclasses.replace(problem, density=density), max_iter=40, solve=solve)
+    finer = solve_global(dataclasses.replace(problem, density=density), max_iter=40,
+                         solve=solver)
     points = model.shell.mesh.p[:, model.boundary.chain]
     uv = finer.membrane.displacement_at(points)
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
@@ -61,44 +65,39 @@ def main(argv=None):
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE")
     parser.add_argument("--global-density", type=int, default=None, metavar="K",
                         help="u, v on Gamma from the global membrane GMK instead of CMd")
+    parser.add_argument("--cache", type=Path, default=CACHE,
+                        help="the cache of fig04_05_global_local_vs_conventional.py")
+    parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
     args = parser.parse_args(argv)
     options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
     suffix = "" if options is None else f"-stabilisation-{options.key()}"
     if args.global_density is not None:
         suffix += f"-GM{args.global_density}"
-    problem = pairs.paper_problem()
-    cache = HERE / pairs.CACHE_NAME
-    cached = {}
-    for kind in pairs.KINDS:
-        path = pairs.cache_path(cache, pairs.case_settings(kind, args.density, problem,
-                                                           stabilisation=options))
-        if not path.exists():
-            raise SystemExit(f"{kind} d = {args.density} is not cached ({path}): run "
-                             "fig04_05_global_local_vs_conventional.py first")
-        cached[kind] = pairs.load_case(path)
+    problem = paper_problem()
+    cached = {kind: solved(kind, args.density, options, args.cache)[1] for kind in KINDS}
     (ln, la), (_, ca) = cached["local"], cached["conventional"]
-    solve = linear_solver(args.solver)
-    global_result = solve_global(problem, max_iter=30, solve=solve)
+    solver = linear_solver(args.solver)
+    global_result = solve_global(problem, max_iter=30, solve=solver)
     model = local_model(global_result, LocalOptions(density=args.density))
     swapped_model, change = (gamma_from_conventional(model, ca) if args.global_density is None
                              else gamma_from_finer_global(model, problem, args.global_density,
-                                                          solve))
+                                                          solver))
     t0 = time.perf_counter()
-    result = solve_local(swapped_model, stabilisation=options, solve=solve,
+    result = solve_local(swapped_model, stabilisation=options, solve=solver,
                          progress=print_progress)
-    box = pairs.region_box(ln, problem)
-    swapped = pairs.region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)
-    conventional = pairs.region_heights(ca, box, problem)
-    from_global = pairs.region_heights(la, box, problem)
+    box = region_box(ln, problem)
+    swapped = region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)
+    conventional = region_heights(ca, box, problem)
+    from_global = region_heights(la, box, problem)
     source = "conventional" if args.global_density is None else f"GM{args.global_density}"
     out = {"density": args.density, "gamma_from": source,
            "stabilisation": None if options is None else options.changed(),
            "gamma_uv_change_um": change * 1e3,
-           "gamma_uv_global_minus_conventional": pairs.gamma_transfer(la, ca, problem),
+           "gamma_uv_global_minus_conventional": gamma_transfer(la, ca, problem),
            "heights_um": {f"local_gamma_from_{source}": swapped,
                           "local_gamma_from_global": from_global, "conventional": conventional},
            "interior_difference_percent": {
-               name: pairs.percent(h["interior"], conventional["interior"])
+               name: percent(h["interior"], conventional["interior"])
                for name, h in ((f"gamma_from_{source}", swapped),
                                ("gamma_from_global", from_global))},
            "wrinkle_count_AA": result.metrics().count, "stable": result.path.stable,
@@ -106,7 +105,7 @@ def main(argv=None):
     for name, h in out["heights_um"].items():
         print(f"{name:32s} interior {h['interior']:.2f} µm, region {h['region']:.2f} µm")
     print(f"interior difference to CM{args.density}: {out['interior_difference_percent']}")
-    print(f"wrote {io.save_json(HERE / f'fig04_05_gamma_from_conventional{suffix}.json', out)}")
+    print(f"wrote {io.save_json(args.out / f'fig04_05_gamma_from_conventional{suffix}.json', out)}")
 
 
 if __name__ == "__main__":

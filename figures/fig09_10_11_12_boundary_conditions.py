@@ -13,7 +13,6 @@ fig12_lbc_profiles_2um.png and fig09_12.json next to this script.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import matplotlib
 
@@ -21,11 +20,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skwrinkle import io, plotting, studies  # noqa: E402
+from skwrinkle import plotting, studies  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 
-HERE = Path(__file__).parent
-common = io.load_script(HERE / "fig06_07_mesh_convergence.py", "_fig06_07")
+import common  # noqa: E402
+
 FIGURE = {10: (9, 11), 2: (10, 12)}
 
 

@@ -15,9 +15,8 @@ region the automatic choice gives at the full loads; checked below).
 
 The reduced loads are solved by static increments of trust_region_newton from the
 start (``--stabilisation trust_region=always`` added beneath the options given): the
-corner is close to slack there, and the damped increments crawl (LM5 at 3 N: c =
-2e-11 chosen, increments of 1e-4 to 2e-4 of the load with 20 to 50 negative pivots
-each) or fail within the first thousandth of the load (2 um). The JSON also records,
+corner is close to slack there, and the damped increments crawl or fail (figures/README.md,
+*Load levels*). The JSON also records,
 per load, the shortening the global membrane leaves to the wrinkles in the patch
 (:func:`skwrinkle.postprocess.excess_strain`) and the wave amplitude it implies,
 :math:`A = (\lambda/\pi)\sqrt{\varepsilon_w}` with the wavelength found along AA'.
@@ -27,20 +26,18 @@ fig14_load_levels_2um.png and fig13_14.json next to this script.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from skwrinkle import io, plotting  # noqa: E402
+from skwrinkle import plotting  # noqa: E402
 from skwrinkle.globallocal import LocalOptions  # noqa: E402
 from skwrinkle.meshes import DEFAULT_PATCH_SIZE  # noqa: E402
 from skwrinkle.studies import Case  # noqa: E402
 
-HERE = Path(__file__).parent
-common = io.load_script(HERE / "fig06_07_mesh_convergence.py", "_fig06_07")
+import common  # noqa: E402
 
 LOADS = {10: [(22.5, 3.0), (22.5, 30.0)],
          2: [(4.5, 0.06), (4.5, 0.6), (4.5, 6.0)]}

@@ -1,9 +1,10 @@
 """Figs. 4-5 follow-up: where the global membrane's u, v on Gamma depart from the
 conventional shell's, and why (figures/README.md, *Global/local against conventional*).
 
-LMd driven by CMd's u, v on Gamma matches CMd within 1 %, driven by the global
-membrane's it is 13 % taller (fig04_05_gamma_from_conventional.py): the difference is
-the boundary data. This script measures that data's departure for other global models:
+LMd driven by CMd's u, v on Gamma matches CMd, driven by the global membrane's it is
+taller (fig04_05_gamma_from_conventional.py; the numbers are in figures/README.md): the
+difference is the boundary data. This script measures that data's departure for other
+global models:
 
 * ``paper``: the global membrane at the paper's scale (t = 10 um, T2 = 30 N) for GM1-GM3
   with quadrilaterals, the wrinkling penalty P = 1e-2, 1e-3 (ours), 1e-4, and P1
@@ -21,8 +22,10 @@ the boundary data. This script measures that data's departure for other global m
 
     python figures/gamma_gap_sources.py [--part paper small] [--density 3]
                                         [--stabilisation NAME=VALUE ...]
+                                        [--cache DIR] [--out DIR]
 
-Writes gamma_gap_sources[-stabilisation-<hash>].json next to this script.
+Writes gamma_gap_sources[-stabilisation-<hash>].json next to this script (or into
+--out).
 """
 from __future__ import annotations
 
@@ -42,9 +45,9 @@ from skwrinkle.globallocal import LocalOptions, conventional_model, local_model,
 from skwrinkle.materials import WRINKLED, principal
 from skwrinkle.problems.corner import CornerMembrane, solve_global
 from skwrinkle.solvers import Stabilisation, linear_solver
+from skwrinkle.studies.pairs import checkpoint_path, paper_problem
 
-HERE = Path(__file__).parent
-pairs = io.load_script(HERE / "fig04_05_global_local_vs_conventional.py", "_fig04_05")
+from pairs import CACHE, HERE, solved
 
 #: the small membrane of tests/test_globallocal.py (20 um, 100 mm)
 SMALL = CornerMembrane.small_wrinkling()
@@ -63,19 +66,14 @@ def stretch(points, uv) -> float:
     return float(np.sum(np.diff(uv, axis=1) * tangent))
 
 
-def paper_scale(stabilisation, solve) -> dict:
+def paper_scale(stabilisation, solver, cache=CACHE) -> dict:
     """The global variants against CM5 on the LM5 Gamma and the free edge y = side."""
-    problem = pairs.paper_problem()
-    settings = pairs.case_settings("conventional", 5, problem, stabilisation=stabilisation)
-    path = pairs.cache_path(HERE / pairs.CACHE_NAME, settings)
-    if not path.exists():
-        raise SystemExit(f"CM5 is not cached ({path}): run "
-                         "fig04_05_global_local_vs_conventional.py --full first")
-    _, cm = pairs.load_case(path)
+    problem = paper_problem()
+    path, (_, cm) = solved("conventional", 5, stabilisation, cache, hint=" --full")
     shell = Triangulation(*cm["p"], cm["t"][:3].T)
     interpolators = [LinearTriInterpolator(shell, c) for c in cm["uv"]]
     at = lambda points: np.vstack([f(*points).filled(np.nan) for f in interpolators])  # noqa: E731
-    gm1 = solve_global(problem, max_iter=30, solve=solve)
+    gm1 = solve_global(problem, max_iter=30, solve=solver)
     boundary = local_model(gm1, LocalOptions(density=5)).boundary
     gamma = boundary.mesh.p[:, boundary.chain]
     edge = np.vstack([FREE_EDGE_X, np.full(len(FREE_EDGE_X), problem.side - 1e-3)])
@@ -84,7 +82,7 @@ def paper_scale(stabilisation, solve) -> dict:
     for label, changes in GLOBAL_VARIANTS:
         t0 = time.perf_counter()
         result = gm1 if not changes else solve_global(dataclasses.replace(problem, **changes),
-                                                      max_iter=40, solve=solve)
+                                                      max_iter=40, solve=solver)
         uv = result.membrane.displacement_at(gamma)
         gap = (uv - shell_gamma) * 1e3
         norm = np.linalg.norm(gap, axis=0)
@@ -111,7 +109,7 @@ def wrinkled_zone_forces(problem, global_result, boundary, case_path) -> dict | 
     """CM5's principal membrane forces [N/mm] (area means) at its quadrature points in
     the local region where the global membrane is wrinkled: is the shell a tension
     field there, as the membrane assumes? Needs CM5's final checkpoint (the full state)."""
-    checkpoint = pairs.checkpoint_path(case_path)
+    checkpoint = checkpoint_path(case_path)
     if not checkpoint.exists():
         return None
     model = conventional_model(problem, 5)
@@ -131,7 +129,7 @@ def wrinkled_zone_forces(problem, global_result, boundary, case_path) -> dict | 
             "N2_quantiles_5_50_95": np.quantile(n2[zone], [0.05, 0.5, 0.95]).tolist()}
 
 
-def small_membrane(density: int, stabilisation, solve) -> dict:
+def small_membrane(density: int, stabilisation, solver) -> dict:
     """The membrane/shell gap of the small membrane at t = 20, 10, 5 um."""
     rows = []
     for t_um in (20, 10, 5):
@@ -139,11 +137,11 @@ def small_membrane(density: int, stabilisation, solve) -> dict:
         problem = dataclasses.replace(SMALL, thickness=t_um * 1e-3, T1=SMALL.T1 * scale,
                                       T2=SMALL.T2 * scale)
         membrane = solve_global(dataclasses.replace(problem, density=density, element="tri"),
-                                max_iter=40, solve=solve)
+                                max_iter=40, solve=solver)
         line = corner_patch(problem.mesh(), 3, 0.5 * problem.side).aa_line()  # w is not used
         t0 = time.perf_counter()
         shell = solve_conventional(conventional_model(problem, density), line,
-                                   stabilisation=stabilisation, solve=solve)
+                                   stabilisation=stabilisation, solve=solver)
         seconds = time.perf_counter() - t0
         p = shell.shell.mesh.p
         if not np.allclose(membrane.membrane.basis.mesh.p, p):
@@ -180,18 +178,21 @@ def main(argv=None):
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
                         help="as CM5 was solved with (its cache key), and for the small part")
+    parser.add_argument("--cache", type=Path, default=CACHE,
+                        help="the cache of fig04_05_global_local_vs_conventional.py")
+    parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
     args = parser.parse_args(argv)
     options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
     suffix = "" if options is None else f"-stabilisation-{options.key()}"
-    solve = linear_solver(args.solver)
-    target = HERE / f"gamma_gap_sources{suffix}.json"
+    solver = linear_solver(args.solver)
+    target = args.out / f"gamma_gap_sources{suffix}.json"
     out = json.loads(target.read_text()) if target.exists() else {}   # keeps the other part
     out["stabilisation"] = None if options is None else options.changed()
     if "paper" in args.part:
-        out["paper_scale_against_CM5"] = paper_scale(options, solve)
+        out["paper_scale_against_CM5"] = paper_scale(options, solver, args.cache)
     if "small" in args.part:
         key = f"small_membrane_by_thickness_CM{args.density}"
-        out[key] = small_membrane(args.density, options, solve)
+        out[key] = small_membrane(args.density, options, solver)
     out["provenance"] = io.provenance()
     print(f"wrote {io.save_json(target, out)}")
 

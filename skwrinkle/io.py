@@ -7,12 +7,15 @@ run never leaves a half-written result behind.
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib.util
 import json
 import os
 import platform
+import subprocess
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import meshio
@@ -65,6 +68,23 @@ def provenance() -> dict:
             "python": platform.python_version(), "machine": platform.machine()}
 
 
+@functools.lru_cache(maxsize=None)
+def library_commit() -> dict:
+    """The git commit of the checkout whose skwrinkle this process imported, taken at the
+    first call (a cache key holds only the version number, so each solved result records
+    the code it came from); ``commit`` is None outside a git checkout."""
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--",
+                                "skwrinkle"], capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return {"version": __version__, "commit": None}
+    return {"version": __version__, "commit": head or None,
+            "skwrinkle_modified": bool(dirty.strip())}
+
+
 def save_json(path, data: dict) -> Path:
     """Write ``data`` (numpy values allowed) as indented JSON, atomically."""
     with atomic_write(path) as tmp:
@@ -73,8 +93,14 @@ def save_json(path, data: dict) -> Path:
 
 
 def load_script(path, name: str):
-    """A Python file outside any package (a figure script, a test module) as the module
-    ``name``, registered in ``sys.modules`` so that worker processes find its functions."""
+    """A Python file outside any package as the module ``name``, registered in
+    ``sys.modules`` so that worker processes find its functions.
+
+    Deprecated: what scripts share lives in the package (figure scripts share
+    ``figures/common.py`` and ``figures/pairs.py`` by a plain import)."""
+    warnings.warn("skwrinkle.io.load_script is deprecated: import what a script shares from "
+                  "skwrinkle (or from figures/common.py, figures/pairs.py in a figure script)",
+                  DeprecationWarning, stacklevel=2)
     spec = importlib.util.spec_from_file_location(name, Path(path))
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module

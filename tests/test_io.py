@@ -1,4 +1,5 @@
-"""Atomic writes: nothing half-written is left behind, the usual file mode is kept."""
+"""Atomic writes: nothing half-written is left behind, the usual file mode is kept; the
+deprecated script loader still works."""
 import json
 import os
 
@@ -27,3 +28,12 @@ def test_written_files_have_the_usual_mode(tmp_path):
     finally:
         os.umask(umask)
     assert (path.stat().st_mode & 0o777) == 0o644
+
+
+def test_load_script_still_loads_a_file_but_is_deprecated(tmp_path):
+    from skwrinkle.io import load_script
+
+    (tmp_path / "script.py").write_text("ANSWER = 42\n")
+    with pytest.warns(DeprecationWarning, match="load_script is deprecated"):
+        module = load_script(tmp_path / "script.py", "_skwrinkle_test_script")
+    assert module.ANSWER == 42

@@ -58,46 +58,31 @@ def test_paper_study_builders():
 
 
 def test_figure_scripts_take_stabilisation_options_per_thickness():
-    import argparse
-    import importlib.util
-    from pathlib import Path
-
     from skwrinkle.solvers import Stabilisation
+    from skwrinkle.studies import stabilisation_for
 
-    path = Path(__file__).parents[1] / "figures" / "fig06_07_mesh_convergence.py"
-    spec = importlib.util.spec_from_file_location("fig06_07", path)
-    figure = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(figure)
-    args = argparse.Namespace(stabilisation=["line_search=true", "2um:gradient_length=2",
-                                             "2um:energy_extrapolation=linear"])
-    assert figure.stabilisation_for(args, 10.0) == Stabilisation(line_search=True)
-    assert figure.stabilisation_for(args, 2.0) == Stabilisation(
+    items = ["line_search=true", "2um:gradient_length=2", "2um:energy_extrapolation=linear"]
+    assert stabilisation_for(items, 10.0) == Stabilisation(line_search=True)
+    assert stabilisation_for(items, 2.0) == Stabilisation(
         line_search=True, gradient_length=2.0, energy_extrapolation="linear")
-    assert figure.stabilisation_for(argparse.Namespace(stabilisation=["2um:line_search=true"]),
-                                    10.0) is None
-    one_mesh = argparse.Namespace(stabilisation=["2um:gradient_length=2",
-                                                 "10um/LM9:max_damping_increases=0"])
-    assert figure.stabilisation_for(one_mesh, 10.0, "LM9") == Stabilisation(max_damping_increases=0)
-    assert figure.stabilisation_for(one_mesh, 10.0, "LM8") is None
-    assert figure.stabilisation_for(one_mesh, 2.0, "LM9") == Stabilisation(gradient_length=2.0)
+    assert stabilisation_for(["2um:line_search=true"], 10.0) is None
+    one_mesh = ["2um:gradient_length=2", "10um/LM9:max_damping_increases=0"]
+    assert stabilisation_for(one_mesh, 10.0, "LM9") == Stabilisation(max_damping_increases=0)
+    assert stabilisation_for(one_mesh, 10.0, "LM8") is None
+    assert stabilisation_for(one_mesh, 2.0, "LM9") == Stabilisation(gradient_length=2.0)
     for bad in ("5um:line_search=true", "10um/9:line_search=true"):
         with pytest.raises(ValueError, match="prefix must be 10um:, 2um: or one with a local mesh"):
-            figure.stabilisation_for(argparse.Namespace(stabilisation=[bad]), 5.0)
+            stabilisation_for([bad], 5.0)
 
 
 def test_pairs_script_compares_a_larger_patch_along_its_own_line():
     """fig04_05 --region-size: the local case is keyed by its patch, the conventional one
     is not, and the conventional w is read along the local patch's AA' (exact for a w
     linear in x, y on its triangles)."""
-    import importlib.util
-    from pathlib import Path
-
     from skfem import MeshTri
 
-    path = Path(__file__).parents[1] / "figures" / "fig04_05_global_local_vs_conventional.py"
-    spec = importlib.util.spec_from_file_location("fig04_05", path)
-    figure = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(figure)
+    from skwrinkle.studies import pairs as figure
+
     problem = CornerMembrane()
     local = figure.case_settings("local", 5, problem)
     assert figure.case_settings("local", 5, problem, region_size=243.0) != local
@@ -119,3 +104,70 @@ def test_pairs_script_compares_a_larger_patch_along_its_own_line():
     np.testing.assert_array_equal(along["line"], larger["line"])
     with pytest.raises(ValueError, match="different AA' lines"):
         figure.compare(({}, larger), ({}, conventional), problem)
+
+
+def test_cache_names_of_the_existing_caches_are_kept():
+    """Regression pin of hashes (not of results): the file names the caches had before
+    the studies package (figures/_cache, with and without --stabilisation, and
+    figures/cache_fig04_05) are still the names looked up, so nothing cached re-solves.
+    A new version number changes the case keys on purpose."""
+    from pathlib import Path
+
+    from skwrinkle import __version__
+    from skwrinkle.solvers import Stabilisation
+    from skwrinkle.studies import cache_file, pairs
+
+    assert __version__ == "0.1.0"
+    assert Case().key() == "55ab80ce0a617b5a"
+    assert Case(CornerMembrane.thin(), LocalOptions(density=5)).key() == "c9d2494524c5ad89"
+    assert cache_file(Case(), "c") == Path("c/case-55ab80ce0a617b5a.npz")
+    assert cache_file(Case(stabilisation=Stabilisation(trust_region="always")), "c").name == \
+        "case-55ab80ce0a617b5a-stabilisation-338fb09e.npz"
+    reduced = Case(CornerMembrane(T2=3.0), LocalOptions(density=5, size=175.0),
+                   stabilisation=Stabilisation(trust_region="always", gradient_length=2.0))
+    assert cache_file(reduced, "c").name == "case-7319ba828be223ea-stabilisation-d35dafdc.npz"
+    problem = pairs.paper_problem()
+    given = Stabilisation(gradient_length=2.0, max_damping_increases=0)
+    names = {(kind, stab): pairs.cache_path(Path("c"), pairs.case_settings(
+        kind, 5, problem, stabilisation=stab)).name
+        for kind in pairs.KINDS for stab in (None, given)}
+    assert names == {("local", None): "local_d5_d7b3bf59e718.npz",
+                     ("local", given): "local_d5_6465d4720867.npz",
+                     ("conventional", None): "conventional_d5_2d9491864409.npz",
+                     ("conventional", given): "conventional_d5_9fab865bde5c.npz"}
+    assert pairs.cache_path(Path("c"), pairs.case_settings(
+        "local", 5, problem, region_size=243.0)).name == "local_d5_d62e07173205.npz"
+
+
+def test_cache_stores_a_document_beside_arrays(tmp_path):
+    from skwrinkle.studies import Cache
+
+    cache = Cache(tmp_path / "c", document="numbers")
+    assert "x" not in cache and cache.names() == []
+    cache.save("x", {"n": np.int64(3), "a": np.arange(2), "f": np.float32(0.5)},
+               {"p": np.eye(2)})
+    numbers, arrays = cache.load("x")
+    assert numbers == {"n": 3, "a": [0, 1], "f": 0.5}
+    np.testing.assert_array_equal(arrays["p"], np.eye(2))
+    assert "x" in cache and cache.names() == ["x"]
+
+
+def test_a_stabilisation_given_is_cached_apart_and_recorded(tmp_path):
+    from skwrinkle.solvers import Stabilisation
+    from skwrinkle.studies import InlineExecutor, cache_file
+
+    plain = small_cases()[0]
+    given = replace(plain, stabilisation=Stabilisation(line_search=True))
+    messages = []
+    first, second = run_study([plain, given], tmp_path, InlineExecutor(), messages.append)
+    assert cache_file(given, tmp_path).name == f"case-{plain.key()}-stabilisation-" \
+        f"{Stabilisation(line_search=True).key()}.npz"
+    assert cache_file(plain, tmp_path).exists() and cache_file(given, tmp_path).exists()
+    assert first.summary["local"]["stabilisation_given"] is None
+    assert second.summary["local"]["stabilisation_given"] == {"line_search": True}
+    assert second.summary["local"]["static_equilibrium"] is True
+    assert second.summary["local"]["damping_fallback"] is None
+    assert [m.split(": ", 1)[1].split(",")[0] for m in messages] == ["solving", "solved"] * 2
+    again = run_study([plain, given, replace(plain, label="other", options=replace(
+        plain.options, seed=7))], tmp_path, InlineExecutor(), None, cached_only=True)
+    assert again[0].cached and again[1].cached and again[2] is None

@@ -1,15 +1,14 @@
-"""Parameter studies of the global/local analysis: mesh convergence, thickness, boundary
-conditions and load level, run over a ``concurrent.futures`` executor and cached on disk.
+"""Global/local cases of the corner-loaded membrane, their cached results, and the
+paper's studies built from them: mesh convergence, thickness, boundary conditions and
+load level.
 
-A :class:`Case` is one global/local analysis of the corner-loaded membrane. Its result
-(the summary and the deflections along AA' and over the local mesh) is saved once under
-a key made from every parameter, so a figure re-plots without re-solving. Cases run on
-any ``concurrent.futures.Executor``: local processes by default, or a Dask distributed
-client's ``client.get_executor()`` unchanged.
+A :class:`Case` is one global/local analysis. Its result (the summary and the
+deflections along AA' and over the local mesh) is saved once under a key made from
+every parameter (:class:`~skwrinkle.studies.cache.Cache`), so a figure re-plots without
+re-solving (:mod:`~skwrinkle.studies.run` solves them).
 """
 from __future__ import annotations
 
-import concurrent.futures as cf
 import hashlib
 import json
 import os
@@ -18,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .globallocal import LocalOptions
-from .io import atomic_write
-from .meshes import LOCAL_DENSITIES
-from .problems.corner import CornerMembrane
+from .. import __version__
+from ..globallocal import LocalOptions
+from ..meshes import LOCAL_DENSITIES
+from ..problems.corner import CornerMembrane
+from ..solvers import Stabilisation
+from .cache import Cache
 
 DEFAULT_CACHE = Path(os.environ.get("SKWRINKLE_CACHE", Path.home() / ".cache" / "skwrinkle"))
 
@@ -30,18 +30,25 @@ DEFAULT_CACHE = Path(os.environ.get("SKWRINKLE_CACHE", Path.home() / ".cache" / 
 @dataclass(frozen=True)
 class Case:
     """One global/local analysis: the problem (with its global mesh), the local options,
-    the linear solver and a label for plots."""
+    the linear solver, a label for plots and the stabilisation of the local solve
+    (None: the default :class:`~skwrinkle.solvers.Stabilisation`)."""
 
     problem: CornerMembrane = field(default_factory=CornerMembrane)
     options: LocalOptions = field(default_factory=LocalOptions)
     solver: str = "auto"
     label: str = ""
+    stabilisation: Stabilisation | None = None
 
     def key(self) -> str:
-        """A hash of every parameter that changes the result (not the label or solver)."""
+        """A hash of every parameter that changes the result (not the label or solver);
+        a stabilisation given adds ``-stabilisation-<its key>``, so the cases without one
+        keep the keys they had before the field existed."""
         data = {"problem": asdict(self.problem), "options": asdict(self.options),
                 "version": __version__}
-        return hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+        key = hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+        if self.stabilisation is None:
+            return key
+        return f"{key}-stabilisation-{self.stabilisation.key()}"
 
 
 @dataclass(frozen=True)
@@ -62,65 +69,25 @@ class CaseResult:
         return self.summary["max_wrinkle_height_um"]
 
 
-def _cache_file(case: Case, cache: Path) -> Path:
-    return Path(cache) / f"case-{case.key()}.npz"
+def cache_name(case: Case) -> str:
+    """The name of ``case`` in a :class:`Cache`: ``case-<key>``."""
+    return f"case-{case.key()}"
 
 
-def _load(case: Case, path: Path) -> CaseResult:
-    with np.load(path, allow_pickle=False) as z:
-        return CaseResult(case, json.loads(str(z["summary"])), z["s"], z["w_line"], z["points"],
-                          z["triangles"], z["w"], cached=True)
+def cache_file(case: Case, cache: Path | str = DEFAULT_CACHE) -> Path:
+    """The file of ``case`` in the folder ``cache``: ``case-<key>.npz``."""
+    return Cache(cache).path(cache_name(case))
 
 
-def run_case(case: Case, cache: Path | str = DEFAULT_CACHE) -> CaseResult:
-    """Solve ``case`` (global, then local) unless its result is in ``cache``."""
-    from .globallocal import GlobalLocalResult, local_model, solve_local
-    from .problems.corner import solve_global
-    path = _cache_file(case, Path(cache))
-    if path.exists():
-        return _load(case, path)
-    global_result = solve_global(case.problem, max_iter=30)
-    model = local_model(global_result, case.options)
-    result = solve_local(model, solve=case.solver)
-    summary = GlobalLocalResult(global_result, model, result).summary()
-    mesh = result.shell.mesh
-    with atomic_write(path, suffix=".npz") as tmp:
-        np.savez_compressed(tmp, summary=json.dumps(summary, default=float), s=result.line.s,
-                            w_line=result.w_line, points=mesh.p, triangles=mesh.t, w=result.w)
-    return CaseResult(case, summary, result.line.s, result.w_line, mesh.p, mesh.t, result.w)
-
-
-def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | None = None,
-              progress=print) -> list:
-    """Run every case (cached ones are read back at once) on ``executor`` (default: a
-    pool of local processes, one per core); results in the order of ``cases``."""
-    cases = list(cases)
-    results: list = [None] * len(cases)
-    todo = []
-    for i, case in enumerate(cases):
-        path = _cache_file(case, Path(cache))
-        if path.exists():
-            results[i] = _load(case, path)
-            if progress:
-                progress(f"[{i + 1}/{len(cases)}] {case.label or case.key()}: cached")
-        else:
-            todo.append(i)
-    if todo:
-        own = executor is None
-        executor = executor or cf.ProcessPoolExecutor(max_workers=min(len(todo), os.cpu_count() or 1))
-        try:
-            futures = {executor.submit(run_case, cases[i], cache): i for i in todo}
-            for future in cf.as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                if progress:
-                    h = results[i].max_height_um
-                    progress(f"[{i + 1}/{len(cases)}] {cases[i].label or cases[i].key()}: "
-                             f"max wrinkle height {h:.3f} µm")
-        finally:
-            if own:
-                executor.shutdown()
-    return results
+def load_cached(case: Case, cache: Path | str = DEFAULT_CACHE) -> CaseResult | None:
+    """The result of ``case`` from the folder ``cache``, or None if it is not there."""
+    store = Cache(cache)
+    name = cache_name(case)
+    if name not in store:
+        return None
+    summary, a = store.load(name)
+    return CaseResult(case, summary, a["s"], a["w_line"], a["points"], a["triangles"], a["w"],
+                      cached=True)
 
 
 # ------------------------------------------------------------------ the paper's studies

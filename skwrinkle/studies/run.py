@@ -1,0 +1,287 @@
+"""Solving global/local cases: :func:`run_case` (one case, with two fallbacks for a
+stabilised solve that fails) and :func:`run_study` (many, over a ``concurrent.futures``
+executor: local processes by default, :class:`InlineExecutor` for one at a time in this
+process, or a Dask distributed client's ``client.get_executor()`` unchanged).
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+import time
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from ..io import library_commit
+from ..solvers import Stabilisation
+from .cache import Cache
+from .cases import DEFAULT_CACHE, Case, CaseResult, cache_name, load_cached
+
+#: damping factor c [N s/mm, in load-factor time] given when the automatic choice fails,
+#: at t = 10 µm (scaled with the thickness): the automatic choice for GM1 x LM5 at 10 µm
+FALLBACK_DAMPING = 4.185e-6
+
+
+def _failed_at_the_start(err: Exception) -> bool:
+    """Whether the load stepping failed before any load was carried: the first undamped
+    increment did not converge, or the damping factor could not be chosen from it."""
+    if isinstance(err, ValueError):
+        return "cannot choose the damping factor" in str(err)
+    return err.load_factor == 0
+
+
+def _path_so_far(err):
+    """The load path of the accepted increments before ``err`` (a NonConvergenceError)."""
+    from ..solvers import Path as LoadPath
+
+    accepted = [row for row in err.table if row.accepted]
+    history = {name: np.array([getattr(row, name) for row in accepted])
+               for name in ("strain_energy", "external_work", "stabilisation_energy", "damping")}
+    return LoadPath(err.x, np.array([row.load_factor for row in accepted]), err.table, [],
+                    **history)
+
+
+def _kept_stabilised(model, err, seconds: float):
+    """The last stabilised state at the full load, as a ShellResult, and what describes
+    it (the damping kept, its energy ratio, the undamped residual)."""
+    from ..globallocal import ShellResult
+
+    shell, line, system = model.parts.shell, model.boundary.region.aa_line(), model.system
+    path = _path_so_far(err)
+    result = ShellResult(model.parts, err.x, path, line,
+                         shell.deflection_at(err.x[:shell.ndofs], line.points), seconds)
+    last = [row for row in err.table if row.accepted][-1]
+    return result, {"damping": float(last.damping),
+                    "energy_ratio": float(last.stabilisation_energy / last.strain_energy),
+                    "undamped_residual_N": system.residual_norm(err.x),
+                    "load_norm_N": float(np.linalg.norm(system.external)), "reason": str(err)}
+
+
+def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
+    """The summary and arrays of ``case``, solved (see :func:`run_case`)."""
+    from ..globallocal import GlobalLocalResult, local_model, solve_local
+    from ..problems.corner import solve_global
+    from ..solvers import NonConvergenceError, read_checkpoint
+
+    # read now: the resumed run writes its own checkpoints over the same file
+    seconds_before = None if resume is None else read_checkpoint(resume)[0]["seconds"]
+    t0 = time.perf_counter()
+    global_result = solve_global(case.problem, max_iter=30)
+    t1 = time.perf_counter()
+    model = local_model(global_result, case.options)
+    t2 = time.perf_counter()
+    stepping = dict(solve=solver, progress=progress, checkpoint=checkpoint)
+    fallback = None
+    try:
+        try:
+            result = solve_local(model, stabilisation=case.stabilisation, resume=resume,
+                                 **stepping)
+        except (ValueError, NonConvergenceError) as err:
+            if not (fallbacks and _failed_at_the_start(err)):
+                raise
+            c = FALLBACK_DAMPING * case.problem.thickness / 0.01
+            fallback = {"damping_factor": c, "reason": str(err),
+                        "seconds_lost": time.perf_counter() - t2}
+            warnings.warn(f"{case.label or case.key()}: {err}; solving again with c = {c:.3e} "
+                          "given", RuntimeWarning, stacklevel=3)
+            again = replace(case.stabilisation or Stabilisation(), damping_factor=c)
+            result = solve_local(model, stabilisation=again, **stepping)
+        summary = GlobalLocalResult(global_result, model, result).summary()
+        summary["local"]["static_equilibrium"] = True
+    except NonConvergenceError as err:
+        if not fallbacks or err.load_factor < 1 - 1e-9:
+            raise
+        result, stabilised = _kept_stabilised(model, err, time.perf_counter() - t2)
+        summary = GlobalLocalResult(global_result, model, result).summary()
+        summary["local"].update(static_equilibrium=False, stabilised=stabilised)
+        warnings.warn(f"{case.label or case.key()}: damping not released ({err}); kept the "
+                      f"stabilised state, c = {stabilised['damping']:.3e}, undamped residual "
+                      f"{stabilised['undamped_residual_N']:.2e} N", RuntimeWarning, stacklevel=3)
+    local = summary["local"]
+    local["damping_fallback"] = fallback
+    if resume is not None:
+        local["resumed_from"] = {"checkpoint": str(resume), "seconds_before": seconds_before}
+    local["stabilisation_given"] = (None if case.stabilisation is None
+                                    else case.stabilisation.changed())
+    summary["library"] = library_commit()
+    t3 = time.perf_counter()
+    summary["timings_s"] = {"global": t1 - t0, "local_build": t2 - t1, "local_solve": t3 - t2}
+    mesh = result.shell.mesh
+    return summary, {"s": result.line.s, "w_line": result.w_line, "points": mesh.p,
+                     "triangles": mesh.t, "w": result.w}
+
+
+def run_case(case: Case, cache: Path | str = DEFAULT_CACHE, *, solver=None, progress=None,
+             checkpoint=None, resume=None, fallbacks: bool = True) -> CaseResult:
+    """Solve ``case`` (global, then local) unless its result is in ``cache``.
+
+    Two fallbacks keep a study going where the stabilised solve of the local model fails
+    (both recorded in the summary, under ``local.damping_fallback``,
+    ``local.static_equilibrium`` and ``local.stabilised``; see figures/README.md,
+    *Caches and fallbacks*):
+
+    - the load stepping fails before carrying any load (the first, undamped increment
+      does not converge, or the damping factor c cannot be chosen from it): the solve is
+      redone with c given, :data:`FALLBACK_DAMPING` scaled by t / 10 µm, the other
+      settings of ``case.stabilisation`` kept;
+    - the load reached factor 1 but the damping cannot be released to a static
+      equilibrium: the last stabilised state at the full load is kept (as ABAQUS
+      ``*STATIC, STABILIZE`` reports it), with the damping c kept, the undamped residual
+      and the stabilisation energy ratio.
+
+    Parameters
+    ----------
+    case : Case
+        The analysis; its key names the cache file.
+    cache : path
+        Folder of the cached results.
+    solver : LinearSolver, str or None
+        The linear solver of the local solve (None: ``case.solver``); pass a
+        :class:`~skwrinkle.solvers.LinearSolver` to read its statistics afterwards.
+    progress : callable, optional
+        Called with each row of the load-stepping table
+        (:func:`~skwrinkle.solvers.print_progress` prints it).
+    checkpoint : path, optional
+        A file the load stepping writes its state to as it goes.
+    resume : path, optional
+        A checkpoint of this case's load stepping (same settings) to go on from; the
+        summary records it and the seconds its earlier session(s) spent.
+    fallbacks : bool
+        Whether the two fallbacks above are tried (False: the failure is raised).
+
+    Returns
+    -------
+    CaseResult
+        The summary and the deflections; ``cached`` tells whether it was read back.
+    """
+    cached = load_cached(case, cache)
+    if cached is not None:
+        return cached
+    summary, arrays = _solve(case, case.solver if solver is None else solver, progress,
+                             checkpoint, resume, fallbacks)
+    Cache(cache).save(cache_name(case), summary, arrays)
+    return CaseResult(case, summary, arrays["s"], arrays["w_line"], arrays["points"],
+                      arrays["triangles"], arrays["w"])
+
+
+class InlineExecutor(cf.Executor):
+    """A ``concurrent.futures`` executor that runs each call at once in this process:
+    the cases of a study one at a time, a load-stepping table printed as it goes."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as err:
+            future.set_exception(err)
+        return future
+
+
+def _solved_note(result: CaseResult) -> str:
+    local = result.summary["local"]
+    kept = "" if local.get("static_equilibrium", True) else " (stabilised state kept)"
+    return (f"solved, {local['counts']['dofs']} dofs, {local['newton']['iterations']} Newton "
+            f"iterations, {local['wall_time_s']:.0f} s, max wrinkle height "
+            f"{result.max_height_um:.3f} µm{kept}")
+
+
+def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | None = None,
+              progress=print, *, stepping_progress=None, fallbacks: bool = True,
+              cached_only: bool = False, skip_failed: bool = False) -> list:
+    """Run every case (cached ones are read back at once) on ``executor``.
+
+    Parameters
+    ----------
+    cases : iterable of Case
+        The analyses.
+    cache : path
+        Folder of the cached results (see :func:`run_case`).
+    executor : concurrent.futures.Executor, optional
+        Where the cases not cached are solved: default, a pool of local processes, one
+        per core (at most one per case); :class:`InlineExecutor` for one at a time in
+        this process; a Dask client's ``client.get_executor()``.
+    progress : callable or None
+        Called with a line of text as each case is read back, submitted, solved or fails.
+    stepping_progress : callable, optional
+        The ``progress`` of :func:`run_case`: each row of the load-stepping table.
+    fallbacks : bool
+        Passed on to :func:`run_case`.
+    cached_only : bool
+        Solve nothing: the cases not in the cache give None.
+    skip_failed : bool
+        A case whose solve raises gives None (reported through ``progress``) instead of
+        stopping the study.
+
+    Returns
+    -------
+    list of CaseResult or None
+        In the order of ``cases``.
+    """
+    cases = list(cases)
+    results: list = [None] * len(cases)
+
+    def note(i, text):
+        if progress:
+            progress(f"[{i + 1}/{len(cases)}] {cases[i].label or cases[i].key()}: {text}")
+
+    def finish(i, future):
+        try:
+            results[i] = future.result()
+        except Exception as err:
+            if not skip_failed:
+                raise
+            note(i, f"FAILED: {type(err).__name__}: {err}")
+        else:
+            note(i, _solved_note(results[i]))
+
+    todo = []
+    for i, case in enumerate(cases):
+        results[i] = load_cached(case, cache)
+        if results[i] is not None:
+            note(i, "cached")
+        elif cached_only:
+            note(i, "not in the cache, skipped")
+        else:
+            todo.append(i)
+    if not todo:
+        return results
+    own = executor is None
+    executor = executor or cf.ProcessPoolExecutor(max_workers=min(len(todo), os.cpu_count() or 1))
+    try:
+        running = {}
+        for i in todo:
+            note(i, "solving")
+            future = executor.submit(run_case, cases[i], cache, progress=stepping_progress,
+                                     fallbacks=fallbacks)
+            if future.done():
+                finish(i, future)
+            else:
+                running[future] = i
+        for future in cf.as_completed(running):
+            finish(running[future], future)
+    finally:
+        if own:
+            executor.shutdown()
+    return results
+
+
+def stabilisation_for(items, thickness_um: float, label: str | None = None):
+    """The Stabilisation that command-line items give one case, or None for the default.
+
+    ``items`` are ``NAME=VALUE`` strings (:meth:`Stabilisation.from_strings`) for every
+    case, ``2um:NAME=VALUE`` for the cases of one thickness [um] (10um or 2um), and
+    ``10um/LM9:NAME=VALUE`` for one local mesh (the case's ``label``) of one thickness."""
+    mine = []
+    for item in items:
+        where, sep, option = item.partition(":")
+        thickness, _, mesh = where.partition("/")
+        if not sep:
+            mine.append(item)
+        elif thickness not in ("10um", "2um") or (mesh and not mesh.startswith("LM")):
+            raise ValueError(f"--stabilisation {item!r}: the prefix must be 10um:, 2um: or "
+                             "one with a local mesh, e.g. 10um/LM9:")
+        elif float(thickness[:-2]) == thickness_um and mesh in ("", label):
+            mine.append(option)
+    return Stabilisation.from_strings(mine) if mine else None
