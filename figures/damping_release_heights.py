@@ -32,9 +32,11 @@ plain Newton converges from it, the static state.
                                               [--damping-factor C] [--solver auto]
                                               [--T2 30] [--T1 22.5] [--size MM]
                                               [--end-of-loading] [--accept-indefinite]
+                                              [--out DIR]
 
 Writes damping_release_heights_LM<density>[_T1=.._T2=..][_patch=MM][_end-of-loading]
-[_accept-indefinite]_<adaptive|constant|c=C>.json and .png next to itself.
+[_accept-indefinite]_<adaptive|constant|c=C>.json and .png next to itself (or into
+--out).
 """
 from __future__ import annotations
 
@@ -49,7 +51,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skwrinkle import io  # noqa: E402
+from skwrinkle import io, plotting  # noqa: E402
 from skwrinkle.globallocal import EDGE_BAND, LocalOptions, ShellResult, local_model  # noqa: E402
 from skwrinkle.postprocess import interior_height  # noqa: E402
 from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
@@ -106,6 +108,7 @@ def main(argv=None):
                         help="never cut an increment back for an indefinite damped tangent "
                              "(ABAQUS does not check it)")
     parser.add_argument("--progress", action="store_true", help="print the load-stepping table")
+    parser.add_argument("--out", type=Path, default=HERE, help="folder for the PNG and JSON")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     problem = CornerMembrane(T1=args.T1, T2=args.T2)
@@ -148,8 +151,8 @@ def main(argv=None):
     tag += "" if args.size is None else f"_patch={args.size:g}"
     tag += "_end-of-loading" if args.end_of_loading else ""
     tag += "_accept-indefinite" if args.accept_indefinite else ""
-    png = HERE / f"damping_release_heights_LM{args.density}{tag}_{damping}.png"
-    fig.savefig(png, dpi=130)
+    png = args.out / f"damping_release_heights_LM{args.density}{tag}_{damping}.png"
+    plotting.save_figure(fig, png, dpi=130)
     print(f"{'stage':>15} {'state':>5} {'c':>10} {'interior um':>11} {'AA um':>7} {'count':>5} "
           f"{'residual/load':>13}")
     for name, r in stages.items():

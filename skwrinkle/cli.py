@@ -209,12 +209,13 @@ def run_reproduce(names, quick: bool) -> None:
                 continue
             done.add(script)
             print(f"== {name}: {script.name}{' --quick' if quick else ''}", flush=True)
-            saved = sys.argv
+            saved = sys.argv, list(sys.path)
             sys.argv = [str(script)] + (["--quick"] if quick else [])
+            sys.path.insert(0, str(script.parent))     # as `python script`: its helpers import
             try:
                 runpy.run_path(str(script), run_name="__main__")
             finally:
-                sys.argv = saved
+                sys.argv, sys.path[:] = saved
 
 
 def main(argv=None) -> int:
@@ -240,8 +241,8 @@ def main(argv=None) -> int:
                        help="region margin [mm] (default: a tenth of the side, 50 mm)")
     local.add_argument("--size", type=float, default=None,
                        help="region patch side [mm], overrides --margin; a patch larger than "
-                            "the default puts Gamma farther from the wrinkles (the paper's "
-                            "LM5 vs CM5: +12.8 %% at 173.6 mm, +3.7 %% at 243 mm)")
+                            "the default puts Gamma farther from the wrinkles (figures/README.md, "
+                            "Figs. 4-5)")
     conv = sub.add_parser("conventional", help="the whole membrane as a shell (CMk)")
     _add_problem_options(conv)
     _add_shell_options(conv)
