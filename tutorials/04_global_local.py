@@ -344,10 +344,10 @@ print(f"largest E_s/E = {np.nanmax(path.energy_ratio):.2e}; final state: {path.s
 
 # %% [markdown]
 # Read the stability line by its numbers. The check calls a state unstable when the
-# lowest tangent eigenvalue is below $10^{-12}$ times the largest diagonal entry of the
-# tangent, which belongs to the steel pin; a wrinkled membrane can be soft enough to be
-# flagged (with an `UnstableEquilibriumWarning`) although all its eigenvalues are
-# positive and the count of negative ones is 0.
+# lowest tangent eigenvalue is below $10^{-12}$ times the median diagonal entry
+# $|K_{ii}|$ of the tangent on the free dofs (a typical dof's stiffness); a wrinkled
+# membrane can be soft enough to be flagged (with an `UnstableEquilibriumWarning`)
+# although all its eigenvalues are positive and the count of negative ones is 0.
 
 # %% [markdown]
 # ## 8. The wrinkles
