@@ -23,7 +23,7 @@ from skwrinkle.problems.corner import CornerMembrane, solve_global
 from skwrinkle.solvers import linear_solver
 
 
-def breakdown(result, solve) -> dict:
+def breakdown(result, solver) -> dict:
     """Time each part of one Newton iteration at the converged state."""
     model = result.model
     membrane, x = model.membrane, result.x
@@ -39,7 +39,7 @@ def breakdown(result, solve) -> dict:
     free = model.system.free
     A = sp.csr_matrix(K)[free][:, free]
     t4 = time.perf_counter()
-    solve(A, -f[free])
+    solver(A, -f[free])
     t5 = time.perf_counter()
     return {"material_s": t1 - t0, "membrane_assembly_s": t2 - t1, "lines_s": t3 - t2,
             "system_assembly_s": t4 - t3, "solve_s": t5 - t4}
@@ -54,19 +54,19 @@ def main(argv=None):
     args = parser.parse_args(argv)
     out = args.out or Path(__file__).parent / "results" / (
         "global.json" if args.element == "quad" else f"global_{args.element}.json")
-    solve = linear_solver(args.solver)
-    print(f"linear solver: {getattr(solve, 'name', args.solver)}")
+    solver = linear_solver(args.solver)
+    print(f"linear solver: {getattr(solver, 'name', args.solver)}")
     print(f"{'mesh':>5} {'elements':>9} {'dofs':>8} {'incr':>5} {'iters':>5} {'total s':>8} "
           f"{'material':>9} {'membrane':>9} {'lines':>7} {'system':>7} {'solve':>7} {'RSS MB':>7}")
     rows = []
     for k in args.densities:
         t0 = time.perf_counter()
         result = solve_global(CornerMembrane(density=k, element=args.element), max_iter=30,
-                              solve=solve)
+                              solve=solver)
         total = time.perf_counter() - t0
         row = {"mesh": f"GM{k}", **result.model.counts(), "increments": len(result.path.table),
                "newton_iterations": result.path.newton_iterations, "total_s": total,
-               "stages_s": result.seconds, "iteration": breakdown(result, solve),
+               "stages_s": result.seconds, "iteration": breakdown(result, solver),
                "wrinkled_area_mm2": result.wrinkled_area_by_corner(),
                "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
         rows.append(row)
@@ -76,7 +76,7 @@ def main(argv=None):
               f"{it['membrane_assembly_s']:9.3f} {it['lines_s']:7.3f} {it['system_assembly_s']:7.3f} "
               f"{it['solve_s']:7.3f} {row['peak_rss_mb']:7.0f}", flush=True)
     save_json(out, {"benchmark": "global analysis of the corner-loaded membrane",
-                    "element": args.element, "linear_solver": getattr(solve, "name", args.solver),
+                    "element": args.element, "linear_solver": getattr(solver, "name", args.solver),
                     "provenance": provenance(), "rows": rows})
     print(f"wrote {out}")
 

@@ -40,7 +40,7 @@ def sheared_square(nelems: int):
     return model, fixed, values
 
 
-def time_iteration(nelems: int, solve, forms_max: int) -> dict:
+def time_iteration(nelems: int, solver, forms_max: int) -> dict:
     t0 = time.perf_counter()
     model, fixed, values = sheared_square(nelems)
     setup = time.perf_counter() - t0
@@ -58,7 +58,7 @@ def time_iteration(nelems: int, solve, forms_max: int) -> dict:
         t2 = time.perf_counter()
         A = K[free][:, free]
         t3 = time.perf_counter()
-        x[free] += solve(A, -f[free])
+        x[free] += solver(A, -f[free])
         t4 = time.perf_counter()
     row.update(material_s=t1 - t0, assembly_s=t2 - t1, condense_s=t3 - t2, solve_s=t4 - t3,
                wrinkled_fraction=float(np.mean(q["response"].state == WRINKLED)))
@@ -79,20 +79,20 @@ def main(argv=None):
     parser.add_argument("--forms-max", type=int, default=120_000)
     parser.add_argument("--out", default=Path(__file__).parent / "results" / "membrane.json")
     args = parser.parse_args(argv)
-    solve = linear_solver(args.solver)
-    print(f"linear solver: {solve.name}")
+    solver = linear_solver(args.solver)
+    print(f"linear solver: {solver.name}")
     print(f"{'elements':>9} {'dofs':>8} {'material':>9} {'assembly':>9} {'solve':>8} "
           f"{'mat+asm/solve':>13} {'skfem forms':>11} {'RSS MB':>7}")
     rows = []
     for n in args.sizes:
-        r = time_iteration(n, solve, args.forms_max)
+        r = time_iteration(n, solver, args.forms_max)
         rows.append(r)
         ratio = (r["material_s"] + r["assembly_s"]) / r["solve_s"]
         forms = f"{r['skfem_forms_assembly_s']:11.3f}" if "skfem_forms_assembly_s" in r else f"{'-':>11}"
         print(f"{r['elements']:9d} {r['dofs']:8d} {r['material_s']:9.3f} {r['assembly_s']:9.3f} "
               f"{r['solve_s']:8.3f} {ratio:13.2f} {forms} {r['peak_rss_mb']:7.0f}", flush=True)
     save_json(args.out, {"benchmark": "membrane Newton iteration (P1, sheared square)",
-                         "linear_solver": solve.name, "provenance": provenance(), "rows": rows})
+                         "linear_solver": solver.name, "provenance": provenance(), "rows": rows})
     print(f"wrote {args.out}")
 
 
