@@ -1,4 +1,4 @@
-"""The skwrinkle command: files written, summary keys, clear errors."""
+"""The skwrinkle command: files written, summary keys, clear errors, figure scripts run."""
 import json
 
 import pytest
@@ -33,3 +33,25 @@ def test_reproduce_finds_the_figure_scripts(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["reproduce", "fig99"])
     assert stop.value.code == 2 and "unknown figure" in capsys.readouterr().err
+
+
+def test_reproduce_runs_a_script_that_imports_its_neighbours(tmp_path, monkeypatch):
+    """A figure script imports the helpers beside it (figures/common.py) as it does
+    when run as ``python figures/<script>.py``."""
+    import sys
+
+    import skwrinkle.cli as cli
+
+    (tmp_path / "neighbour_helper.py").write_text("def write(path):\n    path.write_text('ok')\n")
+    script = tmp_path / "fig99_test.py"
+    script.write_text("import sys\nfrom pathlib import Path\nimport neighbour_helper\n"
+                      "neighbour_helper.write(Path(__file__).with_suffix('.out'))\n"
+                      "assert sys.argv[1:] == ['--quick']\n")
+    monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig99": [script]})
+    path = list(sys.path)
+    try:
+        assert main(["reproduce", "fig99", "--quick"]) == 0
+    finally:
+        sys.modules.pop("neighbour_helper", None)
+    assert (tmp_path / "fig99_test.out").read_text() == "ok"
+    assert sys.path == path
