@@ -171,3 +171,53 @@ def test_a_stabilisation_given_is_cached_apart_and_recorded(tmp_path):
     again = run_study([plain, given, replace(plain, label="other", options=replace(
         plain.options, seed=7))], tmp_path, InlineExecutor(), None, cached_only=True)
     assert again[0].cached and again[1].cached and again[2] is None
+
+
+def test_run_case_falls_back_to_a_given_damping_and_to_the_stabilised_state(tmp_path,
+                                                                            monkeypatch):
+    """The two fallbacks of run_case, the failures simulated around the real solve: a
+    damping factor that cannot be chosen (solved again with FALLBACK_DAMPING scaled by
+    the thickness), and a damping that cannot be released (the state kept, summarised
+    as a solved one)."""
+    import skwrinkle.globallocal as globallocal
+    from skwrinkle.solvers import NonConvergenceError
+    from skwrinkle.studies import FALLBACK_DAMPING, run_case
+
+    solve_local = globallocal.solve_local
+    given = []
+
+    def damping_not_chosen(model, stabilisation=None, **options):
+        given.append(stabilisation)
+        if stabilisation is None:
+            raise ValueError("cannot choose the damping factor from the first increment")
+        return solve_local(model, stabilisation=stabilisation, **options)
+
+    monkeypatch.setattr(globallocal, "solve_local", damping_not_chosen)
+    case = small_cases()[0]
+    with pytest.warns(RuntimeWarning, match="solving again with c"):
+        result = run_case(case, tmp_path / "a")
+    c = FALLBACK_DAMPING * SMALL.thickness / 0.01
+    assert given[0] is None and given[1].damping_factor == pytest.approx(c)
+    fallback = result.summary["local"]["damping_fallback"]
+    assert fallback["damping_factor"] == pytest.approx(c)
+    assert "cannot choose" in fallback["reason"]
+    assert result.summary["local"]["static_equilibrium"] is True
+
+    solved = {}
+
+    def not_released(model, **options):
+        solved["result"] = r = solve_local(model, **options)
+        raise NonConvergenceError("plain Newton diverged", r.x, 1.0, r.path.table)
+
+    monkeypatch.setattr(globallocal, "solve_local", not_released)
+    with pytest.warns(RuntimeWarning, match="damping not released"):
+        kept = run_case(case, tmp_path / "b")
+    local, real = kept.summary["local"], solved["result"]
+    np.testing.assert_array_equal(kept.w, real.w)
+    np.testing.assert_array_equal(kept.w_line, real.w_line)
+    assert local["static_equilibrium"] is False and local["stable"] is None
+    assert local["stabilised"]["reason"] == "plain Newton diverged"
+    assert local["newton"]["iterations"] == real.path.newton_iterations
+    assert local["max_wrinkle_height_um"] == pytest.approx(np.abs(real.w).max() * 1e3)
+    with pytest.raises(NonConvergenceError):
+        run_case(case, tmp_path / "c", fallbacks=False)

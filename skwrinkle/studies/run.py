@@ -52,9 +52,8 @@ def _kept_stabilised(model, err, seconds: float):
     path = _path_so_far(err)
     result = ShellResult(model.parts, err.x, path, line,
                          shell.deflection_at(err.x[:shell.ndofs], line.points), seconds)
-    last = [row for row in err.table if row.accepted][-1]
-    return result, {"damping": float(last.damping),
-                    "energy_ratio": float(last.stabilisation_energy / last.strain_energy),
+    return result, {"damping": float(path.damping[-1]),
+                    "energy_ratio": float(path.stabilisation_energy[-1] / path.strain_energy[-1]),
                     "undamped_residual_N": system.residual_norm(err.x),
                     "load_norm_N": float(np.linalg.norm(system.external)), "reason": str(err)}
 
