@@ -105,7 +105,8 @@ def main(argv=None):
     for name, h in out["heights_um"].items():
         print(f"{name:32s} interior {h['interior']:.2f} µm, region {h['region']:.2f} µm")
     print(f"interior difference to CM{args.density}: {out['interior_difference_percent']}")
-    print(f"wrote {io.save_json(args.out / f'fig04_05_gamma_from_conventional{suffix}.json', out)}")
+    target = args.out / f"fig04_05_gamma_from_conventional{suffix}.json"
+    print(f"wrote {io.save_json(target, out)}")
 
 
 if __name__ == "__main__":

@@ -15,9 +15,9 @@ region the automatic choice gives at the full loads; checked below).
 
 The reduced loads are solved by static increments of trust_region_newton from the
 start (``--stabilisation trust_region=always`` added beneath the options given): the
-corner is close to slack there, and the damped increments crawl or fail (figures/README.md,
-*Load levels*). The JSON also records,
-per load, the shortening the global membrane leaves to the wrinkles in the patch
+corner is close to slack there, and the damped increments crawl or fail
+(figures/README.md, *Load levels*). The JSON also records, per load, the shortening the
+global membrane leaves to the wrinkles in the patch
 (:func:`skwrinkle.postprocess.excess_strain`) and the wave amplitude it implies,
 :math:`A = (\lambda/\pi)\sqrt{\varepsilon_w}` with the wavelength found along AA'.
 Cached in figures/_cache/ (skwrinkle.studies). Writes fig13_load_levels_10um.png,
