@@ -62,7 +62,7 @@ def main(argv=None):
     for k in args.densities:
         t0 = time.perf_counter()
         result = solve_global(CornerMembrane(density=k, element=args.element), max_iter=30,
-                              solve=solver)
+                              solver=solver)
         total = time.perf_counter() - t0
         row = {"mesh": f"GM{k}", **result.model.counts(), "increments": len(result.path.table),
                "newton_iterations": result.path.newton_iterations, "total_s": total,

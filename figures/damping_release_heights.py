@@ -126,7 +126,7 @@ def main(argv=None):
     try:
         path = load_stepping(model.system, model.parts.initial_state(), increment=0.025,
                              max_iter=25, stabilisation=stabilisation, keep_states=True,
-                             solve=LinearSolver(args.solver),
+                             solver=LinearSolver(args.solver),
                              progress=print_progress if args.progress else None)
         stages = {name: measure(model, path.states[i], path.damping[i], i)
                   for name, i in stage_states(path).items()}

@@ -52,7 +52,7 @@ def gamma_from_finer_global(model, problem, density: int, solver):
     """The local model with u, v on Gamma from the global membrane GM``density`` (its FE
     field at Gamma's nodes) and the largest change of a prescribed value [mm]."""
     finer = solve_global(dataclasses.replace(problem, density=density), max_iter=40,
-                         solve=solver)
+                         solver=solver)
     points = model.shell.mesh.p[:, model.boundary.chain]
     uv = finer.membrane.displacement_at(points)
     return with_gamma_displacements(model, uv), float(np.abs(uv - model.gamma_displacement).max())
@@ -77,13 +77,13 @@ def main(argv=None):
     cached = {kind: solved(kind, args.density, options, args.cache)[1] for kind in KINDS}
     (ln, la), (_, ca) = cached["local"], cached["conventional"]
     solver = linear_solver(args.solver)
-    global_result = solve_global(problem, max_iter=30, solve=solver)
+    global_result = solve_global(problem, max_iter=30, solver=solver)
     model = local_model(global_result, LocalOptions(density=args.density))
     swapped_model, change = (gamma_from_conventional(model, ca) if args.global_density is None
                              else gamma_from_finer_global(model, problem, args.global_density,
                                                           solver))
     t0 = time.perf_counter()
-    result = solve_local(swapped_model, stabilisation=options, solve=solver,
+    result = solve_local(swapped_model, stabilisation=options, solver=solver,
                          progress=print_progress)
     box = region_box(ln, problem)
     swapped = region_heights({"p": result.shell.mesh.p, "w": result.w}, box, problem)

@@ -73,7 +73,7 @@ def paper_scale(stabilisation, solver, cache=CACHE) -> dict:
     shell = Triangulation(*cm["p"], cm["t"][:3].T)
     interpolators = [LinearTriInterpolator(shell, c) for c in cm["uv"]]
     at = lambda points: np.vstack([f(*points).filled(np.nan) for f in interpolators])  # noqa: E731
-    gm1 = solve_global(problem, max_iter=30, solve=solver)
+    gm1 = solve_global(problem, max_iter=30, solver=solver)
     boundary = local_model(gm1, LocalOptions(density=5)).boundary
     gamma = boundary.mesh.p[:, boundary.chain]
     edge = np.vstack([FREE_EDGE_X, np.full(len(FREE_EDGE_X), problem.side - 1e-3)])
@@ -82,7 +82,7 @@ def paper_scale(stabilisation, solver, cache=CACHE) -> dict:
     for label, changes in GLOBAL_VARIANTS:
         t0 = time.perf_counter()
         result = gm1 if not changes else solve_global(dataclasses.replace(problem, **changes),
-                                                      max_iter=40, solve=solver)
+                                                      max_iter=40, solver=solver)
         uv = result.membrane.displacement_at(gamma)
         gap = (uv - shell_gamma) * 1e3
         norm = np.linalg.norm(gap, axis=0)
@@ -137,11 +137,11 @@ def small_membrane(density: int, stabilisation, solver) -> dict:
         problem = dataclasses.replace(SMALL, thickness=t_um * 1e-3, T1=SMALL.T1 * scale,
                                       T2=SMALL.T2 * scale)
         membrane = solve_global(dataclasses.replace(problem, density=density, element="tri"),
-                                max_iter=40, solve=solver)
+                                max_iter=40, solver=solver)
         line = corner_patch(problem.mesh(), 3, 0.5 * problem.side).aa_line()  # w is not used
         t0 = time.perf_counter()
         shell = solve_conventional(conventional_model(problem, density), line,
-                                   stabilisation=stabilisation, solve=solver)
+                                   stabilisation=stabilisation, solver=solver)
         seconds = time.perf_counter() - t0
         p = shell.shell.mesh.p
         if not np.allclose(membrane.membrane.basis.mesh.p, p):

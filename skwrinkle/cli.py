@@ -128,7 +128,7 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
           f"{options.density}, {counts['shell_elements']} shells, {counts['dofs']} dofs, "
           f"{options.lbc}, imperfection {options.imperfection:g} t (seed {options.seed})", flush=True)
     t2 = time.perf_counter()
-    result = solve_local(model, progress=progress, solve=solver,
+    result = solve_local(model, progress=progress, solver=solver,
                          checkpoint=checkpoint, resume=checkpoint if resume else None)
     t3 = time.perf_counter()
     written += write_shell_figures(result, out, "local_", f"local model LM density {options.density}")
@@ -160,7 +160,7 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
     counts = model.parts.counts()
     print(f"conventional analysis: CM{density}, {counts['shell_elements']} shells, "
           f"{counts['dofs']} dofs", flush=True)
-    result = solve_conventional(model, region.aa_line(), progress=progress, solve=solver,
+    result = solve_conventional(model, region.aa_line(), progress=progress, solver=solver,
                                 checkpoint=checkpoint, resume=checkpoint if resume else None)
     written = write_shell_figures(result, out, "conventional_", f"conventional model CM{density}")
     summary = {"parameters": problem.as_dict(), "density": density, **result.summary()}

@@ -122,7 +122,7 @@ print(f"{mesh.nelements} triangles, {mesh.nvertices} vertices")
 
 # %%
 flat_model, flat_tied, flat_system, fixed = plate_system()
-flat = load_stepping(flat_system, increment=0.25, solve=LinearSolver("scipy"))
+flat = load_stepping(flat_system, increment=0.25, solver=LinearSolver("scipy"))
 w_flat = np.abs(flat_tied.full(flat.x)[flat_model.dofs.w]).max()
 print(f"plain Newton, perfect plate: converged to max |w| = {w_flat}, "
       f"sigma = {mean_stress(flat_model, flat_tied, flat.x) / sigma_cr:.3f} sigma_cr")
@@ -138,7 +138,7 @@ print("lowest tangent eigenvalues:", np.round(check.eigenvalues, 4))
 # %%
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always", UnstableEquilibriumWarning)
-    load_stepping(flat_system, increment=0.25, solve=LinearSolver("scipy"), check_stability=True)
+    load_stepping(flat_system, increment=0.25, solver=LinearSolver("scipy"), check_stability=True)
 print([str(w.message)[:90] + " ..." for w in caught])
 
 # %% [markdown]
@@ -181,7 +181,7 @@ plotting.save_figure(fig, OUT / "03_imperfections.png")
 model, tied, system, _ = plate_system(w0_random)
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", UnstableEquilibriumWarning)
-    trapped = load_stepping(system, increment=0.5, solve=LinearSolver("scipy"),
+    trapped = load_stepping(system, increment=0.5, solver=LinearSolver("scipy"),
                             check_stability=True)
 print(f"plain Newton, imperfect plate: W = {centre_deflection(model, tied, trapped.x):.2e} mm; "
       f"{trapped.stability}")
@@ -218,7 +218,7 @@ print(f"plain Newton, imperfect plate: W = {centre_deflection(model, tied, trapp
 stabilisation = Stabilisation()            # eta = 2e-4, tolerance 0.05
 print(stabilisation)
 path = load_stepping(system, stabilisation=stabilisation, increment=0.1,
-                     solve=LinearSolver("scipy"), keep_states=True)
+                     solver=LinearSolver("scipy"), keep_states=True)
 print(TABLE_HEADER)
 for row in path.table[:6] + path.table[-5:]:
     print(row)
@@ -249,7 +249,7 @@ W_random = centre_deflection(model, tied, path.x)
 for label, w0 in (("eigenmode", w0_mode), ("half the random", 0.5 * w0_random)):
     m2, t2, s2, _ = plate_system(w0)
     other = load_stepping(s2, stabilisation=Stabilisation(), increment=0.1,
-                          solve=LinearSolver("scipy"))
+                          solver=LinearSolver("scipy"))
     W = centre_deflection(m2, t2, other.x)
     print(f"{label:>16}: W/t = {W / t:+.6f} (random: {W_random / t:+.6f}), {other.stability}")
 
@@ -278,7 +278,7 @@ S_path = np.array([mean_stress(model, tied, y) for y in path.states]) / sigma_cr
 branch_ratios = np.linspace(final_ratio, 1.02, 12)
 y, W_branch, S_branch = path.x, [], []
 for ratio in branch_ratios:
-    result = newton(system, y, ratio / final_ratio, solve=LinearSolver("scipy"))
+    result = newton(system, y, ratio / final_ratio, solver=LinearSolver("scipy"))
     y = result.x
     W_branch.append(abs(centre_deflection(model, tied, y)) / t)
     S_branch.append(mean_stress(model, tied, y) / sigma_cr)
@@ -403,7 +403,7 @@ from skwrinkle.solvers import trust_region_newton  # noqa: E402
 
 flat_start = np.zeros(system.ndofs)
 flat_start[system.fixed] = system.prescribed
-direct = trust_region_newton(system, flat_start, damping=system.mass, solve=LinearSolver("scipy"))
+direct = trust_region_newton(system, flat_start, damping=system.mass, solver=LinearSolver("scipy"))
 W_direct = centre_deflection(model, tied, direct.x)
 print(f"converged: {direct.converged}, {len(direct.residuals) - 1} updates, "
       f"{direct.factorisations} factorisations; W/t = {W_direct / t:+.6f} "

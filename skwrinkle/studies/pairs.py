@@ -111,11 +111,11 @@ def solve_case(settings: dict, solver: str = "auto", progress=None,
                      else None)
     resume = checkpoint if checkpoint is not None and Path(checkpoint).exists() else None
     linear = linear_solver(solver)
-    stepping = dict(solve=linear, progress=progress, stabilisation=stabilisation,
+    stepping = dict(solver=linear, progress=progress, stabilisation=stabilisation,
                     checkpoint=checkpoint, resume=resume)
     memory_start = peak_memory_mb()
     t0 = time.perf_counter()
-    global_result = solve_global(problem, max_iter=30, solve=linear)
+    global_result = solve_global(problem, max_iter=30, solver=linear)
     t1 = time.perf_counter()
     options = LocalOptions(density=settings["density"], lbc=settings["lbc"],
                            imperfection=settings["imperfection"], seed=settings["seed"],

@@ -34,7 +34,7 @@ def _failed_at_the_start(err: Exception) -> bool:
 
 def _path_so_far(err):
     """The load path of the accepted increments before ``err`` (a NonConvergenceError)."""
-    from ..solvers import Path as LoadPath
+    from ..solvers import LoadPath
 
     accepted = [row for row in err.table if row.accepted]
     history = {name: np.array([getattr(row, name) for row in accepted])
@@ -71,7 +71,7 @@ def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
     t1 = time.perf_counter()
     model = local_model(global_result, case.options)
     t2 = time.perf_counter()
-    stepping = dict(solve=solver, progress=progress, checkpoint=checkpoint)
+    stepping = dict(solver=solver, progress=progress, checkpoint=checkpoint)
     fallback = None
     try:
         try:
