@@ -54,6 +54,18 @@ def add_common_options(parser, quick_help: str, full_help: str):
                              "or with a thickness and a mesh (10um/LM9:...) for one case")
 
 
+def add_density_option(parser):
+    """``--density``: the local mesh density, overriding --quick (1), --full (12) and the
+    default (5, LM5); read it with :func:`density`."""
+    parser.add_argument("--density", type=int, default=None,
+                        help="local mesh density (overrides --quick/--full)")
+
+
+def density(args) -> int:
+    """The local mesh density that ``--density``, ``--quick`` and ``--full`` ask for."""
+    return args.density or (1 if args.quick else 12 if args.full else 5)
+
+
 def save_results(path: Path, document: dict) -> Path:
     """Write a figure's JSON; the ``results`` of thicknesses this run did not compute
     are kept from the file already there (one thickness can be re-run on its own)."""

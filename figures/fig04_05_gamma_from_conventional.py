@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
-from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -28,11 +27,12 @@ from skwrinkle import io
 from skwrinkle.globallocal import (LocalOptions, local_model, solve_local,
                                    with_gamma_displacements)
 from skwrinkle.problems.corner import solve_global
-from skwrinkle.solvers import Stabilisation, linear_solver, print_progress
+from skwrinkle.solvers import linear_solver, print_progress
 from skwrinkle.studies.pairs import (KINDS, gamma_transfer, paper_problem, percent,
                                      region_box, region_heights)
 
-from pairs import CACHE, HERE, solved
+import pairs
+from pairs import solved
 
 
 def gamma_from_conventional(model, conventional: dict):
@@ -61,16 +61,11 @@ def gamma_from_finer_global(model, problem, density: int, solver):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", type=int, default=5)
-    parser.add_argument("--solver", default="auto")
-    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE")
     parser.add_argument("--global-density", type=int, default=None, metavar="K",
                         help="u, v on Gamma from the global membrane GMK instead of CMd")
-    parser.add_argument("--cache", type=Path, default=CACHE,
-                        help="the cache of fig04_05_global_local_vs_conventional.py")
-    parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
+    pairs.add_follow_up_options(parser)
     args = parser.parse_args(argv)
-    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
-    suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    options, suffix = pairs.stabilisation_of(args)
     if args.global_density is not None:
         suffix += f"-GM{args.global_density}"
     problem = paper_problem()

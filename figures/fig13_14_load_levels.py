@@ -104,10 +104,9 @@ def cases(t: int, density: int) -> list:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     common.add_common_options(parser, "density 1 (LM1)", "density 12 (LM9)")
-    parser.add_argument("--density", type=int, default=None,
-                        help="local mesh density (overrides --quick/--full)")
+    common.add_density_option(parser)
     args = parser.parse_args(argv)
-    density = args.density or (1 if args.quick else 12 if args.full else 5)
+    density = common.density(args)
     numbers = {}
     for t in (int(t) for t in args.thickness):
         results = solve(cases(t, density), args)

@@ -33,7 +33,6 @@ import argparse
 import dataclasses
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 from matplotlib.tri import LinearTriInterpolator, Triangulation
@@ -44,10 +43,11 @@ from skwrinkle.boundaries import corner_patch
 from skwrinkle.globallocal import LocalOptions, conventional_model, local_model, solve_conventional
 from skwrinkle.materials import WRINKLED, principal
 from skwrinkle.problems.corner import CornerMembrane, solve_global
-from skwrinkle.solvers import Stabilisation, linear_solver
+from skwrinkle.solvers import linear_solver
 from skwrinkle.studies.pairs import checkpoint_path, paper_problem
 
-from pairs import CACHE, HERE, solved
+import pairs
+from pairs import CACHE, solved
 
 #: the small membrane of tests/test_globallocal.py (20 um, 100 mm)
 SMALL = CornerMembrane.small_wrinkling()
@@ -175,15 +175,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--part", nargs="+", choices=("paper", "small"), default=["paper", "small"])
     parser.add_argument("--density", type=int, default=3, help="CMd density of the small part")
-    parser.add_argument("--solver", default="auto")
-    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
-                        help="as CM5 was solved with (its cache key), and for the small part")
-    parser.add_argument("--cache", type=Path, default=CACHE,
-                        help="the cache of fig04_05_global_local_vs_conventional.py")
-    parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
+    pairs.add_follow_up_options(parser)
     args = parser.parse_args(argv)
-    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
-    suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    options, suffix = pairs.stabilisation_of(args)
     solver = linear_solver(args.solver)
     target = args.out / f"gamma_gap_sources{suffix}.json"
     out = json.loads(target.read_text()) if target.exists() else {}   # keeps the other part

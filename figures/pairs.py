@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from skwrinkle.solvers import Stabilisation
+
 from skwrinkle.studies.pairs import case_name, case_settings, pair_cache, paper_problem
 
 HERE = Path(__file__).parent
@@ -26,3 +28,21 @@ def solved(kind: str, density: int, stabilisation=None, cache: Path = CACHE,
         raise SystemExit(f"{kind} d = {density} is not cached ({store.path(name)}): run "
                          f"fig04_05_global_local_vs_conventional.py{hint} first")
     return store.path(name), store.load(name)
+
+
+def add_follow_up_options(parser):
+    """The options every follow-up of Figs. 4-5 shares: the linear solver, the
+    stabilisation settings its cases were solved with, their cache and the JSON folder."""
+    parser.add_argument("--solver", default="auto")
+    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
+                        help="as the cached cases were solved with (part of their cache key)")
+    parser.add_argument("--cache", type=Path, default=CACHE,
+                        help="the cache of fig04_05_global_local_vs_conventional.py")
+    parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
+
+
+def stabilisation_of(args) -> tuple[Stabilisation | None, str]:
+    """The ``--stabilisation`` settings (None: the defaults) and the file-name suffix
+    that tells their outputs apart."""
+    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
+    return options, "" if options is None else f"-stabilisation-{options.key()}"
