@@ -38,10 +38,34 @@ import numpy as np
 
 TAUT, WRINKLED, SLACK = 0, 1, 2
 STATE_NAMES = ("taut", "wrinkled", "slack")
+#: the principal strain beyond which a solution is out of the range of these laws,
+#: linear in the (Green) strain: a small-strain material
+SMALL_STRAIN_LIMIT = 0.1
+
+
+class LargeStrainWarning(UserWarning):
+    """A solution strains the material beyond :data:`SMALL_STRAIN_LIMIT`: its numbers
+    are those of a small-strain law far outside its range (loads too large?)."""
+
+
+def is_real_number(value) -> bool:
+    """Whether ``value`` is one real number (a Python or numpy int or float, or a 0-d
+    array of one): not a bool, a string, None or a sequence."""
+    return np.ndim(value) == 0 and np.asarray(value).dtype.kind in "iuf"
+
+
+def check_number(name, value, hint=""):
+    """Raise a TypeError naming ``name`` unless ``value`` is one real number (a string
+    such as ``"3500"`` would otherwise fail later in a comparison, naming nothing)."""
+    if not is_real_number(value):
+        raise TypeError(f"{name} = {value!r} is not allowed: {name} must be a number{hint}, "
+                        f"not a {type(value).__name__}")
 
 
 def check_range(name, value, low, high, low_open=True, high_open=True, hint=""):
-    """Raise a ValueError naming ``name`` unless low < value < high (ends open or closed)."""
+    """Raise a ValueError naming ``name`` unless low < value < high (ends open or closed),
+    a TypeError unless it is a number."""
+    check_number(name, value, hint)
     ok_low = value > low if low_open else value >= low
     ok_high = value < high if high_open else value <= high
     if not (np.isfinite(value) and ok_low and ok_high):
@@ -155,9 +179,21 @@ class MaterialResponse:
     direction: np.ndarray  # (2, ...) unit tension direction (major principal stress)
 
 
+def checked_strain(strain) -> np.ndarray:
+    """``strain`` as a float array of shape (3, ...), or an error: a ValueError for another
+    shape, a FloatingPointError for NaN or inf (a diverged solution must not come back
+    as a stress marked taut)."""
+    strain = np.asarray(strain, dtype=float)
+    if strain.shape[:1] != (3,):
+        raise ValueError(f"strain must have shape (3, ...), got {strain.shape}")
+    if not np.all(np.isfinite(strain)):
+        raise FloatingPointError("strain contains NaN or inf: the solution diverged")
+    return strain
+
+
 def elastic_response(material: Elastic, strain) -> MaterialResponse:
     """Linear isotropic plane stress at every point (no wrinkling): everything taut."""
-    strain = np.asarray(strain, dtype=float)
+    strain = checked_strain(strain)
     D = material.D
     stress = np.einsum("ij,j...->i...", D, strain)
     _, _, theta = principal(stress[0], stress[1], stress[2])
@@ -177,11 +213,7 @@ def wrinkle_state(material: Wrinkling, strain) -> MaterialResponse:
     the shear term :math:`(\sigma_1-\sigma_2)/(2(\varepsilon_1-\varepsilon_2))` that
     accounts for the rotation of the tension direction with the strain.
     """
-    strain = np.asarray(strain, dtype=float)
-    if strain.shape[:1] != (3,):
-        raise ValueError(f"strain must have shape (3, ...), got {strain.shape}")
-    if not np.all(np.isfinite(strain)):
-        raise FloatingPointError("strain contains NaN or inf: the solution diverged")
+    strain = checked_strain(strain)
     D = material.D
     trial = np.einsum("ij,j...->i...", D, strain)
     _, sig2, theta = principal(trial[0], trial[1], trial[2])
