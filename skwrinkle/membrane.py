@@ -30,6 +30,7 @@ from . import materials
 from .assembly import Scatter, basis_gradients
 from .materials import (SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkling,
                         voigt_to_tensor)
+from .meshes import check_element_geometry
 
 ELEMENTS = {"P1": ElementTriP1, "P2": ElementTriP2, "Q1": ElementQuad1}
 #: default quadrature orders: exact for the (linear part of the) stiffness
@@ -41,13 +42,16 @@ ELEMENT_CLASS_NAMES = ("taut", "partly wrinkled", "wrinkled", "slack")
 
 
 def membrane_basis(mesh, element: str = "P1", intorder: int | None = None) -> Basis:
-    """Vector basis (u, v) for the membrane on ``mesh``: element 'P1', 'P2' or 'Q1'."""
+    """Vector basis (u, v) for the membrane on ``mesh``: element 'P1', 'P2' or 'Q1'; a
+    mesh with collapsed or folded elements is refused
+    (:func:`skwrinkle.meshes.check_element_geometry`)."""
     if element not in ELEMENTS:
         raise ValueError(f"element = {element!r} is not allowed: choose one of {sorted(ELEMENTS)}")
     wants_quad = element == "Q1"
     if wants_quad != isinstance(mesh, MeshQuad1):
         kind = "a quadrilateral" if wants_quad else "a triangular"
         raise ValueError(f"element = {element!r} needs {kind} mesh, got {type(mesh).__name__}")
+    check_element_geometry(mesh)
     return Basis(mesh, ElementVector(ELEMENTS[element]()),
                  intorder=INTORDER[element] if intorder is None else intorder)
 
@@ -135,6 +139,26 @@ class MembraneResult:
         """Major and minor principal stresses (nelems, nqp)."""
         s1, s2, _ = materials.principal(*self.stress)
         return s1, s2
+
+    @property
+    def strain_magnitude(self) -> np.ndarray:
+        """The larger principal Green strain in magnitude, max(|e1|, |e2|) (nelems, nqp):
+        the material law is linear in the strain, sound for small strains only."""
+        e1, e2, _ = materials.principal(self.strain[0], self.strain[1], 0.5 * self.strain[2])
+        return np.maximum(np.abs(e1), np.abs(e2))
+
+    def largest_strain(self) -> tuple[float, np.ndarray]:
+        """The largest :attr:`strain_magnitude` and where it is, (x, y) [mm]."""
+        magnitude = self.strain_magnitude
+        at = np.unravel_index(np.argmax(magnitude), magnitude.shape)
+        points = np.asarray(self.basis.global_coordinates())
+        return float(magnitude[at]), points[(slice(None), *at)]
+
+    def area_strained_beyond(self, limit: float) -> float:
+        """The fraction of the membrane's area whose :attr:`strain_magnitude` exceeds
+        ``limit``."""
+        dx = self.basis.dx
+        return float(dx[self.strain_magnitude > limit].sum() / dx.sum())
 
     @property
     def element_class(self) -> np.ndarray:
@@ -234,6 +258,13 @@ def membrane_model(mesh, material: Elastic, element: str = "P1",
     MembraneModel
         The model: ``internal(x) -> (f_int, K)`` for the solvers, ``result(x)`` for the
         strain, stress and wrinkle state of a solution.
+
+    Raises
+    ------
+    ValueError
+        For a mesh with collapsed (zero-area) or inverted and folded elements
+        (:func:`skwrinkle.meshes.check_element_geometry`): it would solve silently to a
+        wrong answer.
     """
     if not isinstance(material, Elastic):
         raise TypeError(f"material must be a skwrinkle.materials.Elastic or Wrinkling, "

@@ -20,10 +20,11 @@ from .cut_square import (CELLS_PER_SIDE, CORNERS, CUT_EDGE, DEFAULT_PATCH_SIZE, 
                          outer_boundary_tests, paper_local_mesh, pin_midpoint_node, quadrant_of)
 from .io import load_mesh, save_mesh
 from .operations import (ELEMENT_TYPES, GEOMETRY_TOLERANCE, BoundaryChain, BoundaryTests,
-                         boundary_chain, check_element, check_mesh_type, check_positive_int,
-                         edge_aspect_ratios, element_angles, element_areas, facets_of_node_pairs,
-                         local_mesh, nearest_vertex, points_in_polygon, subdivided,
-                         triangulated)
+                         boundary_chain, check_element, check_element_geometry, check_mesh_type,
+                         check_positive_int, corner_cross_products, edge_aspect_ratios,
+                         element_angles, element_areas, facets_of_node_pairs, folded_elements,
+                         local_mesh, nearest_vertex, points_in_polygon, signed_areas,
+                         subdivided, triangulated)
 
 #: the names these helpers had before they were public
 _check_corner = check_corner

@@ -2,6 +2,8 @@
 meshio (VTK, VTU, Gmsh 2.2); Gmsh physical groups become named boundaries and subdomains."""
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +38,27 @@ def save_mesh(mesh, path) -> Path:
     return path
 
 
+def _read_meshio(path: Path):
+    """``meshio.read(path)``, or one ValueError naming the file: meshio reports an empty,
+    truncated or foreign file with whatever its reader raised (a numpy error, an
+    IndexError, ...), or prints and exits the interpreter (``sys.exit``)."""
+    import meshio
+
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a mesh file")
+    if path.stat().st_size == 0:
+        raise ValueError(f"{path}: the file is empty, not a mesh")
+    said = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            return meshio.read(path)
+    except (Exception, SystemExit) as error:
+        reason = str(error) if not isinstance(error, SystemExit) else said.getvalue()
+        reason = " ".join(reason.replace("Error:", "").split()) or type(error).__name__
+        raise ValueError(f"{path}: not a mesh meshio can read (truncated, corrupted or another "
+                         f"format?): {reason}") from None
+
+
 def load_mesh(path):
     """Read a quadrilateral or triangle mesh through meshio, with its named boundaries.
 
@@ -49,7 +72,7 @@ def load_mesh(path):
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"path {str(path)!r} does not exist")
-    mio = meshio.read(path)
+    mio = _read_meshio(path)
     cell_types = {block.type for block in mio.cells}
     if {"quad", "triangle"} <= cell_types:
         raise ValueError(f"{path}: mixed quadrilateral/triangle meshes are not supported")

@@ -8,7 +8,7 @@
 * :func:`nearest_vertex`, :func:`points_in_polygon` and :func:`local_mesh` find points and
   select and refine a region of a base mesh, its interior boundary tagged ``interface``.
 * :func:`element_angles`, :func:`element_areas`, :func:`edge_aspect_ratios` measure
-  element quality.
+  element quality; :func:`check_element_geometry` refuses collapsed and tangled elements.
 
 Node and element numbering of ``subdivided(mesh, m)``: the first ``mesh.nvertices``
 nodes are the parent's nodes (same order); sub-element ``j`` of parent element
@@ -28,6 +28,10 @@ from skfem.generic_utils import OrientedBoundary
 ELEMENT_TYPES = {"quad": MeshQuad1, "tri": MeshTri1}
 #: relative tolerance of the geometric checks along a chain of vertices (to its length)
 GEOMETRY_TOLERANCE = 1e-8
+#: an element whose area is below this fraction of the mean element area is collapsed
+ZERO_AREA = 1e-12
+#: elements a geometry error lists by number and position before it says "..."
+LISTED_ELEMENTS = 5
 
 BoundaryTests = Dict[str, Callable[[np.ndarray], np.ndarray]]
 
@@ -395,15 +399,32 @@ def local_mesh(region, density: int, element: str = "quad", base=None,
 
 # ---------------------------------------------------------------- element quality
 
+def signed_areas(mesh) -> np.ndarray:
+    """Areas of the (straight-sided) elements, positive where the nodes run
+    anticlockwise (the shoelace formula)."""
+    x = mesh.p[:2, mesh.t]
+    return 0.5 * np.sum(x[0] * np.roll(x[1], -1, axis=0) - np.roll(x[0], -1, axis=0) * x[1],
+                        axis=0)
+
+
+def corner_cross_products(mesh) -> np.ndarray:
+    """(next - corner) x (previous - corner) at every corner of every element, shape
+    (nverts, nelements): twice the signed area of a triangle at each of its corners, and
+    for a bilinear quadrilateral a positive multiple of its Jacobian determinant there
+    (which is linear along each edge, so positive at the four corners means positive
+    everywhere: the map is one to one)."""
+    x = mesh.p[:2, mesh.t]                             # (2, nv, nel)
+    nxt, prv = np.roll(x, -1, axis=1) - x, np.roll(x, 1, axis=1) - x
+    return nxt[0] * prv[1] - nxt[1] * prv[0]
+
+
 def element_angles(mesh) -> np.ndarray:
     """Interior angles in degrees, shape (nverts, nelements); above 180 means a
     non-convex element (orientation taken from each element's signed area)."""
     check_mesh_type(mesh)
     x = mesh.p[:, mesh.t]                              # (2, nv, nel)
     nxt, prv = np.roll(x, -1, axis=1) - x, np.roll(x, 1, axis=1) - x
-    area = 0.5 * np.sum(x[0] * np.roll(x[1], -1, axis=0) - np.roll(x[0], -1, axis=0) * x[1],
-                        axis=0)
-    cross = np.sign(area) * (nxt[0] * prv[1] - nxt[1] * prv[0])
+    cross = np.sign(signed_areas(mesh)) * corner_cross_products(mesh)
     dot = np.sum(nxt * prv, axis=0)
     return np.degrees(np.arctan2(cross, dot)) % 360.0
 
@@ -411,9 +432,7 @@ def element_angles(mesh) -> np.ndarray:
 def element_areas(mesh) -> np.ndarray:
     """Signed-free areas of the (straight-sided) elements."""
     check_mesh_type(mesh)
-    x = mesh.p[:, mesh.t]
-    return 0.5 * np.abs(np.sum(x[0] * np.roll(x[1], -1, axis=0)
-                               - np.roll(x[0], -1, axis=0) * x[1], axis=0))
+    return np.abs(signed_areas(mesh))
 
 
 def edge_aspect_ratios(mesh) -> np.ndarray:
@@ -422,3 +441,51 @@ def edge_aspect_ratios(mesh) -> np.ndarray:
     x = mesh.p[:, mesh.t]
     lengths = np.linalg.norm(np.roll(x, -1, axis=1) - x, axis=0)
     return lengths.max(axis=0) / lengths.min(axis=0)
+
+
+def _listed(mesh, elements: np.ndarray) -> str:
+    """'elements 3 at (1, 2), 7 at (4, 5), ...': the first few by number and centroid."""
+    centres = mesh.p[:2, mesh.t[:, elements[:LISTED_ELEMENTS]]].mean(axis=1)
+    shown = ", ".join(f"{e} at ({cx:.4g}, {cy:.4g})"
+                      for e, cx, cy in zip(elements, centres[0], centres[1]))
+    return f"elements {shown}{', ...' if elements.size > LISTED_ELEMENTS else ''}"
+
+
+def folded_elements(mesh) -> np.ndarray:
+    """Elements that are inverted or folded, sorted: a quadrilateral whose Jacobian
+    determinant changes sign at its corners (its nodes cross, or it is not convex, so its
+    map is not one to one), and both elements of an interior facet whose centroids lie on
+    the same side of it (one lies over the other). Node order does not count: scikit-fem
+    sorts the nodes of triangles, so their orientation is arbitrary."""
+    cross = corner_cross_products(mesh)
+    scale = np.abs(cross).max(axis=0)
+    mixed = (np.any(cross < -GEOMETRY_TOLERANCE * scale, axis=0)
+             & np.any(cross > GEOMETRY_TOLERANCE * scale, axis=0))
+    interior = np.flatnonzero(mesh.f2t[1] >= 0)
+    a, b = (mesh.p[:2, mesh.facets[k, interior]] for k in range(2))
+    along = b - a
+    sides = []
+    for k in range(2):
+        centre = mesh.p[:2, mesh.t[:, mesh.f2t[k, interior]]].mean(axis=1) - a
+        sides.append(along[0] * centre[1] - along[1] * centre[0])
+    same_side = interior[sides[0] * sides[1] > 0]
+    overlapping = np.concatenate([mesh.f2t[0, same_side], mesh.f2t[1, same_side]])
+    return np.union1d(np.flatnonzero(mixed), overlapping)
+
+
+def check_element_geometry(mesh) -> None:
+    """A ValueError naming how many elements are collapsed (zero area) or inverted or
+    folded (:func:`folded_elements`), and where; nothing for a sound mesh. Either kind
+    makes the integrals wrong without any solver noticing: a tangled mesh converges to a
+    wrong, asymmetric answer, a collapsed element gives a singular tangent."""
+    area = np.abs(signed_areas(mesh))
+    collapsed = np.flatnonzero(area <= ZERO_AREA * area.mean())
+    if collapsed.size:
+        raise ValueError(f"the mesh has {collapsed.size} element(s) of zero area "
+                         f"({_listed(mesh, collapsed)}): remove the collapsed elements "
+                         "(coincident or collinear nodes)")
+    folded = folded_elements(mesh)
+    if folded.size:
+        raise ValueError(f"the mesh has {folded.size} inverted or folded element(s) (their "
+                         f"nodes cross, the Jacobian determinant changes sign; "
+                         f"{_listed(mesh, folded)}): untangle the mesh")
