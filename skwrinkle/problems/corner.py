@@ -14,6 +14,7 @@ corotational beams and the cables as Green-strain rods, Newton with load steppin
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -22,10 +23,11 @@ from .. import lines, meshes
 from .._compat import renamed_keyword
 from ..assembly import Coupled
 from ..globallocal.pinned import Corner, PinAndCable, line_counts, pins_and_cables, slightly_taut
-from ..materials import WRINKLED, Wrinkling
+from ..materials import (SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning, Wrinkling,
+                         check_number)
 from ..membrane import MembraneModel, MembraneResult, membrane_model
 from ..meshes import quadrant_of
-from ..solvers import LoadPath, System, load_stepping
+from ..solvers import LoadPath, NonConvergenceError, System, load_stepping
 from ..supports import in_rotated_frame, rotation_matrix
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
@@ -35,6 +37,15 @@ __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "Global
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
 MEMBRANE_ELEMENT = {"quad": "Q1", "tri": "P1"}
+#: Newton iterations per increment of :func:`solve_global` (the CLI's; 20 fails on thick
+#: membranes, t = 100 mm, where 30 converges)
+MAX_ITER = 30
+#: the fraction of the membrane strained beyond the small-strain limit above which
+#: :func:`solve_global` warns (local peaks at the pins' ends do not count)
+LARGE_STRAIN_AREA = 0.01
+#: the parameters of :class:`CornerMembrane` that must be numbers (checked by name first)
+NUMBER_FIELDS = ("thickness", "T1", "T2", "E", "nu", "penalty", "side", "cut_edge", "pin_radius",
+                 "pin_E", "pin_nu", "cable_radius", "cable_E", "cable_length")
 
 
 @dataclass(frozen=True)
@@ -62,10 +73,17 @@ class CornerMembrane:
     cells_per_side: int = meshes.CELLS_PER_SIDE
 
     def __post_init__(self):
+        for name in NUMBER_FIELDS:
+            check_number(name, getattr(self, name))
+        if self.T1 == 0 and self.T2 == 0:
+            raise ValueError("T1 = T2 = 0 is not allowed: both corner loads are zero, there is "
+                             "nothing to solve (the wrinkle map would be rounding noise)")
         for name in ("T1", "T2"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: a corner load in N, >= 0")
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r} is not allowed: a corner load in N, > 0 "
+                                 "(an unloaded cable has no stiffness across it: its tip and "
+                                 "pin would be a mechanism, the tangent singular)")
         for name in ("side", "cut_edge", "cable_length"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
@@ -249,21 +267,39 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
         default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
     **stepping
         Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
-        0.25, ``rtol`` to 1e-8).
+        0.25, ``rtol`` to 1e-8, ``max_iter`` to :data:`MAX_ITER` = 30).
 
     Returns
     -------
     GlobalResult
         The displacements in x-y axes, the membrane's stresses, strains and states, the
         load path, the support reactions and the wall times.
+
+    Raises
+    ------
+    NonConvergenceError
+        If the load stepping stops: its message names the parameters likely at fault,
+        ``x`` holds the last converged state in x-y axes (``load_factor``, ``table``).
+
+    Warns
+    -----
+    LargeStrainWarning
+        If the solution strains over 1 % of the membrane beyond 10 % (the material is
+        small-strain).
     """
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_global")
+    if not isinstance(problem, CornerMembrane):
+        raise TypeError(f"problem must be a CornerMembrane, got {type(problem).__name__}")
     t0 = time.perf_counter()
     model = global_model(problem, mesh)
     t1 = time.perf_counter()
     y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 0.25, "rtol": 1e-8, **stepping}
-    path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
+    options = {"increment": 0.25, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
+    try:
+        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
+    except NonConvergenceError as error:
+        raise NonConvergenceError(f"global analysis: {error}; {likely_causes(problem)}",
+                                  model.T @ error.x, error.load_factor, error.table) from error
     t2 = time.perf_counter()
     x = model.T @ path.x
     reactions = model.system.reactions(path.x)
@@ -272,4 +308,43 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
                           dict(zip(names, map(float, reactions))), {})
     t3 = time.perf_counter()
     object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1, "postprocess": t3 - t2})
+    warn_large_strain(result)
     return result
+
+
+def nominal_strain(problem: CornerMembrane) -> float:
+    """The strain scale of the loads, max(T1, T2) / (side t E): about 2e-3 for the paper's
+    membrane."""
+    return max(problem.T1, problem.T2) / (problem.side * problem.thickness * problem.E)
+
+
+def likely_causes(problem: CornerMembrane) -> str:
+    """One clause naming the parameters of ``problem`` most likely to blame when its
+    global analysis does not converge."""
+    strain = nominal_strain(problem)
+    loads = (f"thickness = {problem.thickness:g} mm, E = {problem.E:g} MPa, "
+             f"T1 = {problem.T1:g} N, T2 = {problem.T2:g} N")
+    if strain > SMALL_STRAIN_LIMIT:
+        return (f"the loads are too large for the membrane: {loads} give a nominal strain "
+                f"max(T1, T2)/(side t E) = {strain:.3g}, where a small-strain membrane needs "
+                f"well under {SMALL_STRAIN_LIMIT:g}")
+    return (f"check {loads} (nominal strain max(T1, T2)/(side t E) = {strain:.3g}), or give "
+            "a larger max_iter or a smaller increment")
+
+
+def warn_large_strain(result: GlobalResult) -> None:
+    """A :class:`~skwrinkle.materials.LargeStrainWarning` if the global solution strains
+    more than :data:`LARGE_STRAIN_AREA` of the membrane beyond
+    :data:`~skwrinkle.materials.SMALL_STRAIN_LIMIT` (the peaks at the ends of the pins
+    alone exceed it on fine meshes of the paper's membrane: 0.11 on GM3, over 1e-5 of
+    the area)."""
+    membrane = result.membrane
+    fraction = membrane.area_strained_beyond(SMALL_STRAIN_LIMIT)
+    if fraction > LARGE_STRAIN_AREA:
+        strain, (x, y) = membrane.largest_strain()
+        p = result.problem
+        warnings.warn(f"the global solution strains {100 * fraction:.3g} % of the membrane "
+                      f"beyond {SMALL_STRAIN_LIMIT:g}, by up to {strain:.3g} (at x = {x:.4g}, "
+                      f"y = {y:.4g} mm): the material law is small-strain, these numbers are "
+                      f"outside its range (T1 = {p.T1:g} N, T2 = {p.T2:g} N on t = "
+                      f"{p.thickness:g} mm: loads too large?)", LargeStrainWarning, stacklevel=3)
