@@ -14,9 +14,49 @@ given by DKT vertex values (w, w_x, w_y), shape (3, nvertices):
 """
 from __future__ import annotations
 
+from numbers import Integral
+
 import numpy as np
 
+from .materials import check_number
+
 DISTRIBUTIONS = ("uniform", "gaussian")
+#: the paper's imperfection, as a fraction of the thickness (0.01 %)
+TYPICAL_IMPERFECTION = 1e-4
+#: the largest imperfection a model accepts, as a fraction of the thickness: a seed of
+#: the wrinkles must stay small against them (a few thicknesses high), not shape them
+MAX_IMPERFECTION = 1.0
+
+
+def check_imperfection(fraction, name: str = "imperfection") -> float:
+    """``fraction`` (the amplitude of an imperfection as a fraction of the thickness) if
+    it lies in (0, :data:`MAX_IMPERFECTION`], else an error naming ``name`` and why: a
+    perfect flat membrane has no path into the wrinkled branch (the load stepping crawls
+    for ever), and one far from flat is no longer an imperfection."""
+    check_number(name, fraction, " (a fraction of the thickness)")
+    typical = f"typical {TYPICAL_IMPERFECTION:g} (the paper's 0.01 % of t)"
+    if not np.isfinite(fraction) or fraction < 0:
+        raise ValueError(f"{name} = {fraction!r} is not allowed: a fraction of the thickness "
+                         f"in (0, {MAX_IMPERFECTION:g}], {typical}")
+    if fraction == 0:
+        raise ValueError(f"{name} = 0 is not allowed: a perfect flat membrane has no path into "
+                         f"the wrinkled branch, the amplitude must be > 0 ({typical})")
+    if fraction > MAX_IMPERFECTION:
+        raise ValueError(f"{name} = {fraction!r} is not allowed: above {MAX_IMPERFECTION:g} "
+                         "thickness it is an initial shape, not an imperfection that seeds "
+                         f"the wrinkles; give at most {MAX_IMPERFECTION:g} ({typical})")
+    return float(fraction)
+
+
+def check_seed(seed, name: str = "seed") -> int:
+    """``seed`` as an int if it is a non-negative integer (what
+    ``numpy.random.default_rng`` takes), else an error naming ``name``."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, Integral):
+        raise TypeError(f"{name} = {seed!r} is not allowed: a seed is an integer >= 0, "
+                        f"not a {type(seed).__name__}")
+    if seed < 0:
+        raise ValueError(f"{name} = {seed!r} is not allowed: a seed is an integer >= 0")
+    return int(seed)
 
 
 def faceted_slopes(mesh, w: np.ndarray) -> np.ndarray:

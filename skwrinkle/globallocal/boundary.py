@@ -153,7 +153,12 @@ def boundary_displacements(boundary: LocalBoundary, displacement: np.ndarray,
     if is_global.sum() < 2:
         raise ValueError("fewer than two global nodes lie on Gamma")
     g_nodes = boundary.base_nodes[chain[is_global]]
-    g_s, g_u = s[is_global], np.asarray(displacement)[:, g_nodes]
+    g_s, g_u = s[is_global], np.asarray(displacement, dtype=float)[:, g_nodes]
+    if not np.all(np.isfinite(g_u)):
+        raise ValueError(f"the global displacement is NaN or inf at "
+                         f"{np.count_nonzero(~np.all(np.isfinite(g_u), axis=0))} of the "
+                         f"{g_nodes.size} global nodes on Gamma: a diverged global state "
+                         "cannot drive a local model")
     if method == "fe":
         return np.array([np.interp(s, g_s, g_u[c]) for c in range(2)])
     points = boundary.mesh.p[:, chain[is_global]]

@@ -19,15 +19,19 @@ import scipy.sparse as sp
 
 from .. import meshes
 from .._compat import renamed_keyword
-from ..imperfections import DISTRIBUTIONS, random_imperfection
+from ..imperfections import DISTRIBUTIONS, check_imperfection, check_seed, random_imperfection
 from ..lines import shell_line_nodes
-from ..materials import Elastic
+from ..materials import Elastic, check_number
 from ..postprocess import EDGE_BAND, Line, interior_height, wrinkle_metrics
 from ..shell import ShellModel, shell_model
 from ..solvers import LoadPath, Stabilisation, System, load_stepping
 from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
 from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
 from .region import region_from_wrinkles
+
+
+#: how far from 1 the final load factor of a global result may be for a local model
+FULL_LOAD_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -38,7 +42,7 @@ class LocalOptions:
     density: int = 2
     lbc: str = "LBC1"
     transfer: str = "spline"
-    imperfection: float = 1e-4          # amplitude as a fraction of t (paper: 0.01 %)
+    imperfection: float = 1e-4          # amplitude as a fraction of t, in (0, 1] (paper: 0.01 %)
     distribution: str = "uniform"
     seed: int = 0
     corner: int = 3
@@ -56,12 +60,19 @@ class LocalOptions:
         if self.distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution = {self.distribution!r} is not known: "
                              f"choose one of {DISTRIBUTIONS}")
-        if not (np.isfinite(self.imperfection) and self.imperfection >= 0):
-            raise ValueError(f"imperfection = {self.imperfection!r} is not allowed: a fraction "
-                             "of the thickness, >= 0")
+        check_imperfection(self.imperfection)
+        check_seed(self.seed)
         meshes.check_corner(self.corner)
-        if self.margin is not None and not (np.isfinite(self.margin) and self.margin >= 0):
-            raise ValueError(f"margin = {self.margin!r} is not allowed: a length in mm, >= 0")
+        if self.margin is not None:
+            check_number("margin", self.margin, " (a length in mm)")
+            if not (np.isfinite(self.margin) and self.margin >= 0):
+                raise ValueError(f"margin = {self.margin!r} is not allowed: a length in mm, >= 0")
+        if self.size is not None:
+            check_number("size", self.size, " (the patch side in mm)")
+            if not (np.isfinite(self.size) and self.size > 0):
+                raise ValueError(f"size = {self.size!r} is not allowed: the patch side "
+                                 f"{self.size:g} mm is outside the membrane's quadrant (a "
+                                 "length in mm, > 0)")
 
 
 @dataclass(frozen=True)
@@ -112,11 +123,33 @@ def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: in
     """The shell of ``problem`` (its E, nu, t, pins, cables and corner loads) on ``mesh``
     with the pin, cable and tip load of each of ``corners``, seeded with a random
     imperfection of amplitude ``imperfection`` t (:func:`random_imperfection`)."""
+    check_imperfection(imperfection)
+    check_seed(seed)
     material = Elastic(problem.E, problem.nu, problem.thickness)
     w0 = random_imperfection(mesh, imperfection * problem.thickness,
                              np.random.default_rng(seed), distribution)
     return shell_with_lines(mesh, material, corners, {c: problem.load(c) for c in corners},
                             problem.pin, problem.cable, problem.cable_length, w0)
+
+
+def check_global_result(global_result, where: str) -> None:
+    """A TypeError unless ``global_result`` is a GlobalResult (not, say, the problem it
+    solves), a ValueError unless it is at the full load: the local model carries the
+    problem's full tip load on its pin, so its boundary must come from the global state
+    under that load, not from one part way (``target=`` of the load stepping)."""
+    from ..problems.corner import GlobalResult
+    if not isinstance(global_result, GlobalResult):
+        hint = (": solve it first, solve_global(problem)"
+                if hasattr(global_result, "material") and hasattr(global_result, "load") else "")
+        raise TypeError(f"{where} needs a GlobalResult (from skwrinkle.problems.corner."
+                        f"solve_global), got {type(global_result).__name__}{hint}")
+    factors = global_result.path.load_factors
+    final = float(factors[-1]) if factors.size else 0.0
+    if abs(final - 1.0) > FULL_LOAD_TOLERANCE:
+        raise ValueError(f"the global result is at load factor {final:g}, not 1: the local "
+                         "model's pin carries the full load, so its boundary must come from "
+                         "the fully loaded global state (solve_global to target 1; scale T1, "
+                         "T2 for a lower load)")
 
 
 @dataclass(frozen=True)
@@ -158,6 +191,13 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
         The shell with its pin and cable, the boundary data and the System (u, v on
         :math:`\Gamma` and w by the LBC prescribed, w = 0 at the cable tip).
     """
+    check_global_result(global_result, "local_model")
+    if not isinstance(options, LocalOptions):
+        raise TypeError(f"options must be a LocalOptions (density, lbc, imperfection, ...), "
+                        f"got {type(options).__name__}")
+    if boundary is not None and not isinstance(boundary, LocalBoundary):
+        raise TypeError(f"boundary must be a LocalBoundary (from local_boundary) or None, "
+                        f"got {type(boundary).__name__}")
     problem = global_result.problem
     if boundary is None:
         region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
@@ -189,6 +229,9 @@ def with_gamma_displacements(model: LocalModel, uv: np.ndarray) -> LocalModel:
     if uv.shape != (2, gamma.size):
         raise ValueError(f"uv must have shape (2, {gamma.size}) (u, v at the Gamma chain's "
                          f"nodes), got {uv.shape}")
+    if not np.all(np.isfinite(uv)):
+        raise ValueError(f"uv holds {np.count_nonzero(~np.isfinite(uv))} NaN or inf value(s): "
+                         "the displacements on Gamma must be finite (mm)")
     d, system = model.shell.dofs, model.system
     prescribed = system.prescribed.copy()
     for values, dofs in zip(uv, (d.u[gamma], d.v[gamma])):
