@@ -45,9 +45,10 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     density : int
         k of CMk: the global mesh subdivided k times (element size about 7/k mm).
     imperfection : float
-        Amplitude of the random imperfection as a fraction of the thickness.
+        Amplitude of the random imperfection as a fraction of the thickness, in (0, 1]
+        (:func:`~skwrinkle.imperfections.check_imperfection`; the paper's 1e-4).
     seed : int
-        Seed of the imperfection's random numbers.
+        Seed of the imperfection's random numbers, an integer >= 0.
     distribution : str
         Distribution of the imperfection (see :func:`skwrinkle.imperfections.random_imperfection`).
 
