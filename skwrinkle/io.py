@@ -1,8 +1,11 @@
-"""Files: atomic writes, JSON summaries, VTU export for ParaView, results with metadata.
+"""Files: atomic writes, JSON summaries, VTU export for ParaView, results with metadata,
+output folders that hold one run's results.
 
 Every file skwrinkle writes goes through :func:`atomic_write`: the content is written to
 a temporary file in the target folder and renamed over the target, so an interrupted
-run never leaves a half-written result behind.
+run never leaves a half-written result behind. JSON is always valid JSON (NaN and
+infinities become null, see :func:`json_text`). :func:`one_run` makes an output folder
+hold the files of one run, or say that they are incomplete.
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -51,12 +55,19 @@ def _jsonable(value):
     if isinstance(value, np.ndarray):
         return _jsonable(value.tolist())
     if isinstance(value, np.generic):
-        return value.item()
+        return _jsonable(value.item())
     if isinstance(value, Path):
         return str(value)
     if isinstance(value, float) and not np.isfinite(value):
         return None
     return value
+
+
+def json_text(data, indent: int | None = 2) -> str:
+    """``data`` (numpy arrays and scalars, paths allowed) as strict JSON text: NaN and
+    infinities, which JSON has no words for (Python would write the invalid ``NaN``,
+    ``Infinity``), become ``null``."""
+    return json.dumps(_jsonable(data), indent=indent, allow_nan=False)
 
 
 def provenance() -> dict:
@@ -86,9 +97,10 @@ def library_commit() -> dict:
 
 
 def save_json(path, data: dict) -> Path:
-    """Write ``data`` (numpy values allowed) as indented JSON, atomically."""
+    """Write ``data`` (numpy values allowed) as indented JSON, atomically. The file is
+    valid JSON: NaN and infinities are written as ``null`` (:func:`json_text`)."""
     with atomic_write(path) as tmp:
-        tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n")
+        tmp.write_text(json_text(data) + "\n")
     return Path(path)
 
 
@@ -154,8 +166,103 @@ def write_vtu(path, mesh, point_data: dict | None = None, cell_data: dict | None
     return Path(path)
 
 
+def shell_point_data(shell, x) -> dict:
+    """Nodal data of a shell state ``x`` (its first ``shell.ndofs`` entries, x-y axes):
+    ``displacement`` (u, v, w) with w the total deflection w0 + w from the flat plane
+    the VTU points lie in (ParaView's Warp By Vector draws the deformed shell), ``w``
+    (the same total deflection), ``w0`` (the stress-free imperfection), ``u`` (u, v),
+    the membrane forces ``N_xx``, ``N_yy``, ``N_xy`` [N/mm] and the moments ``M_xx``,
+    ``M_yy``, ``M_xy`` [N mm/mm] averaged at the vertices."""
+    state = np.asarray(x, dtype=float)[:shell.ndofs]
+    uv = shell.dofs.in_plane_values(state)
+    w = shell.total_deflection(state)[0]
+    data = {"displacement": np.column_stack([uv[0], uv[1], w]), "w": w, "w0": shell.w0[0],
+            "u": uv.T}
+    for name, values in (("N", shell.nodal_membrane_forces(state)),
+                         ("M", shell.nodal_moments(state))):
+        data.update({f"{name}_{c}": values[i] for i, c in enumerate(("xx", "yy", "xy"))})
+    return data
+
+
+def write_shell_vtu(path, shell, x) -> Path:
+    """A shell state as VTU: the vertex data of :func:`shell_point_data`."""
+    return write_vtu(path, shell.mesh, shell_point_data(shell, x))
+
+
 def write_membrane_vtu(path, result) -> Path:
     """A membrane result as VTU: displacement at the vertices, states and stresses per cell."""
     u = result.displacement
     disp = np.column_stack([u[0], u[1], np.zeros(u.shape[1])])
     return write_vtu(path, result.mesh, {"displacement": disp}, membrane_cell_data(result))
+
+
+# ------------------------------------------------------------------ output folders
+
+#: the file that marks a folder whose run has not ended well (going on, interrupted, failed)
+INCOMPLETE = "INCOMPLETE"
+#: the sub-folder that keeps the files of the run before
+PREVIOUS = "previous"
+
+
+def check_output_folder(path) -> Path:
+    """``path`` if it is, or can be made, a folder this process writes into; else
+    ValueError saying why not (nothing is created)."""
+    path = Path(path)
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"{path} is a file, not a folder" if existing == path else
+                         f"{path} cannot be a folder: {existing} is a file")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"{path} is not writable" if existing == path else
+                         f"{path} cannot be made: {existing} is not writable")
+    return path
+
+
+def _set_aside(folder: Path, names) -> list:
+    """Move the files ``names`` present in ``folder`` into its previous/ (whose files of
+    these names, an older run's, are removed first); the names moved."""
+    present = [name for name in names if (folder / name).exists()]
+    if present:
+        previous = folder / PREVIOUS
+        previous.mkdir(exist_ok=True)
+        for name in names:
+            (previous / name).unlink(missing_ok=True)
+        for name in present:
+            os.replace(folder / name, previous / name)
+    return present
+
+
+def _mark(marker: Path, text: str) -> None:
+    with atomic_write(marker, suffix="") as tmp:
+        tmp.write_text(text)
+
+
+@contextlib.contextmanager
+def one_run(folder, results, description: str):
+    """Make ``folder`` hold the files of one run, or say that they are incomplete.
+
+    The files ``results`` (names) that an earlier run left in the folder move into
+    ``previous/`` (so no old file stands beside a new one), and the file
+    :data:`INCOMPLETE` says, from the start until the run ends well, that the folder's
+    results are not a finished run; if the run fails or is interrupted it says how.
+    The caller writes its summary last, inside the ``with`` block; the marker goes on
+    success. Yields the folder (made if need be)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    moved = _set_aside(folder, (*results, INCOMPLETE))
+    marker = folder / INCOMPLETE
+    text = (f"{description}, started {time.strftime('%Y-%m-%d %H:%M:%S')}: the results in "
+            "this folder are incomplete until this file is gone and summary.json holds "
+            '"complete": true.\n'
+            + (f"The files of the run before are in {PREVIOUS}/.\n" if moved else ""))
+    _mark(marker, text)
+    try:
+        yield folder
+    except BaseException as err:
+        why = ("interrupted" if isinstance(err, KeyboardInterrupt)
+               else f"failed: {type(err).__name__}: {err}")
+        _mark(marker, text + f"The run {why}\n")
+        raise
+    marker.unlink()
