@@ -924,3 +924,35 @@ def test_a_push_that_cannot_be_made_is_said_in_the_table():
                              **STEPPING)
     said = [r for r in path.table if "K + sD stayed indefinite" in r.note]
     assert said and all(r.accepted is False for r in said)
+
+
+# ---------------------------------------------------------------------------- checkpoints (issue 21)
+
+def test_a_checkpoint_holds_strict_json_and_gives_its_nan_back(tmp_path):
+    import json
+
+    from skwrinkle.solvers.checkpoint import load_checkpoint
+
+    def refuse(token):
+        raise ValueError(f"{token} is not JSON")
+    system = softening_spring()
+    with pytest.raises(NonConvergenceError) as info:
+        load_stepping(system, increment=0.1, checkpoint=tmp_path / "stop.npz")
+    with np.load(tmp_path / "stop.npz") as data:
+        meta = json.loads(str(data["meta"]), parse_constant=refuse)
+    failed = [row for row in meta["table"] if not row["converged"]]
+    assert failed and all(row["strain_energy"] is None for row in failed)
+    rows = load_checkpoint(tmp_path / "stop.npz", system).rows
+    assert all(np.isnan(row.strain_energy) for row in rows if not row.converged)
+    assert numbers(rows) == numbers(info.value.table)
+
+
+def test_a_resume_with_another_linear_solver_only_warns(tmp_path):
+    settings = dict(stabilisation=Stabilisation(), **STEPPING)
+    _, _, system = column_system(phi0=1e-4, phi=0.5)
+    full = load_stepping(system, checkpoint=tmp_path / "run.npz", solver="scipy", **settings)
+    with pytest.warns(UserWarning, match="written with the linear solver 'scipy', this run "
+                                         "uses 'custom': .* to rounding, not bit for bit"):
+        again = load_stepping(system, resume=tmp_path / "run.npz",
+                              solver=lambda A, b: sp.linalg.spsolve(A.tocsc(), b), **settings)
+    assert np.array_equal(again.x, full.x)

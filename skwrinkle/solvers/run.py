@@ -48,10 +48,11 @@ class Run:
 
     def start(self, x0, resume):
         """The state at load factor 0 from x0 (None: zeros), or that of the checkpoint
-        ``resume``."""
+        ``resume``, refused if it was written with other settings, metadata or system."""
         system = self.system
         if resume is not None:
-            self.state = load_checkpoint(resume, system)
+            self.state = load_checkpoint(resume, system, self.checkpoint_settings(),
+                                         self.metadata)
         else:
             x = np.zeros(system.ndofs) if x0 is None else np.array(x0, dtype=float)
             if x.shape != (system.ndofs,):
@@ -70,15 +71,19 @@ class Run:
                 self.state.damping = 0.0
         self.started = time.perf_counter() - self.state.seconds
 
+    def checkpoint_settings(self) -> dict:
+        """The settings a checkpoint records (and a resumed run must repeat): those of
+        the stepping, the linear solver's name and the stabilisation."""
+        return dict(self.settings, solver=getattr(self.solver, "name", "custom"),
+                    stabilisation=None if self.stabilisation is None
+                    else dataclasses.asdict(self.stabilisation))
+
     def save(self):
         """A checkpoint of the state (if the run writes them)."""
         if self.checkpoint is not None:
             self.state.seconds = time.perf_counter() - self.started
-            settings = dict(self.settings, solver=getattr(self.solver, "name", "custom"),
-                            stabilisation=None if self.stabilisation is None
-                            else dataclasses.asdict(self.stabilisation))
-            save_checkpoint(self.checkpoint, self.state, self.system, settings,
-                            self.metadata, self.solver)
+            save_checkpoint(self.checkpoint, self.state, self.system,
+                            self.checkpoint_settings(), self.metadata, self.solver)
 
     def record(self, lam, dlam, res, c, seconds, accepted, note, energies=(np.nan,) * 3,
                iterations=None):

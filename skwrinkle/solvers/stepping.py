@@ -93,9 +93,16 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
         See ``checkpoint``.
     resume : path, optional
         A checkpoint to go on from; with the same settings the result is bit-for-bit
-        that of an uninterrupted run (``x0`` must then be None).
+        that of an uninterrupted run (``x0`` must then be None). A checkpoint written
+        with other settings (those above, the stabilisation), other ``metadata`` or for
+        another system (unknowns, supports, loads) is refused with
+        :class:`~skwrinkle.solvers.checkpoint.CheckpointError` naming what differs; a
+        different linear solver only warns.
     metadata : dict, optional
-        JSON-serialisable, stored in the checkpoints and the result.
+        JSON-serialisable, stored in the checkpoints and the result. On resume, every
+        entry given must equal the checkpoint's (entries it does not give are not
+        compared): describe the model here (e.g. its boundary conditions and seed) so
+        that a checkpoint of another model is refused.
     solve
         The old name of ``solver``.
 
