@@ -1,9 +1,20 @@
 """The skwrinkle command: files written, summary keys, clear errors, figure scripts run."""
 import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
+import meshio
+import numpy as np
 import pytest
 
+import skwrinkle.cli as cli
 from skwrinkle.cli import figure_scripts, main
+from skwrinkle.problems.corner import CornerMembrane
+from skwrinkle.solvers import read_checkpoint
 
 
 def test_global_writes_map_vtu_and_summary(tmp_path, capsys):
@@ -46,7 +57,7 @@ def test_reproduce_runs_a_script_that_imports_its_neighbours(tmp_path, monkeypat
     script = tmp_path / "fig99_test.py"
     script.write_text("import sys\nfrom pathlib import Path\nimport neighbour_helper\n"
                       "neighbour_helper.write(Path(__file__).with_suffix('.out'))\n"
-                      "assert sys.argv[1:] == ['--quick']\n")
+                      "assert sys.argv[1:] == ['--quick', '--out', 'skwrinkle-out/reproduce']\n")
     monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig99": [script]})
     path = list(sys.path)
     try:
@@ -55,3 +66,202 @@ def test_reproduce_runs_a_script_that_imports_its_neighbours(tmp_path, monkeypat
         sys.modules.pop("neighbour_helper", None)
     assert (tmp_path / "fig99_test.out").read_text() == "ok"
     assert sys.path == path
+
+
+# ------------------------------------------------------------ a folder per run, checks, signals
+
+#: a 100 mm membrane that wrinkles and whose global, local and conventional runs take
+#: seconds (CornerMembrane.small_wrinkling)
+SMALL_LOCAL = ["--density", "1", "--size", "50", "--quiet", "--solver", "scipy"]
+
+
+@pytest.fixture
+def small(monkeypatch):
+    """The command's problem is the small wrinkling membrane."""
+    monkeypatch.setattr(cli, "_problem",
+                        lambda args, density=1: CornerMembrane.small_wrinkling(density=density))
+
+
+def git_head():
+    root = Path(cli.__file__).resolve().parents[1]
+    return subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                          capture_output=True, text=True).stdout.strip() or None
+
+
+def numbers(summary):
+    """A summary without what differs between equal runs (times, versions)."""
+    if not isinstance(summary, dict):
+        return summary
+    return {k: numbers(v) for k, v in summary.items()
+            if k not in ("wall_time_s", "provenance", "library")}
+
+
+def test_conventional_writes_its_summary_and_a_vtu_for_paraview(tmp_path, small):
+    out = tmp_path / "out"
+    assert main(["conventional", "--out", str(out), "--quiet", "--solver", "scipy"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is True and summary["density"] == 1
+    assert summary["wall_time_s"]["total"] >= summary["wall_time_s"]["solve"] > 0
+    assert summary["library"]["commit"] == git_head()
+    assert sorted(p.name for p in out.iterdir()) == [
+        "conventional_shell.vtu", "conventional_w_AA.png", "conventional_w_contour.png",
+        "summary.json"]
+    vtu = meshio.read(out / "conventional_shell.vtu")
+    data = vtu.point_data
+    assert data["displacement"].shape == (len(vtu.points), 3)
+    assert np.array_equal(data["displacement"][:, 2], data["w"])
+    assert np.array_equal(data["displacement"][:, :2], data["u"])
+    assert np.abs(data["w0"]).max() > 0 and np.abs(data["w"]).max() > np.abs(data["w0"]).max()
+    for name in ("N_xx", "N_yy", "N_xy", "M_xx", "M_yy", "M_xy"):
+        assert data[name].shape == (len(vtu.points),) and np.abs(data[name]).max() > 0
+
+
+def test_global_and_local_summaries_record_the_library_commit(tmp_path, small):
+    for command, extra in (("global", ["--quiet"]), ("local", SMALL_LOCAL)):
+        out = tmp_path / command
+        assert main([command, "--out", str(out), *extra]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["library"]["commit"] == git_head() and summary["complete"] is True
+        assert not (out / "INCOMPLETE").exists()
+
+
+def test_an_interrupted_local_run_resumes_bit_identically_and_only_with_its_settings(
+        tmp_path, small, monkeypatch, capsys):
+    full = tmp_path / "full"
+    assert main(["local", "--out", str(full), *SMALL_LOCAL]) == 0
+    accepted = []
+
+    def interrupt(row):                      # the 12th damped (local) increment
+        accepted.append(row.accepted and row.damping > 0)
+        if sum(accepted) >= 12:
+            raise KeyboardInterrupt
+    monkeypatch.setattr(cli, "_progress", lambda args: interrupt)
+    out, target = tmp_path / "out", tmp_path / "out" / "run.npz"
+    run = ["local", "--out", str(out), "--checkpoint", str(target), *SMALL_LOCAL]
+    with pytest.raises(SystemExit) as stop:
+        main(run)
+    assert stop.value.code == 130
+    assert capsys.readouterr().err.strip() == (
+        f"skwrinkle local: interrupted by SIGINT; no temporary file is left; go on with "
+        f"--checkpoint {target} --resume")
+    assert "The run interrupted" in (out / "INCOMPLETE").read_text()
+    assert read_checkpoint(target)[0]["stage"] == "loading"
+    monkeypatch.setattr(cli, "_progress", lambda args: None)
+    for other, named in ((["--lbc", "LBC3"], "local.lbc = 'LBC1'; this run has local.lbc = 'LBC3'"),
+                         (["--seed", "5"], "local.seed = 0; this run has local.seed = 5")):
+        capsys.readouterr()
+        with pytest.raises(SystemExit) as stop:
+            main(run + ["--resume"] + other)
+        assert stop.value.code == 2 and named in capsys.readouterr().err
+    assert main(run + ["--resume"]) == 0
+    resumed = json.loads((out / "summary.json").read_text())
+    assert numbers(resumed) == numbers(json.loads((full / "summary.json").read_text()))
+    assert not (out / "INCOMPLETE").exists()
+
+
+def test_the_seed_of_a_conventional_checkpoint_is_checked_on_resume(tmp_path, small, capsys):
+    out, target = tmp_path / "out", tmp_path / "run.npz"
+    run = ["conventional", "--out", str(out), "--checkpoint", str(target), "--quiet",
+           "--solver", "scipy"]
+    assert main(run) == 0
+    first = json.loads((out / "summary.json").read_text())
+    with pytest.raises(SystemExit) as stop:
+        main(run + ["--resume", "--seed", "5"])
+    assert stop.value.code == 2
+    assert ("cannot resume from checkpoint" in capsys.readouterr().err
+            and (out / "summary.json").exists())
+    assert main(run + ["--resume"]) == 0
+    assert numbers(json.loads((out / "summary.json").read_text())) == numbers(first)
+
+
+def test_a_rerun_that_fails_after_its_global_stage_leaves_no_mixed_folder(
+        tmp_path, small, monkeypatch, capsys):
+    from skwrinkle import globallocal
+    from skwrinkle.solvers import NonConvergenceError
+
+    out = tmp_path / "out"
+    assert main(["local", "--out", str(out), *SMALL_LOCAL]) == 0
+    old = {name: (out / name).read_bytes() for name in ("summary.json", "local_shell.vtu")}
+
+    def fail(*args, **kwargs):
+        raise NonConvergenceError("load stepping stopped at load factor 0.5", None, 0.5, [])
+    monkeypatch.setattr(globallocal, "solve_local", fail)
+    with pytest.raises(SystemExit) as stop:
+        main(["local", "--out", str(out), *SMALL_LOCAL, "--T1", "20"])
+    assert stop.value.code == 1
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "skwrinkle local: error: the solve did not converge: load stepping stopped at load "
+        "factor 0.5")
+    assert sorted(p.name for p in out.iterdir()) == [
+        "INCOMPLETE", "global.vtu", "local_boundaries.png", "previous", "wrinkle_map.png"]
+    assert "failed: NonConvergenceError" in (out / "INCOMPLETE").read_text()
+    for name, content in old.items():
+        assert (out / "previous" / name).read_bytes() == content
+
+
+def test_sigterm_leaves_no_temporary_file(tmp_path):
+    """SIGTERM while a file is being written: the temporary file goes, as on SIGINT."""
+    script = tmp_path / "writer.py"
+    script.write_text(textwrap.dedent("""
+        import sys, time
+        import skwrinkle.cli as cli
+        from skwrinkle import io
+
+        def writing(problem, out, progress=None):
+            with io.atomic_write(out / "global.vtu") as tmp:
+                tmp.write_text("half")
+                print("writing", flush=True)
+                time.sleep(120)
+        cli.run_global = writing
+        sys.exit(cli.main(["global", "--out", sys.argv[1], "--quiet"]))
+    """))
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(Path(cli.__file__).resolve().parents[1]))
+    process = subprocess.Popen([sys.executable, str(script), str(out)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert process.stdout.readline().strip() == "writing"
+        assert any(p.name.startswith(".global.vtu.") for p in out.iterdir())
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 128 + signal.SIGTERM
+    assert err.strip() == "skwrinkle global: interrupted by SIGTERM; no temporary file is left"
+    assert sorted(p.name for p in out.iterdir()) == ["INCOMPLETE"]
+    assert "interrupted" in (out / "INCOMPLETE").read_text()
+
+
+def test_reproduce_writes_into_a_folder_of_its_own_unless_told(tmp_path, monkeypatch):
+    script = tmp_path / "scripts" / "fig99_args.py"
+    script.parent.mkdir()
+    script.write_text("import json, sys\nfrom pathlib import Path\n"
+                      "Path(__file__).with_suffix('.json').write_text(json.dumps(sys.argv[1:]))\n")
+    monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig99": [script]})
+    monkeypatch.chdir(tmp_path)
+    for options, expected in (([], ["--out", "skwrinkle-out/reproduce"]),
+                              (["--out", "mine"], ["--out", "mine"]),
+                              (["--in-place"], []),
+                              (["--out", "figures"], ["--out", "figures"])):
+        assert main(["reproduce", "fig99", "--quick", *options]) == 0
+        assert json.loads(script.with_suffix(".json").read_text()) == ["--quick", *expected]
+
+
+def test_reproduce_quick_leaves_the_committed_figures_alone(tmp_path, monkeypatch):
+    committed = Path(cli.__file__).resolve().parents[1] / "figures"
+    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in committed.iterdir()
+              if p.is_file()}
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "table1", "--quick"]) == 0
+    written = tmp_path / "skwrinkle-out" / "reproduce"
+    assert sorted(p.name for p in written.iterdir()) == ["table01_02_mesh_counts.json",
+                                                         "table01_02_mesh_counts.md"]
+    after = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in committed.iterdir()
+             if p.is_file()}
+    assert after == before
+
+
+def test_a_negative_number_reaches_its_option():
+    assert cli.negative_values_joined(["local", "--imperfection", "-1e-4", "--T1", "-2",
+                                       "--quiet", "--size", "5"]) == [
+        "local", "--imperfection=-1e-4", "--T1=-2", "--quiet", "--size", "5"]
