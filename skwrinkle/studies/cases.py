@@ -3,15 +3,15 @@ paper's studies built from them: mesh convergence, thickness, boundary condition
 load level.
 
 A :class:`Case` is one global/local analysis. Its result (the summary and the
-deflections along AA' and over the local mesh) is saved once under a key made from
-every parameter (:class:`~skwrinkle.studies.cache.Cache`), so a figure re-plots without
-re-solving (:mod:`~skwrinkle.studies.run` solves them).
+deflections along AA' and over the local mesh) is saved once under a name made from
+every parameter and the code that computes it (:func:`cache_name`,
+:class:`~skwrinkle.studies.cache.Cache`), so a figure re-plots without re-solving
+(:mod:`~skwrinkle.studies.run` solves them) until the numerics change.
 """
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -21,10 +21,8 @@ from .. import __version__
 from ..globallocal import LocalOptions
 from ..meshes import LOCAL_DENSITIES
 from ..problems.corner import CornerMembrane
-from ..solvers import Stabilisation
-from .cache import Cache
-
-DEFAULT_CACHE = Path(os.environ.get("SKWRINKLE_CACHE", Path.home() / ".cache" / "skwrinkle"))
+from ..solvers import LINEAR_SOLVER_NAMES, LinearSolver, Stabilisation
+from .cache import DEFAULT_CACHE, Cache, cache_folder, with_code
 
 
 @dataclass(frozen=True)
@@ -39,10 +37,25 @@ class Case:
     label: str = ""
     stabilisation: Stabilisation | None = None
 
+    def __post_init__(self):
+        """Refuse parts of the wrong type here, not in a worker after the global solve."""
+        for name, kind in (("problem", CornerMembrane), ("options", LocalOptions)):
+            if not isinstance(getattr(self, name), kind):
+                raise TypeError(f"Case {name} = {getattr(self, name)!r} is not allowed: "
+                                f"a {kind.__name__}")
+        if not (self.stabilisation is None or isinstance(self.stabilisation, Stabilisation)):
+            raise TypeError(f"Case stabilisation = {self.stabilisation!r} is not allowed: "
+                            "a Stabilisation or None (the default)")
+        if isinstance(self.solver, str) and self.solver not in LINEAR_SOLVER_NAMES or \
+                not isinstance(self.solver, (str, LinearSolver)):
+            raise ValueError(f"Case solver = {self.solver!r} is not known: a LinearSolver or "
+                             f"one of {LINEAR_SOLVER_NAMES}")
+
     def key(self) -> str:
         """A hash of every parameter that changes the result (not the label or solver);
         a stabilisation given adds ``-stabilisation-<its key>``, so the cases without one
-        keep the keys they had before the field existed."""
+        keep the keys they had before the field existed. The code that computes the
+        result is the other part of its cache name (:func:`cache_name`)."""
         data = {"problem": asdict(self.problem), "options": asdict(self.options),
                 "version": __version__}
         key = hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
@@ -70,22 +83,25 @@ class CaseResult:
 
 
 def cache_name(case: Case) -> str:
-    """The name of ``case`` in a :class:`Cache`: ``case-<key>``."""
-    return f"case-{case.key()}"
+    """The name of ``case`` in a :class:`Cache`: ``case-<key>-code-<code hash>``, its
+    :meth:`Case.key` and the :func:`~skwrinkle.studies.cache.code_hash` of this code."""
+    if not isinstance(case, Case):
+        raise TypeError(f"case = {case!r} is not allowed: a Case")
+    return with_code(f"case-{case.key()}")
 
 
 def cache_file(case: Case, cache: Path | str = DEFAULT_CACHE) -> Path:
-    """The file of ``case`` in the folder ``cache``: ``case-<key>.npz``."""
-    return Cache(cache).path(cache_name(case))
+    """The file of ``case`` in the folder ``cache``: ``<cache_name(case)>.npz``."""
+    return Cache(cache_folder(cache)).path(cache_name(case))
 
 
 def load_cached(case: Case, cache: Path | str = DEFAULT_CACHE) -> CaseResult | None:
-    """The result of ``case`` from the folder ``cache``, or None if it is not there."""
-    store = Cache(cache)
-    name = cache_name(case)
-    if name not in store:
+    """The result of ``case`` from the folder ``cache``, or None if it is not there (or
+    its file cannot be read: see :meth:`Cache.read`)."""
+    found = Cache(cache_folder(cache)).read(cache_name(case))
+    if found is None:
         return None
-    summary, a = store.load(name)
+    summary, a = found
     return CaseResult(case, summary, a["s"], a["w_line"], a["points"], a["triangles"], a["w"],
                       cached=True)
 
@@ -95,6 +111,12 @@ def load_cached(case: Case, cache: Path | str = DEFAULT_CACHE) -> CaseResult | N
 def mesh_convergence(problem: CornerMembrane | None = None, meshes=range(1, 10),
                      options: LocalOptions | None = None) -> list:
     """GM1 x LMi for i in ``meshes`` (paper Fig. 6; densities 1, 2, 3, 4, 5, 6, 8, 10, 12)."""
+    meshes = list(meshes)
+    known = range(1, len(LOCAL_DENSITIES) + 1)
+    if not all(isinstance(i, (int, np.integer)) and not isinstance(i, bool) and i in known
+               for i in meshes):
+        raise ValueError(f"meshes = {meshes!r} is not allowed: local meshes LM1 to "
+                         f"LM{len(LOCAL_DENSITIES)}, given as integers 1 to {len(LOCAL_DENSITIES)}")
     problem = problem or CornerMembrane()
     options = options or LocalOptions()
     return [Case(problem, replace(options, density=LOCAL_DENSITIES[i - 1]), label=f"LM{i}")
@@ -119,6 +141,9 @@ def thickness_study(thicknesses=(0.01, 0.002), density: int = 5, options=None) -
 def load_level_study(loads, problem: CornerMembrane | None = None, density: int = 5,
                      options=None) -> list:
     """The same membrane under several (T1, T2) pairs (paper Figs. 13-14)."""
+    loads = list(loads)
+    if not all(np.ndim(pair) == 1 and np.size(pair) == 2 for pair in loads):
+        raise ValueError(f"loads = {loads!r} is not allowed: (T1, T2) pairs in N")
     problem = problem or CornerMembrane()
     options = replace(options or LocalOptions(), density=density)
     return [Case(replace(problem, T1=T1, T2=T2), options, label=f"T1 = {T1:g} N, T2 = {T2:g} N")

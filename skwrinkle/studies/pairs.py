@@ -2,8 +2,10 @@
 model LMd of corner 3 on GM1 and the conventional model CMd (the whole membrane as a
 shell, same element size), each solved once and cached, then compared.
 
-A case is described by its settings (:func:`case_settings`), whose hash names its file
-``<kind>_d<density>_<hash>.npz`` in a :class:`~skwrinkle.studies.cache.Cache`: its
+A case is described by its settings (:func:`case_settings`), whose hash and the code
+hash (:func:`~skwrinkle.studies.cache.code_hash`) name its file
+``<kind>_d<density>_<hash>-code-<code hash>.npz`` in a
+:class:`~skwrinkle.studies.cache.Cache`: its
 numbers (JSON: counts, wall times, memory, wrinkle metrics) and arrays (mesh, w, w
 along AA', u and v at the nodes, and for the local model the nodes of Γ).
 """
@@ -20,7 +22,7 @@ import numpy as np
 from ..postprocess import wrinkle_metrics
 from ..problems.corner import CornerMembrane
 from ..solvers import Stabilisation
-from .cache import Cache
+from .cache import Cache, cache_folder, code_hash, with_code
 
 CACHE_FORMAT = 1
 KINDS = ("local", "conventional")
@@ -46,6 +48,14 @@ def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection
     their keys."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is not known: choose one of {KINDS}")
+    if not isinstance(problem, CornerMembrane):
+        raise TypeError(f"problem = {problem!r} is not allowed: a CornerMembrane")
+    if not (stabilisation is None or isinstance(stabilisation, Stabilisation)):
+        raise TypeError(f"stabilisation = {stabilisation!r} is not allowed: a Stabilisation "
+                        "or None (the default)")
+    if region_size is not None and not (np.isfinite(region_size) and region_size > 0):
+        raise ValueError(f"region_size = {region_size!r} is not allowed: a length in mm, > 0")
+    local_options(density=density, imperfection=imperfection, seed=seed, lbc=lbc)
     settings = {"format": CACHE_FORMAT, "kind": kind, "density": int(density),
                 "problem": problem.as_dict(), "imperfection": imperfection, "seed": seed,
                 "lbc": lbc, "corner": 3}
@@ -58,15 +68,24 @@ def case_settings(kind: str, density: int, problem: CornerMembrane, imperfection
     return settings
 
 
+def local_options(density, imperfection, seed, lbc, corner=3, region_size_mm=None):
+    """The LocalOptions of a case's settings (refusing those it refuses); the
+    conventional model takes its density, imperfection and seed from them too."""
+    from ..globallocal import LocalOptions
+
+    return LocalOptions(density=density, lbc=lbc, imperfection=imperfection, seed=seed,
+                        corner=corner, size=region_size_mm)
+
+
 def pair_cache(folder) -> Cache:
     """The cache of solved pair cases in ``folder`` (each document under ``numbers``)."""
     return Cache(folder, document="numbers")
 
 
 def case_name(settings: dict) -> str:
-    """<kind>_d<density>_<hash of the settings>"""
+    """<kind>_d<density>_<hash of the settings>-code-<code hash>"""
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
-    return f"{settings['kind']}_d{settings['density']}_{digest}"
+    return with_code(f"{settings['kind']}_d{settings['density']}_{digest}")
 
 
 def cache_path(folder, settings: dict) -> Path:
@@ -101,8 +120,7 @@ def solve_case(settings: dict, solver: str = "auto", progress=None,
     model takes its AA' line and region from the same local region). The local wall
     time includes the global analysis; the conventional one does not."""
     from ..boundaries import region_from_wrinkles
-    from ..globallocal import (LocalOptions, conventional_model, local_model,
-                               solve_conventional, solve_local)
+    from ..globallocal import conventional_model, local_model, solve_conventional, solve_local
     from ..problems.corner import solve_global
     from ..solvers import linear_solver
 
@@ -113,16 +131,15 @@ def solve_case(settings: dict, solver: str = "auto", progress=None,
     linear = linear_solver(solver)
     stepping = dict(solver=linear, progress=progress, stabilisation=stabilisation,
                     checkpoint=checkpoint, resume=resume)
+    options = local_options(settings["density"], settings["imperfection"], settings["seed"],
+                            settings["lbc"], settings["corner"], settings.get("region_size_mm"))
     memory_start = peak_memory_mb()
     t0 = time.perf_counter()
     global_result = solve_global(problem, max_iter=30, solver=linear)
     t1 = time.perf_counter()
-    options = LocalOptions(density=settings["density"], lbc=settings["lbc"],
-                           imperfection=settings["imperfection"], seed=settings["seed"],
-                           corner=settings["corner"], size=settings.get("region_size_mm"))
     region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
     line = region.aa_line()
-    numbers = {"settings": settings, "linear_solver": linear.name,
+    numbers = {"settings": settings, "linear_solver": linear.name, "code_hash": code_hash(),
                "region": {"corner": region.corner, "size_mm": region.size},
                "global": {**global_result.model.counts(), "seconds": t1 - t0,
                           "newton_iterations": global_result.path.newton_iterations}}
@@ -166,9 +183,11 @@ def cached_case(settings: dict, folder, solver: str = "auto", progress=None,
                 refresh: bool = False, checkpoint: bool = False) -> tuple[dict, dict]:
     """The case from the cache ``folder``, solved (and cached) if it is not there; with
     ``checkpoint``, the solve writes (and resumes from) <case>.checkpoint.npz beside it."""
-    cache, name = pair_cache(folder), case_name(settings)
-    if name in cache and not refresh:
-        return cache.load(name)
+    cache, name = pair_cache(cache_folder(folder)), case_name(settings)
+    found = None if refresh else cache.read(name)
+    if found is not None:
+        return found
+    cache_folder(folder, writing=True)
     numbers, arrays = solve_case(settings, solver, progress,
                                  checkpoint_path(cache.path(name)) if checkpoint else None)
     cache.save(name, numbers, arrays)

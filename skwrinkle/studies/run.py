@@ -9,14 +9,17 @@ import concurrent.futures as cf
 import os
 import time
 import warnings
+from collections.abc import Iterable
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..io import library_commit
 from ..solvers import Stabilisation
-from .cache import Cache
+from .cache import Cache, cache_folder, code_hash
 from .cases import DEFAULT_CACHE, Case, CaseResult, cache_name, load_cached
 
 #: damping factor c [N s/mm, in load-factor time] given when the automatic choice fails,
@@ -105,6 +108,7 @@ def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
     local["stabilisation_given"] = (None if case.stabilisation is None
                                     else case.stabilisation.changed())
     summary["library"] = library_commit()
+    summary["code_hash"] = code_hash()
     t3 = time.perf_counter()
     summary["timings_s"] = {"global": t1 - t0, "local_build": t2 - t1, "local_solve": t3 - t2}
     mesh = result.shell.mesh
@@ -133,7 +137,7 @@ def run_case(case: Case, cache: Path | str = DEFAULT_CACHE, *, solver=None, prog
     Parameters
     ----------
     case : Case
-        The analysis; its key names the cache file.
+        The analysis; its key and the code hash name its cache file (:func:`cache_name`).
     cache : path
         Folder of the cached results.
     solver : LinearSolver, str or None
@@ -158,6 +162,7 @@ def run_case(case: Case, cache: Path | str = DEFAULT_CACHE, *, solver=None, prog
     cached = load_cached(case, cache)
     if cached is not None:
         return cached
+    cache = cache_folder(cache, writing=True)
     summary, arrays = _solve(case, case.solver if solver is None else solver, progress,
                              checkpoint, resume, fallbacks)
     Cache(cache).save(cache_name(case), summary, arrays)
@@ -178,6 +183,48 @@ class InlineExecutor(cf.Executor):
         return future
 
 
+class CaseFailure(NamedTuple):
+    """A case of a study that gave no result: why (``message``, and the ``exception``
+    raised), and whether it was ``lost``: its worker process died, in the study's pool
+    and again alone in a fresh one, instead of the case raising an error."""
+
+    case: Case
+    message: str
+    exception: BaseException
+    lost: bool = False
+
+
+class StudyResults(list):
+    """The results of a study, a list in the order of its cases (None for a case not
+    cached with ``cached_only``, or failed), and ``failures``: {index: CaseFailure} of
+    the cases that gave none."""
+
+    def __init__(self, results=(), failures=None):
+        super().__init__(results)
+        self.failures = dict(failures or {})
+
+
+class StudyError(RuntimeError):
+    """Cases of a study failed. Every other case was solved and cached all the same;
+    ``results`` (a :class:`StudyResults`) holds them, and ``failures`` what failed."""
+
+    def __init__(self, results: StudyResults):
+        self.results, self.failures = results, results.failures
+        reasons = "; ".join(f"{_name(f.case)}: {f.message}" for f in self.failures.values())
+        super().__init__(f"{len(self.failures)} of {len(results)} cases failed: {reasons}")
+
+
+def fresh_process_pool() -> cf.Executor:
+    """The pool a case lost to a dead worker process is solved again in: one process,
+    for this case alone (a case that kills its worker again takes no other with it, and
+    a worker killed for lack of memory has it all)."""
+    return cf.ProcessPoolExecutor(max_workers=1)
+
+
+def _name(case: Case) -> str:
+    return case.label or case.key()
+
+
 def _solved_note(result: CaseResult) -> str:
     local = result.summary["local"]
     kept = "" if local.get("static_equilibrium", True) else " (stabilised state kept)"
@@ -186,10 +233,57 @@ def _solved_note(result: CaseResult) -> str:
             f"{result.max_height_um:.3f} µm{kept}")
 
 
+def _checked_cases(cases) -> list:
+    """``cases`` as a list of Case, refused before anything runs when it is not one."""
+    if isinstance(cases, Case) or not isinstance(cases, Iterable):
+        raise TypeError(f"cases = {cases!r} is not allowed: an iterable of Case (one case: "
+                        "[case])")
+    cases = list(cases)
+    for i, case in enumerate(cases):
+        if not isinstance(case, Case):
+            raise TypeError(f"cases[{i}] = {case!r} is not allowed: a Case")
+    return cases
+
+
+def _check_study_arguments(executor, progress, stepping_progress):
+    if executor is not None and not isinstance(executor, cf.Executor):
+        raise TypeError(f"executor = {executor!r} is not allowed: a concurrent.futures.Executor "
+                        "instance (e.g. InlineExecutor(), a ProcessPoolExecutor, a Dask "
+                        "client.get_executor()) or None (local processes)")
+    for name, value in (("progress", progress), ("stepping_progress", stepping_progress)):
+        if value is not None and not callable(value):
+            raise TypeError(f"{name} = {value!r} is not allowed: a function or None")
+
+
+def _on_executor(executor, indices, submit, finish):
+    """Submit the cases ``indices`` to ``executor`` and ``finish`` each as it is done
+    (a pool found broken at the submission gives a future holding that error)."""
+    running = {}
+    for i in indices:
+        try:
+            future = submit(executor, i)
+        except cf.BrokenExecutor as err:
+            future = cf.Future()
+            future.set_exception(err)
+        if future.done():
+            finish(i, future)
+        else:
+            running[future] = i
+    for future in cf.as_completed(running):
+        finish(running[future], future)
+
+
 def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | None = None,
               progress=print, *, stepping_progress=None, fallbacks: bool = True,
-              cached_only: bool = False, skip_failed: bool = False) -> list:
+              cached_only: bool = False, skip_failed: bool = False) -> StudyResults:
     """Run every case (cached ones are read back at once) on ``executor``.
+
+    A case that fails does not stop the others: every case is run, each result solved
+    is cached as it comes, and the failures are reported at the end (a
+    :class:`StudyError`, or with ``skip_failed`` the ``failures`` of the results). A
+    case lost because a worker process died (``BrokenProcessPool``: killed, out of
+    memory; the other cases in that pool are lost with it) is solved again once, alone
+    in a fresh process (:func:`fresh_process_pool`), and reported lost if it dies again.
 
     Parameters
     ----------
@@ -202,7 +296,8 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
         per core (at most one per case); :class:`InlineExecutor` for one at a time in
         this process; a Dask client's ``client.get_executor()``.
     progress : callable or None
-        Called with a line of text as each case is read back, submitted, solved or fails.
+        Called with a line of text as each case is read back, submitted, solved, fails
+        or is lost.
     stepping_progress : callable, optional
         The ``progress`` of :func:`run_case`: each row of the load-stepping table.
     fallbacks : bool
@@ -210,34 +305,55 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
     cached_only : bool
         Solve nothing: the cases not in the cache give None.
     skip_failed : bool
-        A case whose solve raises gives None (reported through ``progress``) instead of
-        stopping the study.
+        Failed cases give None (each in ``failures``) instead of a StudyError.
 
     Returns
     -------
-    list of CaseResult or None
-        In the order of ``cases``.
+    StudyResults
+        A list of CaseResult or None in the order of ``cases``; its ``failures`` maps
+        the index of each case that failed to a :class:`CaseFailure`.
+
+    Raises
+    ------
+    StudyError
+        Some cases failed (not with ``skip_failed``): it lists them, and its ``results``
+        hold every other one.
     """
-    cases = list(cases)
-    results: list = [None] * len(cases)
+    cases = _checked_cases(cases)
+    _check_study_arguments(executor, progress, stepping_progress)
+    folder = cache_folder(cache)
+    results = StudyResults([None] * len(cases))
+    lost = []
 
     def note(i, text):
         if progress:
-            progress(f"[{i + 1}/{len(cases)}] {cases[i].label or cases[i].key()}: {text}")
+            progress(f"[{i + 1}/{len(cases)}] {_name(cases[i])}: {text}")
 
-    def finish(i, future):
+    def submit(pool, i):
+        note(i, "solving")
+        return pool.submit(run_case, cases[i], folder, progress=stepping_progress,
+                           fallbacks=fallbacks)
+
+    def finish(i, future, again=False):
         try:
             results[i] = future.result()
+        except BrokenProcessPool as err:
+            if not again:
+                lost.append(i)
+                note(i, "lost: its worker process died; it is solved again alone")
+                return
+            results.failures[i] = CaseFailure(cases[i], "lost: its worker process died, "
+                                              "twice (killed, or out of memory?)", err, True)
+            note(i, f"LOST: {results.failures[i].message}")
         except Exception as err:
-            if not skip_failed:
-                raise
-            note(i, f"FAILED: {type(err).__name__}: {err}")
+            results.failures[i] = CaseFailure(cases[i], f"{type(err).__name__}: {err}", err)
+            note(i, f"FAILED: {results.failures[i].message}")
         else:
             note(i, _solved_note(results[i]))
 
     todo = []
     for i, case in enumerate(cases):
-        results[i] = load_cached(case, cache)
+        results[i] = load_cached(case, folder)
         if results[i] is not None:
             note(i, "cached")
         elif cached_only:
@@ -246,23 +362,21 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
             todo.append(i)
     if not todo:
         return results
+    cache_folder(folder, writing=True)
     own = executor is None
     executor = executor or cf.ProcessPoolExecutor(max_workers=min(len(todo), os.cpu_count() or 1))
     try:
-        running = {}
-        for i in todo:
-            note(i, "solving")
-            future = executor.submit(run_case, cases[i], cache, progress=stepping_progress,
-                                     fallbacks=fallbacks)
-            if future.done():
-                finish(i, future)
-            else:
-                running[future] = i
-        for future in cf.as_completed(running):
-            finish(running[future], future)
+        _on_executor(executor, todo, submit, finish)
     finally:
         if own:
             executor.shutdown()
+    for i in lost:
+        with fresh_process_pool() as pool:
+            _on_executor(pool, [i], submit, lambda i, future: finish(i, future, again=True))
+    results.failures = dict(sorted(results.failures.items()))
+    if results.failures and not skip_failed:
+        first = next(iter(results.failures.values())).exception
+        raise StudyError(results) from first
     return results
 
 
@@ -272,6 +386,9 @@ def stabilisation_for(items, thickness_um: float, label: str | None = None):
     ``items`` are ``NAME=VALUE`` strings (:meth:`Stabilisation.from_strings`) for every
     case, ``2um:NAME=VALUE`` for the cases of one thickness [um] (10um or 2um), and
     ``10um/LM9:NAME=VALUE`` for one local mesh (the case's ``label``) of one thickness."""
+    if isinstance(items, str) or not isinstance(items, Iterable):
+        raise TypeError(f"items = {items!r} is not allowed: a list of NAME=VALUE strings "
+                        "(one item: [item])")
     mine = []
     for item in items:
         where, sep, option = item.partition(":")
