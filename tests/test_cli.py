@@ -265,3 +265,24 @@ def test_a_negative_number_reaches_its_option():
     assert cli.negative_values_joined(["local", "--imperfection", "-1e-4", "--T1", "-2",
                                        "--quiet", "--size", "5"]) == [
         "local", "--imperfection=-1e-4", "--T1=-2", "--quiet", "--size", "5"]
+
+
+def test_the_size_check_lets_the_papers_meshes_through_and_its_suggestion_fits(monkeypatch):
+    import re
+
+    from skwrinkle.globallocal import LocalOptions
+
+    monkeypatch.setattr(cli, "physical_memory", lambda: 16 * 2**30)
+    paper = CornerMembrane()
+    fraction = cli.local_area_fraction(paper, LocalOptions())
+    for kind, density, area in (("global", 5, 1.0), ("local", 12, fraction),
+                                ("conventional", 12, 1.0)):
+        assert cli.check_size(paper, kind, density, area)["unknowns"] > 0
+        with pytest.raises(ValueError, match=r"choose --density \d+ or less") as refused:
+            cli.check_size(paper, kind, 1000, area)
+        largest = int(re.search(r"choose --density (\d+)", str(refused.value)).group(1))
+        assert largest >= density
+        cli.check_size(paper, kind, largest, area)
+        with pytest.raises(ValueError):
+            cli.check_size(paper, kind, largest + 1, area)
+        assert cli.check_size(paper, kind, 1000, area, force=True)["unknowns"] > 1e9

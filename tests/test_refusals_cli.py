@@ -2,10 +2,12 @@
 the option, file or setting, before any solve (every CLI row fails if a solve starts).
 
 ``REFUSALS`` is the table of README's Reliability section; each row runs in a fresh
-temporary working folder."""
+temporary working folder (also when ``python tests/refusals.py`` prints the table)."""
 import contextlib
 import io
 import json
+import os
+import tempfile
 from unittest import mock
 
 import numpy as np
@@ -34,6 +36,20 @@ def _solve_started(*args, **kwargs):
     raise AssertionError("a solve started before the input was refused")
 
 
+def in_scratch(call):
+    """``call`` run in a fresh temporary working folder, where the files it is given
+    and writes live."""
+    def run():
+        previous = os.getcwd()
+        with tempfile.TemporaryDirectory(prefix="skwrinkle-refusals-") as scratch:
+            os.chdir(scratch)
+            try:
+                return call()
+            finally:
+                os.chdir(previous)
+    return run
+
+
 def cli(*argv, before=(), solve=False, patches=()):
     """``skwrinkle argv`` as a call that raises CLIError('exit N: <last stderr line>');
     ``before``: functions run first (they write the files the command is given);
@@ -48,13 +64,14 @@ def cli(*argv, before=(), solve=False, patches=()):
             for target, value in patches:
                 stack.enter_context(mock.patch(target, value))
             stack.enter_context(contextlib.redirect_stderr(err))
+            stack.enter_context(contextlib.redirect_stdout(io.StringIO()))
             try:
                 main(list(argv))
             except SystemExit as stop:
                 lines = err.getvalue().strip().splitlines()
                 raise CLIError(f"exit {stop.code}: {lines[-1] if lines else ''}") from None
         raise AssertionError(f"skwrinkle {' '.join(argv)} was not refused")
-    return call
+    return in_scratch(call)
 
 
 def tiny_system(fixed=(0,), load=1.0):
@@ -225,7 +242,7 @@ REFUSALS = [
             cli("local", "--checkpoint", "a_file/run.npz", before=[file("a_file")]), CLIError,
             r"exit 2: .*--checkpoint a_file/run.npz: a_file is a file, not a folder"),
     Refusal("Checkpoints", "read_checkpoint of a missing file",
-            lambda: load_stepping(tiny_system(), resume="missing.npz"), CheckpointError,
+            in_scratch(lambda: load_stepping(tiny_system(), resume="missing.npz")), CheckpointError,
             r"^checkpoint missing.npz does not exist$"),
     # ------------------------------------------------------------ Resume
     Refusal("Resume", "--resume without --checkpoint", cli("local", "--resume"), CLIError,
@@ -244,7 +261,8 @@ REFUSALS = [
             r"local.seed = 5$"),
     Refusal("Resume", "a conventional checkpoint resumed by local",
             cli(*LOCAL_RESUME, before=[checkpoint("run.npz", CONVENTIONAL)]), CLIError,
-            r"exit 2: .*written with command = 'conventional', .*local.lbc not recorded"),
+            r"exit 2: .*written with command = 'conventional', no local; this run has "
+            r"command = 'local', local = \{\.\.\.\}$"),
     Refusal("Resume", "a checkpoint that records no model resumed by the CLI",
             cli(*LOCAL_RESUME, before=[checkpoint("run.npz")]), CLIError,
             r"exit 2: .*checkpoint run.npz: it records no metadata of the model it was written "
@@ -255,26 +273,26 @@ REFUSALS = [
                 before=[checkpoint("run.npz", CONVENTIONAL)]), CLIError,
             r"written with conventional.seed = 0; this run has conventional.seed = 5$"),
     Refusal("Resume", "load_stepping resumed with other metadata",
-            lambda: (written_run("run.npz", {"lbc": "LBC1"})(),
-                     load_stepping(tiny_system(), resume="run.npz", metadata={"lbc": "LBC3"})),
+            in_scratch(lambda: (written_run("run.npz", {"lbc": "LBC1"})(),
+                     load_stepping(tiny_system(), resume="run.npz", metadata={"lbc": "LBC3"}))),
             CheckpointError, r"written with lbc = 'LBC1'; this run has lbc = 'LBC3'$"),
     Refusal("Resume", "load_stepping resumed with another increment",
-            lambda: (written_run("run.npz", increment=0.25)(),
-                     load_stepping(tiny_system(), resume="run.npz", increment=0.5)),
+            in_scratch(lambda: (written_run("run.npz", increment=0.25)(),
+                     load_stepping(tiny_system(), resume="run.npz", increment=0.5))),
             CheckpointError, r"written with increment = 0.25; this run has increment = 0.5$"),
     Refusal("Resume", "load_stepping resumed on a system with other supports",
-            lambda: (written_run("run.npz")(),
-                     load_stepping(tiny_system(fixed=[1]), resume="run.npz")),
+            in_scratch(lambda: (written_run("run.npz")(),
+                     load_stepping(tiny_system(fixed=[1]), resume="run.npz"))),
             CheckpointError, r"written for a system with other fixed dofs \(supports or "
             r"boundary conditions\)"),
     Refusal("Resume", "load_stepping resumed on a system with other loads",
-            lambda: (written_run("run.npz")(),
-                     load_stepping(tiny_system(load=2.0), resume="run.npz")),
+            in_scratch(lambda: (written_run("run.npz")(),
+                     load_stepping(tiny_system(load=2.0), resume="run.npz"))),
             CheckpointError, r"written for a system with other loads \(norm 1, this system's 2\)"),
     Refusal("Resume", "load_stepping resumed on a system with other unknowns",
-            lambda: (written_run("run.npz")(),
+            in_scratch(lambda: (written_run("run.npz")(),
                      load_stepping(System(3, lambda x: (x, sp.identity(3, format="csr")),
-                                          np.ones(3)), resume="run.npz")),
+                                          np.ones(3)), resume="run.npz"))),
             CheckpointError, r"checkpoint run.npz has 2 dofs, the system 3"),
     # ------------------------------------------------------------ Solves
     Refusal("Solves", "a global solve that does not converge (t = 1e-12 mm, T1 = 0)",
@@ -286,7 +304,6 @@ REFUSALS = [
 
 
 @pytest.mark.parametrize("row", REFUSALS, ids=lambda row: f"{row.category}: {row.what}")
-def test_refused(row, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
+def test_refused(row):
     with pytest.raises(row.error, match=row.match):
         row.call()

@@ -154,47 +154,36 @@ def read_checkpoint(path) -> tuple[dict, dict]:
     return meta, arrays
 
 
-def _leaves(tree, prefix: str = ""):
-    """(dotted name, value) of every leaf of a nested dict."""
-    for key, value in tree.items():
+def _compared(recorded, given: dict, prefix: str, found: list) -> list:
+    """Append to ``found`` (name, recorded, given) for each entry of ``given`` that
+    ``recorded`` holds otherwise; a part it lacks is one entry (recorded ``KeyError``)."""
+    for key, value in given.items():
         name = f"{prefix}{key}"
-        if isinstance(value, dict) and value:
-            yield from _leaves(value, name + ".")
-        else:
-            yield name, value
-
-
-def _recorded(tree, name: str):
-    """The value of the dotted ``name`` in ``tree``, or KeyError."""
-    for key in name.split("."):
-        if not isinstance(tree, dict):
-            raise KeyError(name)
-        tree = tree[key]
-    return tree
+        if not isinstance(recorded, dict) or key not in recorded:
+            found.append((name, KeyError, value))
+        elif isinstance(value, dict) and value and isinstance(recorded[key], dict):
+            _compared(recorded[key], value, name + ".", found)
+        elif recorded[key] != value:
+            found.append((name, recorded[key], value))
+    return found
 
 
 def differences(recorded: dict, given: dict) -> list[tuple[str, object, object]]:
-    """(name, recorded value, given value) of the leaves of ``given`` (a nested dict)
-    that ``recorded`` holds otherwise or not at all (recorded value ``KeyError``); both
-    compared as their JSON."""
+    """(dotted name, recorded value, given value) of the entries of ``given`` (a nested
+    dict) that ``recorded`` holds otherwise or not at all (recorded value ``KeyError``);
+    both compared as their JSON."""
     from ..io import json_text
-    given = json.loads(json_text(given, indent=None))
-    recorded = json.loads(json_text(recorded, indent=None))
-    found = []
-    for name, value in _leaves(given):
-        try:
-            old = _recorded(recorded, name)
-        except KeyError:
-            old = KeyError
-        if old != value:
-            found.append((name, old, value))
-    return found
+    return _compared(json.loads(json_text(recorded, indent=None)),
+                     json.loads(json_text(given, indent=None)), "", [])
 
 
 def _listed(found, side: int) -> str:
     """'name = value, ...' of one side (1: recorded, 2: given) of ``differences``."""
-    return ", ".join(f"{item[0]} not recorded" if item[side] is KeyError
-                     else f"{item[0]} = {item[side]!r}" for item in found)
+    def entry(name, value):
+        if value is KeyError:
+            return f"no {name}"
+        return f"{name} = {{...}}" if isinstance(value, dict) and value else f"{name} = {value!r}"
+    return ", ".join(entry(item[0], item[side]) for item in found)
 
 
 def check_resumable(path, meta: dict, settings: dict | None = None,
