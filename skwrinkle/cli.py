@@ -6,6 +6,8 @@
     skwrinkle conventional [options] the whole membrane as a shell (CMk)
     skwrinkle reproduce [fig1 ... | table1 | all] [--quick] [--out DIR | --in-place]
                                      the paper's figures, into skwrinkle-out/reproduce/
+    skwrinkle cache list|clear [--cache DIR] [--all]
+                                     the studies' cache: its entries; remove the stale ones
 
 Every command writes its figures, VTU files and summary.json into --out; the files of an
 earlier run there move into previous/, and the file INCOMPLETE marks the folder until
@@ -471,7 +473,28 @@ def _parser() -> argparse.ArgumentParser:
                      help=f"folder for the figures and their JSON (default: {REPRODUCE_OUT})")
     rep.add_argument("--in-place", action="store_true",
                      help="write into figures/, over the committed results")
+    cache = sub.add_parser("cache", help="list the studies' cached results, or remove them")
+    cache.add_argument("action", choices=("list", "clear"))
+    cache.add_argument("--cache", type=Path, default=None,
+                       help="the cache folder (default: $SKWRINKLE_CACHE or ~/.cache/skwrinkle)")
+    cache.add_argument("--all", action="store_true",
+                       help="clear: remove the current entries too, not only the stale ones")
     return parser
+
+
+def run_cache(action: str, folder: Path | None = None, everything: bool = False) -> None:
+    """Print the entries of a studies' cache (current for this code or stale), or remove
+    the stale ones (every one with ``everything``)."""
+    from .studies import DEFAULT_CACHE, cache_entries, clear_cache
+    folder = DEFAULT_CACHE if folder is None else folder
+    if action == "clear":
+        print(f"removed {clear_cache(folder, stale_only=not everything)} files from {folder}")
+        return
+    entries = cache_entries(folder)
+    for e in entries:
+        state = "current" if e.current else f"stale ({e.error})" if e.error else "stale"
+        print(f"{e.name}  {e.kind}  {e.size / 1e6:.2f} MB  {state}  {e.description}")
+    print(f"{len(entries)} entries in {folder}, {sum(e.current for e in entries)} current")
 
 
 def _global_command(problem, out, progress):
@@ -488,6 +511,8 @@ def plan(args):
     if args.command == "reproduce":
         out = reproduce_out(args)
         return None, lambda: run_reproduce(args.names, args.quick, out)
+    if args.command == "cache":
+        return None, lambda: run_cache(args.action, args.cache, args.all)
     from .globallocal import LocalOptions
     from .problems.corner import CornerMembrane
     from .solvers import LinearSolver

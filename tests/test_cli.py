@@ -286,3 +286,27 @@ def test_the_size_check_lets_the_papers_meshes_through_and_its_suggestion_fits(m
         with pytest.raises(ValueError):
             cli.check_size(paper, kind, largest + 1, area)
         assert cli.check_size(paper, kind, 1000, area, force=True)["unknowns"] > 1e9
+
+
+def test_cache_lists_current_and_stale_entries_and_clears_the_stale(tmp_path, capsys):
+    from skwrinkle.studies import Cache, cache_name, code_hash
+    from skwrinkle.studies.cases import Case
+
+    case = Case(CornerMembrane.small())
+    cache = Cache(tmp_path)
+    summary = {"parameters": case.problem.as_dict(), "max_wrinkle_height_um": 1.0}
+    cache.save(cache_name(case), summary, {})
+    stale = cache_name(case).replace(code_hash(), "0" * len(code_hash()))
+    cache.save(stale, summary, {})
+    assert main(["cache", "list", "--cache", str(tmp_path)]) == 0
+    listing = capsys.readouterr().out
+    assert f"{cache_name(case)}  case" in listing and "current" in listing
+    assert f"{stale}  case" in listing and "2 entries" in listing and "1 current" in listing
+    assert main(["cache", "clear", "--cache", str(tmp_path)]) == 0
+    assert "removed 1 files" in capsys.readouterr().out
+    assert sorted(p.stem for p in tmp_path.glob("*.npz")) == [cache_name(case)]
+    assert main(["cache", "clear", "--all", "--cache", str(tmp_path)]) == 0
+    assert not list(tmp_path.glob("*.npz"))
+    with pytest.raises(SystemExit) as exit_:
+        main(["cache", "list", "--cache", str(tmp_path / "nowhere")])
+    assert exit_.value.code == 2 and "error" in capsys.readouterr().err

@@ -23,7 +23,7 @@ The modules, in the order to read them:
 Every name is importable from ``skwrinkle.solvers`` as before the package existed.
 """
 from ..assembly import lumped_mass
-from .checkpoint import CHECKPOINT_FORMAT, read_checkpoint
+from .checkpoint import CHECKPOINT_FORMAT, CheckpointError, read_checkpoint
 from .linear import (DENSE_EIGENVALUE_LIMIT, LINEAR_SOLVER_NAMES, Factorisation, Factorization,
                      LinearSolver, SolverStats, as_linear_solver, available_linear_solvers,
                      linear_solver)
@@ -37,7 +37,7 @@ from .system import System
 from .trust_region import trust_region_newton
 
 __all__ = [
-    "CHECKPOINT_FORMAT", "DENSE_EIGENVALUE_LIMIT", "DENSE_INERTIA_LIMIT", "LINEAR_SOLVER_NAMES",
+    "CHECKPOINT_FORMAT", "CheckpointError", "DENSE_EIGENVALUE_LIMIT", "DENSE_INERTIA_LIMIT", "LINEAR_SOLVER_NAMES",
     "TABLE_HEADER", "TRUST_REGION_USES", "Factorisation", "Factorization", "Increment",
     "LinearSolver", "LoadPath", "NewtonResult", "NonConvergenceError", "Path", "SolverStats",
     "Stabilisation", "Stability", "System", "UnstableEquilibriumWarning", "as_linear_solver",
