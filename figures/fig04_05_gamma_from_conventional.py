@@ -69,7 +69,8 @@ def main(argv=None):
     if args.global_density is not None:
         suffix += f"-GM{args.global_density}"
     problem = paper_problem()
-    cached = {kind: solved(kind, args.density, options, args.cache)[1] for kind in KINDS}
+    cache = pairs.cache_of(args)
+    cached = {kind: solved(kind, args.density, options, cache)[1] for kind in KINDS}
     (ln, la), (_, ca) = cached["local"], cached["conventional"]
     solver = linear_solver(args.solver)
     global_result = solve_global(problem, max_iter=30, solver=solver)

@@ -183,7 +183,7 @@ def main(argv=None):
     out = json.loads(target.read_text()) if target.exists() else {}   # keeps the other part
     out["stabilisation"] = None if options is None else options.changed()
     if "paper" in args.part:
-        out["paper_scale_against_CM5"] = paper_scale(options, solver, args.cache)
+        out["paper_scale_against_CM5"] = paper_scale(options, solver, pairs.cache_of(args))
     if "small" in args.part:
         key = f"small_membrane_by_thickness_CM{args.density}"
         out[key] = small_membrane(args.density, options, solver)

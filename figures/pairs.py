@@ -36,9 +36,15 @@ def add_follow_up_options(parser):
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
                         help="as the cached cases were solved with (part of their cache key)")
-    parser.add_argument("--cache", type=Path, default=CACHE,
-                        help="the cache of fig04_05_global_local_vs_conventional.py")
+    parser.add_argument("--cache", type=Path, default=None,
+                        help="the cache of fig04_05_global_local_vs_conventional.py "
+                             f"(default: <out>/{CACHE_NAME}, where that script puts it)")
     parser.add_argument("--out", type=Path, default=HERE, help="folder for the JSON")
+
+
+def cache_of(args) -> Path:
+    """The pairs' cache folder of a follow-up: ``--cache``, else beside its ``--out``."""
+    return args.out / CACHE_NAME if args.cache is None else args.cache
 
 
 def stabilisation_of(args) -> tuple[Stabilisation | None, str]:

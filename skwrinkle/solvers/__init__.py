@@ -37,7 +37,8 @@ from .system import System
 from .trust_region import trust_region_newton
 
 __all__ = [
-    "CHECKPOINT_FORMAT", "CheckpointError", "DENSE_EIGENVALUE_LIMIT", "DENSE_INERTIA_LIMIT", "LINEAR_SOLVER_NAMES",
+    "CHECKPOINT_FORMAT", "CheckpointError", "DENSE_EIGENVALUE_LIMIT", "DENSE_INERTIA_LIMIT",
+    "LINEAR_SOLVER_NAMES",
     "TABLE_HEADER", "TRUST_REGION_USES", "Factorisation", "Factorization", "Increment",
     "LinearSolver", "LoadPath", "NewtonResult", "NonConvergenceError", "Path", "SolverStats",
     "Stabilisation", "Stability", "System", "UnstableEquilibriumWarning", "as_linear_solver",
