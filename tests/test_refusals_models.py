@@ -88,9 +88,6 @@ REFUSALS = [
     Refusal("Problem parameters", "both corner loads zero, CornerMembrane(T1=0, T2=0)",
             lambda: CornerMembrane(T1=0.0, T2=0.0), ValueError,
             r"T1 = T2 = 0 .*both corner loads are zero, there is nothing to solve"),
-    Refusal("Problem parameters", "one corner load zero, CornerMembrane(T1=0)",
-            lambda: CornerMembrane(T1=0.0), ValueError,
-            r"T1 = 0.0 is not allowed: a corner load in N, > 0 \(an unloaded cable"),
     Refusal("Problem parameters", "a string thickness, CornerMembrane(thickness='0.01')",
             lambda: CornerMembrane(thickness="0.01"), TypeError,
             r"thickness = '0.01' is not allowed: thickness must be a number, not a str"),
@@ -189,23 +186,25 @@ REFUSALS = [
     # ------------------------------------------------------------ global analysis
     Refusal("Global analysis", "a global solve that cannot converge (t = 1e-12 mm)",
             lambda: solve_global(CornerMembrane.small_wrinkling(thickness=1e-12)),
-            NonConvergenceError, r"global analysis: load stepping stopped .*; the loads are "
+            NonConvergenceError, r"^load stepping stopped .*; likely at fault: the loads are "
             r"too large for the membrane: thickness = 1e-12 mm, E = 3500 MPa, T1 = 27 N, "
             r"T2 = 36 N give a nominal strain"),
+    Refusal("Global analysis", "a global solve with one corner load zero (T1 = 0, GM1)",
+            lambda: solve_global(CornerMembrane(T1=0.0)),
+            NonConvergenceError, r"^load stepping stopped .*singular.*; likely at fault: T1 = 0: "
+            r"corners 2 and 4 are unloaded, and an unloaded cable has no stiffness across it"),
+    Refusal("Global analysis", "a global solve with t = 1e-12 mm and T1 = 0 (GM1)",
+            lambda: solve_global(CornerMembrane(thickness=1e-12, T1=0.0)),
+            NonConvergenceError, r"likely at fault: T1 = 0: corners 2 and 4 are unloaded, .*; "
+            r"the loads are too large for the membrane: thickness = 1e-12 mm"),
 ]
 
 
 @pytest.mark.parametrize("refusal", REFUSALS, ids=[r.what for r in REFUSALS])
 def test_refused(refusal):
-    with pytest.raises(refusal.error, match=refusal.match):
+    with pytest.raises(refusal.error, match=refusal.match) as info:
         refusal.call()
-
-
-def test_every_refusal_is_one_line():
-    for refusal in REFUSALS:
-        with pytest.raises(refusal.error) as info:
-            refusal.call()
-        assert "\n" not in str(info.value), refusal.what
+    assert "\n" not in str(info.value)                   # one line
 
 
 # -------------------------------------------------------------------- not refusals

@@ -80,10 +80,8 @@ class CornerMembrane:
                              "nothing to solve (the wrinkle map would be rounding noise)")
         for name in ("T1", "T2"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: a corner load in N, > 0 "
-                                 "(an unloaded cable has no stiffness across it: its tip and "
-                                 "pin would be a mechanism, the tangent singular)")
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} = {value!r} is not allowed: a corner load in N, >= 0")
         for name in ("side", "cut_edge", "cable_length"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
@@ -298,7 +296,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     try:
         path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
     except NonConvergenceError as error:
-        raise NonConvergenceError(f"global analysis: {error}; {likely_causes(problem)}",
+        raise NonConvergenceError(f"{error}; {likely_causes(problem)}",
                                   model.T @ error.x, error.load_factor, error.table) from error
     t2 = time.perf_counter()
     x = model.T @ path.x
@@ -320,16 +318,23 @@ def nominal_strain(problem: CornerMembrane) -> float:
 
 def likely_causes(problem: CornerMembrane) -> str:
     """One clause naming the parameters of ``problem`` most likely to blame when its
-    global analysis does not converge."""
+    global analysis does not converge: a zero corner load (its cables are a mechanism),
+    loads too large for the membrane, or else all of them."""
+    causes = [f"{name} = 0: corners {corners} are unloaded, and an unloaded cable has no "
+              "stiffness across it (its tip is a mechanism, the tangent singular)"
+              for name, corners in (("T1", "2 and 4"), ("T2", "1 and 3"))
+              if getattr(problem, name) == 0]
     strain = nominal_strain(problem)
     loads = (f"thickness = {problem.thickness:g} mm, E = {problem.E:g} MPa, "
              f"T1 = {problem.T1:g} N, T2 = {problem.T2:g} N")
     if strain > SMALL_STRAIN_LIMIT:
-        return (f"the loads are too large for the membrane: {loads} give a nominal strain "
-                f"max(T1, T2)/(side t E) = {strain:.3g}, where a small-strain membrane needs "
-                f"well under {SMALL_STRAIN_LIMIT:g}")
-    return (f"check {loads} (nominal strain max(T1, T2)/(side t E) = {strain:.3g}), or give "
-            "a larger max_iter or a smaller increment")
+        causes.append(f"the loads are too large for the membrane: {loads} give a nominal "
+                      f"strain max(T1, T2)/(side t E) = {strain:.3g}, where a small-strain "
+                      f"membrane needs well under {SMALL_STRAIN_LIMIT:g}")
+    if not causes:
+        causes.append(f"check {loads} (nominal strain max(T1, T2)/(side t E) = {strain:.3g}), "
+                      "or give a larger max_iter or a smaller increment")
+    return "likely at fault: " + "; ".join(causes)
 
 
 def warn_large_strain(result: GlobalResult) -> None:
