@@ -6,6 +6,7 @@ import pytest
 from skfem import MeshTri
 
 from skwrinkle.materials import Elastic
+from skwrinkle.problems.plate import SHEARED_SIDE, sheared_sheet
 from skwrinkle.shell import (SupportError, bending_energy_form, check_supports,
                              geometric_stiffness_form, linear_buckling, membrane_energy_form,
                              rigid_body_modes, shell_basis, shell_model, shell_residual,
@@ -393,6 +394,71 @@ def test_a_stress_without_compression_does_not_buckle():
     fixed, _ = model.constraints(SIDES)
     with pytest.raises(ValueError, match="does not buckle"):
         linear_buckling(model, uniform_stress(model, Nxx=1.0, Nyy=1.0), fixed, k=1, part="bending")
+
+
+def shear_buckling(model, fixed, sign):
+    """k = N_cr a^2/(pi^2 D) of the square sheet under a uniform shear N_xy = 1."""
+    side = np.ptp(model.mesh.p[0])
+    modes = linear_buckling(model, uniform_stress(model, Nxy=1.0), fixed, k=2, part="bending",
+                            sign=sign)
+    return modes.load_factors * side**2 / (np.pi**2 * model.material.bending_stiffness)
+
+
+def test_shear_buckles_at_different_loads_each_way_on_a_one_diagonal_mesh():
+    """The sheared sheet (16 x 16 squares, one diagonal each, w = 0 on the edges):
+    reversing the shear changes the buckling load by 0.8 %, so sign='both' reports
+    the smaller, negative one first; on a union-jack mesh both signs agree."""
+    model, free, _ = sheared_sheet(5 * 17**2)
+    fixed = np.setdiff1d(np.arange(model.ndofs), free)
+    positive = shear_buckling(model, fixed, "positive")
+    negative = shear_buckling(model, fixed, "negative")
+    both = shear_buckling(model, fixed, "both")
+    print(f"one diagonal: k = {positive} (positive), {negative} (negative), {both} (both)")
+    assert np.all(positive > 0) and np.all(negative < 0)
+    assert abs(-negative[0] / positive[0] - 1) > 5e-3
+    np.testing.assert_allclose(both, [negative[0], positive[0]], rtol=1e-9)
+    default = linear_buckling(model, uniform_stress(model, Nxy=1.0), fixed, k=2, part="bending")
+    np.testing.assert_allclose(default.load_factors, positive * np.pi**2
+                               * model.material.bending_stiffness / SHEARED_SIDE**2, rtol=1e-9)
+    mesh = MeshTri.init_sqsymmetric().refined(3).scaled((SHEARED_SIDE,) * 2).with_defaults()
+    symmetric = shell_model(mesh, model.material)
+    fixed, _ = symmetric.constraints({name: {"w": 0.0} for name in SIDES})
+    k = shear_buckling(symmetric, fixed, "both")
+    print(f"union jack: k = {k}")
+    assert k[0] * k[1] < 0 and abs(abs(k[0]) / abs(k[1]) - 1) < 1e-8
+
+
+def test_a_stress_that_only_pulls_does_not_buckle():
+    """Uniaxial tension leaves the geometric stiffness a null space (slopes across the
+    pull): the eigen solver returned its rounding noise as load factors of 1e14, or
+    iterated without converging. It is refused before the solver; reversed, it buckles."""
+    mesh = MeshTri.init_sqsymmetric().refined(1).with_defaults()
+    model = shell_model(mesh, MATERIAL, "P1")
+    fixed, _ = model.constraints(SIDES)
+    for _ in range(3):        # ARPACK starts from a random vector: the noise varied
+        with pytest.raises(ValueError, match="no positive load factor: there is no compression"):
+            linear_buckling(model, uniform_stress(model, Nxx=1.0), fixed, k=4, part="bending")
+    with pytest.raises(ValueError, match="no negative load factor: there is no tension"):
+        linear_buckling(model, uniform_stress(model, Nxx=-1.0), fixed, k=1, part="bending",
+                        sign="negative")
+    modes = linear_buckling(model, uniform_stress(model, Nxx=1.0), fixed, k=1, part="bending",
+                            sign="negative")
+    reversed_ = linear_buckling(model, uniform_stress(model, Nxx=-1.0), fixed, k=1,
+                                part="bending")
+    assert modes.load_factors[0] == pytest.approx(-reversed_.load_factors[0], rel=1e-9)
+
+
+def test_an_eigen_solver_that_does_not_converge_is_reported(monkeypatch):
+    import scipy.sparse.linalg as spla
+
+    def no_convergence(*args, **kwargs):
+        raise spla.ArpackNoConvergence("ARPACK error -1: No convergence", [], [])
+
+    model = shell_model(MeshTri.init_sqsymmetric().refined(1).with_defaults(), MATERIAL, "P1")
+    fixed, _ = model.constraints(SIDES)
+    monkeypatch.setattr(spla, "eigsh", no_convergence)
+    with pytest.raises(ValueError, match=r"the positive load factors did not converge .*k = 2"):
+        linear_buckling(model, uniform_stress(model, Nxx=-1.0), fixed, k=2, part="bending")
 
 
 # ------------------------------------------------------------------ large deflection, §4

@@ -14,8 +14,11 @@ is the unloaded, stress-free state. The modules, in reading order:
 4. :mod:`~skwrinkle.shell.model`: ``ShellModel``, the object a user holds, and
    ``shell_model``; its methods are an index of the modules below.
 5. :mod:`~skwrinkle.shell.loads`: pressure, edge and point loads.
-6. :mod:`~skwrinkle.shell.boundary_conditions`: conditions by boundary name, the
-   rigid-body check of the supports.
+6. :mod:`~skwrinkle.shell.boundary_conditions`: conditions by boundary name (fixed
+   dofs, or :class:`Supports` with the slopes of slanted and curved simply supported
+   edges in a rotated frame), the rigid-body check of the supports;
+   :mod:`~skwrinkle.shell.simple_support`: the tangential slope of simple support on
+   any polygonal boundary, and where a polygon has corners.
 7. :mod:`~skwrinkle.shell.mass`: the lumped mass and the deflection's gradient form of
    the stabilisation's damping.
 8. :mod:`~skwrinkle.shell.buckling`: linear buckling under a membrane force state.
@@ -25,17 +28,20 @@ Tied dofs (:func:`tie`, x = T y) live with the other changes of unknowns in
 """
 from ..materials import voigt_to_tensor as voigt_stress_to_tensor
 from ..supports import Tied, tie
-from .boundary_conditions import SUPPORTS, SupportError, check_supports, rigid_body_modes
-from .buckling import BucklingModes, linear_buckling, uniform_stress
+from .boundary_conditions import (SUPPORTS, Supports, SupportError, check_supports,
+                                  rigid_body_modes)
+from .buckling import SIGNS, BucklingModes, linear_buckling, uniform_stress
 from .dofs import PRESCRIBABLE, ShellDofs
 from .forms import (DEFAULT_INTORDER, IN_PLANE, bending_energy_form, geometric_stiffness_form,
                     isotropic, membrane_energy_form, shell_basis, shell_element, shell_residual,
                     shell_tangent, sym, voigt)
 from .kernel import CHUNK, ShellFields, ShellKernel
 from .model import ShellModel, shell_model
+from .simple_support import SMOOTH_TURN
 
-__all__ = ["BucklingModes", "CHUNK", "DEFAULT_INTORDER", "IN_PLANE", "PRESCRIBABLE", "SUPPORTS",
-           "ShellDofs", "ShellFields", "ShellKernel", "ShellModel", "SupportError", "Tied",
+__all__ = ["BucklingModes", "CHUNK", "DEFAULT_INTORDER", "IN_PLANE", "PRESCRIBABLE", "SIGNS",
+           "SMOOTH_TURN", "SUPPORTS", "ShellDofs", "ShellFields", "ShellKernel", "ShellModel",
+           "SupportError", "Supports", "Tied",
            "bending_energy_form", "check_supports", "geometric_stiffness_form", "isotropic",
            "linear_buckling", "membrane_energy_form", "rigid_body_modes", "shell_basis",
            "shell_element", "shell_model", "shell_residual", "shell_tangent", "sym", "tie",

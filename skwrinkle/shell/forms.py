@@ -60,6 +60,44 @@ def check_mesh(mesh) -> None:
         raise TypeError(f"mesh must be a skfem MeshTri1 (straight triangles), got {type(mesh).__name__}")
 
 
+def as_field(value, points, shape: tuple, name: str, where: str) -> np.ndarray:
+    """``value`` (a number, an array, or a callable ``f(x)`` of the coordinates
+    ``points``) as finite floats broadcast to ``shape``; otherwise one clear error
+    naming ``name`` and, in ``where``, what the shape stands for."""
+    if callable(value):
+        value = value(points)
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number, an array or a callable f(x) of the "
+                        f"coordinates, got {type(value).__name__} {value!r}") from None
+    try:
+        array = np.broadcast_to(array, shape)
+    except ValueError:
+        raise ValueError(f"{name} has shape {array.shape}, which does not fit {shape} "
+                         f"({where}): give a number or values of that shape") from None
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return array
+
+
+def as_columns(values, rows: int, name: str, meaning: str) -> np.ndarray:
+    """``values`` as finite floats of shape (rows, n), from a single ``rows``-vector or a
+    (rows, n) array; else one clear error naming ``name``."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be numbers {meaning}, got {type(values).__name__}") from None
+    if array.shape == (rows,):
+        array = array.reshape(rows, 1)
+    if array.ndim != 2 or array.shape[0] != rows:
+        raise ValueError(f"{name} must have shape ({rows},) or ({rows}, n): {meaning} in "
+                         f"the rows, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return array
+
+
 def shell_element(in_plane: str = "P1"):
     """The composite element (u, v) x DKT: ``ElementVector(P1 or P2) * ElementTriDKT()``."""
     check_in_plane(in_plane)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from numbers import Real
 
 import numpy as np
 import scipy.sparse as sp
@@ -19,7 +20,7 @@ from ..elements import deflection_at, deflection_refined
 from ..materials import Elastic
 from . import boundary_conditions, loads, mass
 from .dofs import ShellDofs, shell_layout
-from .forms import DEFAULT_INTORDER, check_in_plane, check_mesh, shell_element
+from .forms import DEFAULT_INTORDER, as_columns, check_in_plane, check_mesh, shell_element
 from .kernel import ShellFields, ShellKernel, as_voigt_stress, shell_kernel, vertex_average
 
 
@@ -178,6 +179,12 @@ class ShellModel:
         :func:`.boundary_conditions.constraints`."""
         return boundary_conditions.constraints(self, conditions)
 
+    def supports(self, conditions: dict, smooth_turn: float = boundary_conditions.SMOOTH_TURN):
+        """The same conditions on any polygonal boundary (simple support on slanted or
+        curved edges holds the tangential slope in a rotated frame):
+        :func:`.boundary_conditions.supports`, a :class:`.boundary_conditions.Supports`."""
+        return boundary_conditions.supports(self, conditions, smooth_turn)
+
     # -------------------------------------------------------------- evaluation
 
     def total_deflection(self, x: np.ndarray) -> np.ndarray:
@@ -187,7 +194,7 @@ class ShellModel:
     def deflection_at(self, x: np.ndarray, points, total: bool = True) -> np.ndarray:
         """Reconstructed deflection (total w0 + w by default) at points (2, npts)."""
         dofs = self.total_deflection(x) if total else self.dofs.bending_values(x)
-        return deflection_at(self.mesh, dofs, np.asarray(points, dtype=float).reshape(2, -1))
+        return deflection_at(self.mesh, dofs, as_columns(points, 2, "points", "(x, y)"))
 
     def deflection_refined(self, x: np.ndarray, nrefs: int = 2, total: bool = True):
         """Refined mesh and reconstructed deflection on it, for plots."""
@@ -233,7 +240,8 @@ def shell_model(mesh, material: Elastic, in_plane: str = "P1",
     check_in_plane(in_plane)
     if not isinstance(material, Elastic):
         raise TypeError(f"material must be a skwrinkle.materials.Elastic, got {type(material).__name__}")
-    if int(intorder) != intorder or intorder < 1:
+    if (isinstance(intorder, bool) or not isinstance(intorder, Real) or int(intorder) != intorder
+            or intorder < 1):
         raise ValueError(f"intorder must be a positive integer, got {intorder!r}")
     element = shell_element(in_plane)
     layout, dofs = shell_layout(mesh, element)
@@ -246,8 +254,12 @@ def shell_model(mesh, material: Elastic, in_plane: str = "P1",
 def _as_vertex_values(model, w0):
     w0 = np.asarray(w0, dtype=float)
     if w0.shape == (model.ndofs,):
-        return model.dofs.bending_values(w0)
-    if w0.shape == (3, model.mesh.nvertices):
-        return w0.copy()
-    raise ValueError(f"w0 must be per-vertex values (3, {model.mesh.nvertices}) (w, w_x, w_y) "
-                     f"or a shell dof vector ({model.ndofs},), got shape {w0.shape}")
+        w0 = model.dofs.bending_values(w0)
+    elif w0.shape == (3, model.mesh.nvertices):
+        w0 = w0.copy()
+    else:
+        raise ValueError(f"w0 must be per-vertex values (3, {model.mesh.nvertices}) (w, w_x, "
+                         f"w_y) or a shell dof vector ({model.ndofs},), got shape {w0.shape}")
+    if not np.all(np.isfinite(w0)):
+        raise ValueError("w0 (the initial deflection) contains NaN or inf")
+    return w0
