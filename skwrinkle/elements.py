@@ -31,6 +31,8 @@ centroid value is fixed by :math:`w_c = \tfrac13\sum_i w_i + \tfrac16\sum_i
 """
 from __future__ import annotations
 
+from numbers import Real
+
 import numpy as np
 from scipy.spatial import cKDTree
 from skfem import MeshTri1
@@ -191,11 +193,21 @@ def bernstein_polynomials(X: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
+def check_triangles(mesh) -> None:
+    """Raise a TypeError unless ``mesh`` is a ``MeshTri1``: the DKT and its reconstructed
+    deflection live on straight triangles only."""
+    if not isinstance(mesh, MeshTri1):
+        raise TypeError(f"mesh must be a skfem MeshTri1 (straight triangles) for the DKT "
+                        f"deflection, got {type(mesh).__name__} (triangulate a quad mesh with "
+                        "skwrinkle.meshes.triangulated)")
+
+
 def deflection_basis(mesh: MeshTri1, X: np.ndarray, elements=None) -> np.ndarray:
     """Reduced Hermite basis functions psi_i, i = 0..8 (dof order of
     :class:`ElementTriDKT`): w = sum_i psi_i d_i. ``X`` are local points (2, nqp) shared
     by all ``elements`` (default all) or (2, nel, nqp) one set per element. Returns
     (9, nel, nqp)."""
+    check_triangles(mesh)
     tind = np.arange(mesh.nelements) if elements is None else np.asarray(elements)
     vertices = mesh.p[:, mesh.t[:, tind]].transpose(0, 2, 1)               # (2, nel, 3)
     B = bernstein_coefficients(vertices)
@@ -208,6 +220,7 @@ def deflection_basis(mesh: MeshTri1, X: np.ndarray, elements=None) -> np.ndarray
 def vertex_dofs(mesh: MeshTri1, dofs: np.ndarray) -> np.ndarray:
     """Element-wise dof values (9, nelems) from per-vertex values ``dofs`` (3, nvertices)
     (rows w, w_x, w_y)."""
+    check_triangles(mesh)
     dofs = np.asarray(dofs, dtype=float)
     if dofs.shape != (3, mesh.nvertices):
         raise ValueError(f"dofs must have shape (3, nvertices) = (3, {mesh.nvertices}) "
@@ -219,9 +232,12 @@ def find_elements(mesh: MeshTri1, points: np.ndarray, tol: float = 1e-10):
     """Element and local coordinates (2, npts) of each point (2, npts), tolerant to
     round-off on the boundary (a point counts as inside when its smallest barycentric
     coordinate is above -tol). Raises ValueError for points outside the mesh."""
+    check_triangles(mesh)
     points = np.atleast_2d(np.asarray(points, dtype=float))
     if points.shape[0] != 2:
         raise ValueError(f"points must have shape (2, npoints), got {points.shape}")
+    if not np.all(np.isfinite(points)):
+        raise ValueError("points contain NaN or inf")
     npts = points.shape[1]
     centroids = mesh.p[:, mesh.t].mean(axis=1)
     k = min(8, mesh.nelements)
@@ -234,8 +250,10 @@ def find_elements(mesh: MeshTri1, points: np.ndarray, tol: float = 1e-10):
         cells[p], lam_min[p] = c[0], m[0]
     outside = np.nonzero(lam_min < -tol)[0]
     if outside.size:
+        low, high = mesh.p.min(axis=1), mesh.p.max(axis=1)
         raise ValueError(f"{outside.size} of {npts} points lie outside the mesh, "
-                         f"e.g. {points[:, outside[0]].tolist()}")
+                         f"e.g. {points[:, outside[0]].tolist()} (the mesh spans x in "
+                         f"[{low[0]:g}, {high[0]:g}], y in [{low[1]:g}, {high[1]:g}])")
     x0 = mesh.p[:, mesh.t[0, cells]]
     J = np.stack([mesh.p[:, mesh.t[1, cells]] - x0, mesh.p[:, mesh.t[2, cells]] - x0], axis=1)
     X = np.linalg.solve(J.transpose(2, 0, 1), (points - x0).T[:, :, None])[:, :, 0].T
@@ -268,7 +286,8 @@ def deflection_at(mesh: MeshTri1, dofs: np.ndarray, points: np.ndarray) -> np.nd
 def deflection_refined(mesh: MeshTri1, dofs: np.ndarray, nrefs: int = 2):
     """The reconstructed deflection on each triangle subdivided ``nrefs`` times, for
     plots: returns (MeshTri1 with per-element copies of the nodes, w at its nodes)."""
-    if int(nrefs) != nrefs or nrefs < 0:
+    check_triangles(mesh)
+    if isinstance(nrefs, bool) or not isinstance(nrefs, Real) or int(nrefs) != nrefs or nrefs < 0:
         raise ValueError(f"nrefs must be a non-negative integer, got {nrefs!r}")
     sub = MeshTri1.init_refdom().refined(int(nrefs))
     psi = deflection_basis(mesh, sub.p)                                   # (9, nel, nsub)

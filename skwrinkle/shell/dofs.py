@@ -53,11 +53,20 @@ class ShellDofs:
 
     def bending_values(self, x: np.ndarray) -> np.ndarray:
         """Per-vertex (w, w_x, w_y) of the dof vector x, shape (3, nvertices)."""
-        return np.asarray(x)[np.array([self.w, self.w_x, self.w_y])]
+        return self.check_vector(x)[np.array([self.w, self.w_x, self.w_y])]
 
     def in_plane_values(self, x: np.ndarray) -> np.ndarray:
         """Vertex displacements (u, v) of x, shape (2, nvertices)."""
-        return np.asarray(x)[np.array([self.u, self.v])]
+        return self.check_vector(x)[np.array([self.u, self.v])]
+
+    def check_vector(self, x, name: str = "x") -> np.ndarray:
+        """``x`` as an array if it is a dof vector of the shell (of length ``ndofs``, or
+        longer with the unknowns of other parts appended); else one clear error."""
+        x = np.asarray(x)
+        if x.ndim != 1 or x.shape[0] < self.ndofs:
+            raise ValueError(f"{name} must be a dof vector of the shell, shape ({self.ndofs},) "
+                             f"(or longer with other parts' unknowns), got shape {x.shape}")
+        return x
 
 
 def shell_layout(mesh, element) -> tuple[ShellDofs, Dofs]:

@@ -230,7 +230,7 @@ def vertex_average(model, x, which: str) -> np.ndarray:
     mapping = g.scalar_basis.mapping
     values, grads = ElementTriDKT().basis_all(mapping, X)
     element = IN_PLANE[model.in_plane]()
-    xv = np.asarray(x, dtype=float)
+    xv = np.asarray(model.dofs.check_vector(x), dtype=float)
     xe = xv[g.element_dofs]
     ns = g.nscalar
     invDF = mapping.invDF(X)

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from numbers import Integral
+
 from ..elements import deflection_basis, find_elements
 from .boundary_conditions import boundary_facets
-from .forms import IN_PLANE
+from .forms import IN_PLANE, as_columns, as_field
 
 
 def pressure(model, q, kind: str = "lumped") -> np.ndarray:
@@ -24,7 +26,8 @@ def pressure(model, q, kind: str = "lumped") -> np.ndarray:
     if kind not in ("lumped", "consistent"):
         raise ValueError(f"kind = {kind!r} is not allowed: choose 'lumped' or 'consistent'")
     xq = model.quadrature_points()
-    qv = np.broadcast_to(q(xq) if callable(q) else np.asarray(q, dtype=float), model.dx.shape)
+    qv = as_field(q, xq, model.dx.shape, "pressure q",
+                  "nelems, nqp: one value per quadrature point")
     X = model.kernel.scalar_basis.X
     edofs = model.kernel.element_dofs[-9:]
     if kind == "lumped":
@@ -47,15 +50,21 @@ def edge_load(model, boundary: str, force, intorder: int = 4) -> np.ndarray:
     slopes."""
     mesh = model.mesh
     facets = boundary_facets(mesh, boundary)
+    if isinstance(force, (str, bytes)) or not hasattr(force, "__len__"):
+        raise TypeError(f"force must be the three components (f_x, f_y, f_z) [N/mm], got "
+                        f"{type(force).__name__} {force!r}")
     if len(force) != 3:
         raise ValueError(f"force must have three components (f_x, f_y, f_z), got {len(force)}")
+    if isinstance(intorder, (bool, np.bool_)) or not isinstance(intorder, Integral) or intorder < 1:
+        raise ValueError(f"intorder must be a positive integer, got {intorder!r}")
     s, wts = np.polynomial.legendre.leggauss(int(np.ceil((intorder + 1) / 2)))
     s, wts = 0.5 * (s + 1.0), 0.5 * wts
     a, b = mesh.p[:, mesh.facets[0, facets]], mesh.p[:, mesh.facets[1, facets]]
     xq = a[:, :, None] + (b - a)[:, :, None] * s
     length = np.linalg.norm(b - a, axis=0)
-    values = [np.broadcast_to(fc(xq) if callable(fc) else np.asarray(fc, dtype=float),
-                              xq.shape[1:]) for fc in force]
+    values = [as_field(fc, xq, xq.shape[1:], f"force component {name}",
+                       "nfacets, npoints: one value per quadrature point of the edges")
+              for name, fc in zip(("f_x", "f_y", "f_z"), force)]
     f = np.zeros(model.ndofs)
     ends = mesh.facets[:, facets]
     d = model.dofs
@@ -89,8 +98,8 @@ def point_load(model, points, forces) -> np.ndarray:
     ``points`` (2, npoints) (a single point and force may be given as 2- and
     3-vectors). F_z acts through the reconstructed deflection, so a force at a
     vertex loads only its w dof."""
-    points = np.asarray(points, dtype=float).reshape(2, -1)
-    forces = np.asarray(forces, dtype=float).reshape(3, -1)
+    points = as_columns(points, 2, "points", "(x, y)")
+    forces = as_columns(forces, 3, "forces", "(F_x, F_y, F_z)")
     if forces.shape[1] != points.shape[1]:
         raise ValueError(f"forces must have shape (3, {points.shape[1]}) for "
                          f"{points.shape[1]} points, got {forces.shape}")
@@ -106,3 +115,4 @@ def point_load(model, points, forces) -> np.ndarray:
     psi = deflection_basis(model.mesh, X[:, :, None], elements=cells)[:, :, 0]
     np.add.at(f, edofs[2 * ns:], forces[2] * psi)
     return f
+
