@@ -90,10 +90,10 @@ REFUSALS = [
             r"forces must have shape \(3,\) or \(3, n\): \(F_x, F_y, F_z\)"),
     Refusal(CATEGORY, "a NaN point force",
             lambda: MODEL.point_load([0.5, 0.5], [0.0, 0.0, np.nan]), ValueError,
-            r"forces contains NaN or inf"),
+            r"forces contain NaN or inf"),
     Refusal(CATEGORY, "a NaN point position",
             lambda: MODEL.point_load([np.nan, 0.5], [0.0, 0.0, 1.0]), ValueError,
-            r"points contains NaN or inf"),
+            r"points contain NaN or inf"),
     # the model and its evaluation
     Refusal(CATEGORY, "a quad mesh for the shell",
             lambda: shell_model(QUAD, MATERIAL), TypeError,

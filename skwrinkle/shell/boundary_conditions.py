@@ -126,9 +126,8 @@ def _tangential_slopes(model, simple, values, smooth_turn):
     """Hold the tangential slope of every simply supported vertex: add the fixed slope
     dofs to ``values`` and return the vertices to rotate, the angles of their normals
     and the name of a simply supported boundary through each (for messages)."""
-    none = (np.zeros(0, dtype=np.int64), np.zeros(0), ())
     if not simple:
-        return none
+        return np.zeros(0, dtype=np.int64), np.zeros(0), ()
     mesh, d = model.mesh, model.dofs
     owner = {}
     for name, facets in simple:
@@ -301,10 +300,10 @@ def _in_frame_of(model, fixed):
     if isinstance(fixed, Supports):
         T = fixed.frame(model.ndofs)
         return fixed.fixed, T.T @ R, T.T @ Rb
-    return fixed_dofs(fixed, model.ndofs), R, Rb
+    return _fixed_dofs(fixed, model.ndofs), R, Rb
 
 
-def fixed_dofs(fixed, ndofs: int) -> np.ndarray:
+def _fixed_dofs(fixed, ndofs: int) -> np.ndarray:
     """``fixed`` as an array of dof indices in [0, ndofs), or one clear error."""
     array = np.asarray(fixed)
     if array.size and (array.ndim != 1 or not np.issubdtype(array.dtype, np.integer)):

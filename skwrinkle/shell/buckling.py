@@ -12,9 +12,8 @@ classical buckling loads (``tests/test_shell.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
 from numbers import Real
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -180,8 +179,6 @@ def _buckling_factors(mu, sign) -> np.ndarray:
     kept = {"positive": mu > 1e-12 * scale, "negative": mu < -1e-12 * scale,
             "both": np.abs(mu) > 1e-12 * scale}[sign]
     if not kept.any():
-        what = {"positive": "no positive load factor: is there any compression in it?",
-                "negative": "no negative load factor: is there any tension in it to reverse?",
-                "both": "no load factor of either sign: the stress is zero"}[sign]
-        raise ValueError(f"the stress state does not buckle the shell ({what})")
+        raise ValueError(f"the stress state does not buckle the shell (no {sign} load factor "
+                         "above the rounding noise of the eigen solver)")
     return kept

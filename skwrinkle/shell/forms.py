@@ -83,7 +83,7 @@ def as_field(value, points, shape: tuple, name: str, where: str) -> np.ndarray:
 
 def as_columns(values, rows: int, name: str, meaning: str) -> np.ndarray:
     """``values`` as finite floats of shape (rows, n), from a single ``rows``-vector or a
-    (rows, n) array; else one clear error naming ``name``."""
+    (rows, n) array; else one clear error naming ``name`` (a plural: "points")."""
     try:
         array = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
@@ -94,7 +94,7 @@ def as_columns(values, rows: int, name: str, meaning: str) -> np.ndarray:
         raise ValueError(f"{name} must have shape ({rows},) or ({rows}, n): {meaning} in "
                          f"the rows, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} contains NaN or inf")
+        raise ValueError(f"{name} contain NaN or inf")
     return array
 
 

@@ -7,9 +7,9 @@ slopes; the in-plane ones work through the Lagrange shape functions.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from numbers import Integral
+
+import numpy as np
 
 from ..elements import deflection_basis, find_elements
 from .boundary_conditions import boundary_facets
@@ -115,4 +115,3 @@ def point_load(model, points, forces) -> np.ndarray:
     psi = deflection_basis(model.mesh, X[:, :, None], elements=cells)[:, :, 0]
     np.add.at(f, edofs[2 * ns:], forces[2] * psi)
     return f
-
