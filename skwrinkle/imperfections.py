@@ -21,8 +21,6 @@ import numpy as np
 from .materials import check_number
 
 DISTRIBUTIONS = ("uniform", "gaussian")
-#: the paper's imperfection, as a fraction of the thickness (0.01 %)
-TYPICAL_IMPERFECTION = 1e-4
 #: the largest imperfection a model accepts, as a fraction of the thickness: a seed of
 #: the wrinkles must stay small against them (a few thicknesses high), not shape them
 MAX_IMPERFECTION = 1.0
@@ -34,7 +32,7 @@ def check_imperfection(fraction, name: str = "imperfection") -> float:
     perfect flat membrane has no path into the wrinkled branch (the load stepping crawls
     for ever), and one far from flat is no longer an imperfection."""
     check_number(name, fraction, " (a fraction of the thickness)")
-    typical = f"typical {TYPICAL_IMPERFECTION:g} (the paper's 0.01 % of t)"
+    typical = "typical: 1e-4, the paper's 0.01 % of t"
     if not np.isfinite(fraction) or fraction < 0:
         raise ValueError(f"{name} = {fraction!r} is not allowed: a fraction of the thickness "
                          f"in (0, {MAX_IMPERFECTION:g}], {typical}")
@@ -42,9 +40,10 @@ def check_imperfection(fraction, name: str = "imperfection") -> float:
         raise ValueError(f"{name} = 0 is not allowed: a perfect flat membrane has no path into "
                          f"the wrinkled branch, the amplitude must be > 0 ({typical})")
     if fraction > MAX_IMPERFECTION:
-        raise ValueError(f"{name} = {fraction!r} is not allowed: above {MAX_IMPERFECTION:g} "
-                         "thickness it is an initial shape, not an imperfection that seeds "
-                         f"the wrinkles; give at most {MAX_IMPERFECTION:g} ({typical})")
+        raise ValueError(f"{name} = {fraction!r} is not allowed: an amplitude over "
+                         f"{MAX_IMPERFECTION:g} times the thickness is an initial shape, not an "
+                         f"imperfection that seeds the wrinkles; give at most "
+                         f"{MAX_IMPERFECTION:g} ({typical})")
     return float(fraction)
 
 

@@ -143,10 +143,11 @@ REFUSALS = [
     Refusal("Local model", "no imperfection, LocalOptions(imperfection=0)",
             lambda: LocalOptions(imperfection=0.0), ValueError,
             r"imperfection = 0 is not allowed: a perfect flat membrane has no path into the "
-            r"wrinkled branch, the amplitude must be > 0 \(typical 0.0001"),
+            r"wrinkled branch, the amplitude must be > 0 \(typical: 1e-4, the paper's 0.01 % "),
     Refusal("Local model", "a huge imperfection, LocalOptions(imperfection=10)",
             lambda: LocalOptions(imperfection=10.0), ValueError,
-            r"imperfection = 10.0 is not allowed: above 1 thickness it is an initial shape"),
+            r"imperfection = 10.0 is not allowed: an amplitude over 1 times the thickness "
+            r"is an initial shape"),
     Refusal("Local model", "a string imperfection, LocalOptions(imperfection='1e-4')",
             lambda: LocalOptions(imperfection="1e-4"), TypeError,
             r"imperfection = '1e-4' .*must be a number"),
