@@ -111,7 +111,7 @@ def _add_problem_options(p):
 
 def _add_shell_options(p):
     p.add_argument("--imperfection", type=FRACTION, default=1e-4,
-                   help="random imperfection amplitude as a fraction of t (1e-4 = 0.01 %%)")
+                   help="random imperfection amplitude as a fraction of t, in (0, 1] (1e-4 = 0.01 %%)")
     p.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the imperfection (>= 0)")
     p.add_argument("--solver", default="auto", help="linear solver: auto, pardiso, scipy")

@@ -25,7 +25,18 @@ def _buckle(stress=None, fixed=FIXED, **options):
     return lambda: linear_buckling(MODEL, stress, fixed, part="bending", **options)
 
 
+def _folded_mesh():
+    """MESH with one interior vertex moved across its neighbours."""
+    p = MESH.p.copy()
+    inner = np.flatnonzero((np.abs(p - 0.5) < 0.3).all(axis=0))[0]
+    p[:, inner] += 0.6
+    return MeshTri(p, MESH.t)
+
+
 REFUSALS = [
+    Refusal(CATEGORY, "a tangled triangle mesh given to shell_model",
+            lambda: shell_model(_folded_mesh(), MATERIAL), ValueError,
+            r"inverted or folded element\(s\)"),
     # supports
     Refusal(CATEGORY, "an unknown support kind ('pinned')",
             lambda: MODEL.constraints({"left": "pinned"}), ValueError,

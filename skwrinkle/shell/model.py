@@ -18,6 +18,7 @@ from skfem import Basis, MeshTri1
 
 from ..elements import deflection_at, deflection_refined
 from ..materials import Elastic
+from ..meshes import check_element_geometry
 from . import boundary_conditions, loads, mass
 from .dofs import ShellDofs, shell_layout
 from .forms import DEFAULT_INTORDER, as_columns, check_in_plane, check_mesh, shell_element
@@ -237,6 +238,7 @@ def shell_model(mesh, material: Elastic, in_plane: str = "P1",
         The model, with the unknowns laid out as in ``model.dofs``.
     """
     check_mesh(mesh)
+    check_element_geometry(mesh)
     check_in_plane(in_plane)
     if not isinstance(material, Elastic):
         raise TypeError(f"material must be a skwrinkle.materials.Elastic, got {type(material).__name__}")
