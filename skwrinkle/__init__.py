@@ -5,4 +5,4 @@ taut, wrinkled and slack regions; local shell models (:mod:`skwrinkle.shell`) of
 wrinkled regions, driven by the global boundary displacements, resolve the wrinkles.
 Units: mm, N, MPa throughout.
 """
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -129,16 +129,16 @@ def test_cache_names_are_the_settings_keys_and_the_code_hash():
 
     code = f"-code-{code_hash()}"
 
-    assert __version__ == "0.1.0"
-    assert Case().key() == "55ab80ce0a617b5a"
-    assert Case(CornerMembrane.thin(), LocalOptions(density=5)).key() == "c9d2494524c5ad89"
-    assert cache_file(Case(), "c") == Path(f"c/case-55ab80ce0a617b5a{code}.npz")
+    assert __version__ == "0.2.0"
+    assert Case().key() == "1e1f0730ce69825d"
+    assert Case(CornerMembrane.thin(), LocalOptions(density=5)).key() == "df03de752d8c038f"
+    assert cache_file(Case(), "c") == Path(f"c/case-1e1f0730ce69825d{code}.npz")
     assert cache_file(Case(stabilisation=Stabilisation(trust_region="always")), "c").name == \
-        f"case-55ab80ce0a617b5a-stabilisation-338fb09e{code}.npz"
+        f"case-1e1f0730ce69825d-stabilisation-338fb09e{code}.npz"
     reduced = Case(CornerMembrane(T2=3.0), LocalOptions(density=5, size=175.0),
                    stabilisation=Stabilisation(trust_region="always", gradient_length=2.0))
     assert cache_file(reduced, "c").name == \
-        f"case-7319ba828be223ea-stabilisation-d35dafdc{code}.npz"
+        f"case-662be465c1e6690e-stabilisation-d35dafdc{code}.npz"
     problem = pairs.paper_problem()
     given = Stabilisation(gradient_length=2.0, max_damping_increases=0)
     names = {(kind, stab): pairs.cache_path(Path("c"), pairs.case_settings(

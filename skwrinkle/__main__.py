@@ -1,0 +1,5 @@
+"""``python -m skwrinkle``: the ``skwrinkle`` command line."""
+from .cli import main
+
+if __name__ == "__main__":
+    raise SystemExit(main())
