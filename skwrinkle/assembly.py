@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+__all__ = ["Scatter", "basis_gradients", "Coupled", "lumped_mass", "hrz_lumped_mass"]
+
 
 @dataclass(frozen=True)
 class Scatter:

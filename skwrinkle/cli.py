@@ -29,6 +29,13 @@ from pathlib import Path
 
 from . import __version__
 
+__all__ = ["RESULT_FILES", "REPRODUCE_OUT", "BYTES_PER_UNKNOWN", "UNKNOWNS_PER_VERTEX", "SEED",
+           "FRACTION", "LENGTH", "negative_values_joined", "physical_memory", "size_estimate",
+           "check_size", "local_area_fraction", "checked_out", "checkpoint_plan", "run_global",
+           "write_shell_figures", "local_metadata", "conventional_metadata", "run_local",
+           "run_conventional", "figure_scripts", "script_arguments", "run_reproduce",
+           "reproduce_out", "run_cache", "plan", "sigterm_as_interrupt", "main"]
+
 #: the files a run writes into --out (an earlier run's move into previous/)
 RESULT_FILES = ("summary.json", "wrinkle_map.png", "global.vtu", "local_boundaries.png",
                 "local_w_contour.png", "local_w_AA.png", "local_shell.vtu",

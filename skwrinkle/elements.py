@@ -40,6 +40,11 @@ from skfem.element import DiscreteField, Element
 from skfem.mapping import MappingAffine
 from skfem.refdom import RefTri
 
+__all__ = ["EDGES", "DOFNAMES", "quadratic_shape_functions", "dkt_nodal_map", "ElementTriDKT",
+           "bernstein_coefficients", "bernstein_polynomials", "check_triangles",
+           "deflection_basis", "vertex_dofs", "find_elements", "deflection_at",
+           "deflection_refined"]
+
 #: the three edges (vertex pairs) of the reference triangle, in scikit-fem's facet order
 EDGES = ((0, 1), (1, 2), (0, 2))
 #: the dofs of each vertex, in order

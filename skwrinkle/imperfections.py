@@ -20,6 +20,10 @@ import numpy as np
 
 from .materials import check_number
 
+__all__ = ["DISTRIBUTIONS", "MAX_IMPERFECTION", "check_imperfection", "check_seed",
+           "faceted_slopes", "interior_vertices", "random_imperfection", "eigenmode_imperfection",
+           "plot_imperfection"]
+
 DISTRIBUTIONS = ("uniform", "gaussian")
 #: the largest imperfection a model accepts, as a fraction of the thickness: a seed of
 #: the wrinkles must stay small against them (a few thicknesses high), not shape them

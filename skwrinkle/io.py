@@ -27,6 +27,11 @@ import numpy as np
 
 from . import __version__
 
+__all__ = ["atomic_write", "json_text", "provenance", "library_commit", "save_json", "load_script",
+           "element_means", "membrane_cell_data", "write_vtu", "shell_point_data",
+           "write_shell_vtu", "write_membrane_vtu", "INCOMPLETE", "PREVIOUS",
+           "check_output_folder", "one_run"]
+
 
 @contextlib.contextmanager
 def atomic_write(path, suffix: str | None = None):

@@ -36,6 +36,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["STATE_NAMES", "SMALL_STRAIN_LIMIT", "LargeStrainWarning", "is_real_number",
+           "check_number", "check_range", "Elastic", "Wrinkling", "plane_stress",
+           "voigt_to_tensor", "principal", "strain_rotation", "MaterialResponse", "checked_strain",
+           "elastic_response", "wrinkle_state", "TAUT", "WRINKLED", "SLACK"]
+
 TAUT, WRINKLED, SLACK = 0, 1, 2
 STATE_NAMES = ("taut", "wrinkled", "slack")
 #: the principal strain beyond which a solution is out of the range of these laws,

@@ -14,6 +14,9 @@ import numpy as np
 
 from .materials import SLACK, WRINKLED, principal
 
+__all__ = ["Line", "WrinkleMetrics", "lobes", "wrinkle_metrics", "wrinkled_area", "excess_strain",
+           "distance_to_facets", "EDGE_BAND", "interior_height"]
+
 
 @dataclass(frozen=True)
 class Line:

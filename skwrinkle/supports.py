@@ -34,6 +34,8 @@ import dataclasses
 import numpy as np
 import scipy.sparse as sp
 
+__all__ = ["Reduced", "Tied", "tie", "rotation_matrix", "in_rotated_frame"]
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Reduced:

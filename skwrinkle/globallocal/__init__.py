@@ -26,3 +26,11 @@ from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, She
 from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables,
                      slightly_taut)
 from .region import LocalRegion, corner_patch, region_from_polygon, region_from_wrinkles
+
+__all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displacements",
+           "local_boundary", "w_supports", "ConventionalModel", "conventional_model",
+           "solve_conventional", "GlobalLocalResult", "LocalModel", "LocalOptions", "ShellParts",
+           "ShellResult", "global_local", "imperfect_shell", "local_model", "shell_with_lines",
+           "solve_local", "solve_shell", "with_gamma_displacements", "Corner", "PinAndCable",
+           "PinnedField", "line_counts", "outward_normal", "pins_and_cables", "slightly_taut",
+           "LocalRegion", "corner_patch", "region_from_polygon", "region_from_wrinkles"]

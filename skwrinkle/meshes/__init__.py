@@ -26,6 +26,19 @@ from .operations import (ELEMENT_TYPES, GEOMETRY_TOLERANCE, BoundaryChain, Bound
                          local_mesh, nearest_vertex, points_in_polygon, signed_areas,
                          subdivided, triangulated)
 
+__all__ = ["CELLS_PER_SIDE", "CORNERS", "CUT_EDGE", "DEFAULT_PATCH_SIZE", "GLOBAL_DENSITIES",
+           "LOCAL_DENSITIES", "OUTER_BOUNDARIES", "PAPER_GLOBAL_BEAMS", "PAPER_GLOBAL_ELEMENTS",
+           "PAPER_LOCAL_BEAMS", "PAPER_LOCAL_ELEMENTS", "SIDE", "CutEdge", "check_corner",
+           "corner_point", "corner_region_elements", "cut_edge_geometry", "cut_edge_nodes",
+           "cut_square_mesh", "global_mesh", "local_density", "mesh_table", "mesh_table_json",
+           "mesh_table_markdown", "outer_boundary_tests", "paper_local_mesh", "pin_midpoint_node",
+           "quadrant_of", "load_mesh", "save_mesh", "ELEMENT_TYPES", "GEOMETRY_TOLERANCE",
+           "BoundaryChain", "BoundaryTests", "boundary_chain", "check_element",
+           "check_element_geometry", "check_mesh_type", "check_positive_int",
+           "corner_cross_products", "edge_aspect_ratios", "element_angles", "element_areas",
+           "facets_of_node_pairs", "folded_elements", "local_mesh", "nearest_vertex",
+           "points_in_polygon", "signed_areas", "subdivided", "triangulated"]
+
 #: the names these helpers had before they were public
 _check_corner = check_corner
 _corner_point = corner_point

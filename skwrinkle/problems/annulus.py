@@ -25,6 +25,8 @@ from ..materials import WRINKLED, Wrinkling
 from ..membrane import MembraneModel, MembraneResult, boundary_dofs, edge_load, membrane_model
 from ..solvers import LoadPath, System, load_stepping
 
+__all__ = ["LameAnnulus", "wrinkled_radius"]
+
 
 @dataclass(frozen=True)
 class LameAnnulus:
