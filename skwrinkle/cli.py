@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import math
 import os
 import signal
@@ -33,7 +34,8 @@ __all__ = ["RESULT_FILES", "REPRODUCE_OUT", "BYTES_PER_UNKNOWN", "UNKNOWNS_PER_V
            "FRACTION", "LENGTH", "negative_values_joined", "physical_memory", "size_estimate",
            "check_size", "local_area_fraction", "checked_out", "checkpoint_plan", "run_global",
            "write_shell_figures", "local_metadata", "conventional_metadata", "run_local",
-           "run_conventional", "figure_scripts", "script_arguments", "run_reproduce",
+           "run_conventional", "figure_scripts", "REPRODUCE_MINUTES", "duration", "time_warning",
+           "script_arguments", "run_reproduce",
            "reproduce_out", "run_cache", "plan", "sigterm_as_interrupt", "main"]
 
 #: the files a run writes into --out (an earlier run's move into previous/)
@@ -102,11 +104,12 @@ def _add_out_option(p, default=Path("skwrinkle-out"), text="output folder"):
 
 
 def _add_problem_options(p):
-    p.add_argument("--thickness", type=float, default=None, help="membrane thickness [mm] (0.01)")
+    p.add_argument("--thickness", type=float, default=None,
+                   help="membrane thickness [mm] (default: 0.01, 0.002 with --thin)")
     p.add_argument("--thin", action="store_true",
                    help="the paper's 2 um variant: t = 0.002 mm, T1 = 4.5 N, T2 = 6 N")
-    p.add_argument("--T1", type=float, default=None, help="load at corners 2 and 4 [N] (22.5)")
-    p.add_argument("--T2", type=float, default=None, help="load at corners 1 and 3 [N] (30)")
+    p.add_argument("--T1", type=float, default=None, help="load at corners 2 and 4 [N] (default: 22.5, 4.5 with --thin)")
+    p.add_argument("--T2", type=float, default=None, help="load at corners 1 and 3 [N] (default: 30, 6 with --thin)")
     p.add_argument("--penalty", type=float, default=1e-3, help="wrinkling penalty parameter P")
     p.add_argument("--element", choices=("quad", "tri"), default="quad",
                    help="global membrane elements")
@@ -118,12 +121,13 @@ def _add_problem_options(p):
 
 def _add_shell_options(p):
     p.add_argument("--imperfection", type=FRACTION, default=1e-4,
-                   help="random imperfection amplitude as a fraction of t, in (0, 1] (1e-4 = 0.01 %%)")
-    p.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform")
+                   help="random imperfection amplitude as a fraction of t, in (0, 1]; 1e-4 = 0.01 %%")
+    p.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform",
+                   help="distribution of the random imperfection's nodal values")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the imperfection (>= 0)")
     p.add_argument("--solver", default="auto", help="linear solver: auto, pardiso, scipy")
     p.add_argument("--checkpoint", type=Path, default=None,
-                   help="checkpoint file (.npz) the shell solve writes")
+                   help="checkpoint file (.npz) the shell solve writes (default: none)")
     p.add_argument("--resume", action="store_true",
                    help="go on from --checkpoint (written with the same options)")
 
@@ -399,6 +403,32 @@ def figure_scripts(folder: Path | None = None) -> dict:
     return targets
 
 
+#: rough minutes each target's scripts take on a 2-core laptop, (with --quick, without),
+#: with no cached solves (read off the wall times in figures/README.md; a cached solve
+#: is re-plotted in seconds). Figures drawn by the same script share its time.
+REPRODUCE_MINUTES = {
+    "table1": (1, 1), "table2": (1, 1), "fig1": (2, 20), "fig3": (1, 1),
+    "fig4": (10, 180), "fig5": (10, 180), "fig6": (20, 600), "fig7": (20, 600),
+    "fig8": (5, 30), "fig9": (10, 120), "fig10": (10, 120), "fig11": (10, 120),
+    "fig12": (10, 120), "fig13": (10, 120), "fig14": (10, 120),
+}
+
+
+def duration(minutes: float) -> str:
+    """'about 20 min', 'about 3 h'."""
+    return f"about {minutes:g} min" if minutes < 90 else f"about {minutes / 60:.0f} h"
+
+
+def time_warning(name: str, quick: bool) -> str:
+    """How long a figure takes, printed before it starts."""
+    if name not in REPRODUCE_MINUTES:
+        return f"{name}: no run-time estimate"
+    fast, full = REPRODUCE_MINUTES[name]
+    other = f"{duration(full)} without --quick" if quick else f"{duration(fast)} with --quick"
+    return (f"{name} takes {duration(fast if quick else full)} on a 2-core laptop "
+            f"({other}; less with cached solves)")
+
+
 def script_arguments(quick: bool, out: Path | None) -> list:
     """The command line of each figure script: --quick, and --out unless the script
     writes beside itself (``out`` None: in place, over the committed results)."""
@@ -418,9 +448,10 @@ def run_reproduce(names, quick: bool, out: Path | None = None) -> None:
     arguments = script_arguments(quick, out)
     done = set()
     for name in names:
-        for script in targets[name]:
-            if script in done:
-                continue
+        scripts = [script for script in targets[name] if script not in done]
+        if scripts:
+            print(f"== {time_warning(name, quick)}", flush=True)
+        for script in scripts:
             done.add(script)
             print(f"== {name}: {script.name} {' '.join(arguments)}".rstrip(), flush=True)
             saved = sys.argv, list(sys.path)
@@ -444,11 +475,24 @@ def reproduce_out(args) -> Path | None:
 
 # ------------------------------------------------------------------ the command
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The description as written, and each option's default after its help (unless the
+    help says it already, as the options whose default None stands for something else
+    do, or the option is a flag: off unless given)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.nargs == 0 or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="skwrinkle", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                                     formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"skwrinkle {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="command",
+                                help="demo, global, local, conventional, reproduce or cache")
+    sub.add_parser = functools.partial(sub.add_parser, formatter_class=HelpFormatter)
     demo = sub.add_parser("demo", help="the corner-loaded membrane, global then local, coarse")
     _add_out_option(demo)
     demo.add_argument("--quiet", action="store_true", help="no progress table")
@@ -460,15 +504,19 @@ def _parser() -> argparse.ArgumentParser:
     _add_shell_options(local)
     local.add_argument("--density", type=int, default=2,
                        help="local mesh density (subdivisions of GM1; paper LM1..9: 1,2,3,4,5,6,8,10,12)")
-    local.add_argument("--lbc", choices=("LBC1", "LBC2", "LBC3"), default="LBC1")
-    local.add_argument("--transfer", choices=("spline", "fe"), default="spline")
-    local.add_argument("--corner", type=int, default=3)
+    local.add_argument("--lbc", choices=("LBC1", "LBC2", "LBC3"), default="LBC1",
+                       help="where w = 0 on Gamma: on Gamma_T (LBC1), on Gamma_1 (LBC2), on "
+                            "all of Gamma (LBC3)")
+    local.add_argument("--transfer", choices=("spline", "fe"), default="spline",
+                       help="u, v on Gamma from the global displacements: a cubic spline of "
+                            "the nodal values, or the global finite element field")
+    local.add_argument("--corner", type=int, default=3, help="the corner analysed (1..4)")
     local.add_argument("--margin", type=float, default=None,
                        help="region margin [mm] (default: a tenth of the side, 50 mm)")
     local.add_argument("--size", type=LENGTH, default=None,
                        help="region patch side [mm], overrides --margin; a patch larger than "
                             "the default puts Gamma farther from the wrinkles (figures/README.md, "
-                            "Figs. 4-5)")
+                            "Figs. 4-5) (default: from --margin)")
     conv = sub.add_parser("conventional", help="the whole membrane as a shell (CMk)")
     _add_problem_options(conv)
     _add_shell_options(conv)
@@ -481,7 +529,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--in-place", action="store_true",
                      help="write into figures/, over the committed results")
     cache = sub.add_parser("cache", help="list the studies' cached results, or remove them")
-    cache.add_argument("action", choices=("list", "clear"))
+    cache.add_argument("action", choices=("list", "clear"),
+                       help="list: the entries, current or stale; clear: remove the stale ones")
     cache.add_argument("--cache", type=Path, default=None,
                        help="the cache folder (default: $SKWRINKLE_CACHE or ~/.cache/skwrinkle)")
     cache.add_argument("--all", action="store_true",
