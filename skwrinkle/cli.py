@@ -108,8 +108,10 @@ def _add_problem_options(p):
                    help="membrane thickness [mm] (default: 0.01, 0.002 with --thin)")
     p.add_argument("--thin", action="store_true",
                    help="the paper's 2 um variant: t = 0.002 mm, T1 = 4.5 N, T2 = 6 N")
-    p.add_argument("--T1", type=float, default=None, help="load at corners 2 and 4 [N] (default: 22.5, 4.5 with --thin)")
-    p.add_argument("--T2", type=float, default=None, help="load at corners 1 and 3 [N] (default: 30, 6 with --thin)")
+    p.add_argument("--T1", type=float, default=None,
+                   help="load at corners 2 and 4 [N] (default: 22.5, 4.5 with --thin)")
+    p.add_argument("--T2", type=float, default=None,
+                   help="load at corners 1 and 3 [N] (default: 30, 6 with --thin)")
     p.add_argument("--penalty", type=float, default=1e-3, help="wrinkling penalty parameter P")
     p.add_argument("--element", choices=("quad", "tri"), default="quad",
                    help="global membrane elements")
@@ -121,7 +123,8 @@ def _add_problem_options(p):
 
 def _add_shell_options(p):
     p.add_argument("--imperfection", type=FRACTION, default=1e-4,
-                   help="random imperfection amplitude as a fraction of t, in (0, 1]; 1e-4 = 0.01 %%")
+                   help="random imperfection amplitude as a fraction of t, in (0, 1]; "
+                        "1e-4 = 0.01 %%")
     p.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform",
                    help="distribution of the random imperfection's nodal values")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the imperfection (>= 0)")
@@ -324,13 +327,15 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
     counts = model.parts.counts()
     print(f"local analysis: corner {region.corner}, {region.size:.0f} mm patch at density "
           f"{options.density}, {counts['shell_elements']} shells, {counts['dofs']} dofs, "
-          f"{options.lbc}, imperfection {options.imperfection:g} t (seed {options.seed})", flush=True)
+          f"{options.lbc}, imperfection {options.imperfection:g} t (seed {options.seed})",
+          flush=True)
     t2 = time.perf_counter()
     result = solve_local(model, progress=progress, solver=solver, checkpoint=checkpoint,
                          resume=checkpoint if resume else None,
                          metadata=local_metadata(problem, options))
     t3 = time.perf_counter()
-    written += write_shell_figures(result, out, "local_", f"local model LM density {options.density}")
+    written += write_shell_figures(result, out, "local_",
+                                   f"local model LM density {options.density}")
     summary = GlobalLocalResult(global_result, model, result).summary()
     summary["wall_time_s"] = {"global": t1 - t0, "local_setup": t2 - t1, "local_solve": t3 - t2,
                               "output": time.perf_counter() - t3}
@@ -503,7 +508,8 @@ def _parser() -> argparse.ArgumentParser:
     _add_problem_options(local)
     _add_shell_options(local)
     local.add_argument("--density", type=int, default=2,
-                       help="local mesh density (subdivisions of GM1; paper LM1..9: 1,2,3,4,5,6,8,10,12)")
+                       help="local mesh density (subdivisions of GM1; paper LM1..9: "
+                            "1,2,3,4,5,6,8,10,12)")
     local.add_argument("--lbc", choices=("LBC1", "LBC2", "LBC3"), default="LBC1",
                        help="where w = 0 on Gamma: on Gamma_T (LBC1), on Gamma_1 (LBC2), on "
                             "all of Gamma (LBC3)")
