@@ -7,10 +7,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import LineCollection, PolyCollection
 from matplotlib.colors import ListedColormap
+from matplotlib.legend import Legend
 from matplotlib.patches import Patch
 
 from .io import atomic_write, element_means
@@ -54,8 +56,13 @@ def wrinkle_map(result, ax=None, legend=True, edges=False):
     ax.add_collection(coll)
     ax.autoscale_view()
     if legend:
-        ax.legend(handles=[Patch(color=c, label=n) for c, n in zip(CLASS_COLOURS, ELEMENT_CLASS_NAMES)],
-                  loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4, frameon=False)
+        # an artist of its own, not the axes' legend: a later ax.legend() (the caller's
+        # lines) would replace that one; not clipped, as it sits above the axes
+        handles = [Patch(color=c, label=n) for c, n in zip(CLASS_COLOURS, ELEMENT_CLASS_NAMES)]
+        classes = Legend(ax, handles, ELEMENT_CLASS_NAMES, loc="lower center",
+                         bbox_to_anchor=(0.5, 1.0), ncol=4, frameon=False)
+        classes.set_clip_on(False)
+        ax.add_artist(classes)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     return ax
@@ -90,12 +97,24 @@ def tension_rays(result, ax=None, length=None, every=1, color="k"):
     return ax
 
 
-def save_figure(fig, path, dpi=150) -> str:
-    """Save ``fig`` to ``path`` atomically and close it."""
+def _inline_backend() -> bool:
+    """True in a Jupyter notebook that draws figures inline (matplotlib-inline)."""
+    return "inline" in matplotlib.get_backend()
+
+
+def save_figure(fig, path, dpi=150, close=None) -> str:
+    """Save ``fig`` to ``path`` atomically and close it.
+
+    ``close=None`` (the default) closes the figure unless figures are drawn inline, as in
+    a notebook, where it stays open so that the cell that made it shows it.
+    """
     path = Path(path)
     with atomic_write(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
-    plt.close(fig)
+    if close is None:
+        close = not _inline_backend()
+    if close:
+        plt.close(fig)
     return str(path)
 
 
@@ -103,7 +122,6 @@ def local_boundaries(membrane_result, boundary, ax=None, line=None):
     """Fig. 1b: the global wrinkle map near the local region, Gamma_T (blue) and
     Gamma_W (red) drawn along the region's interior boundary, and the line AA'."""
     ax = wrinkle_map(membrane_result, ax)
-    classes = ax.get_legend()
     mesh = boundary.mesh
     colours = {"taut": "#1f4e9e", "wrinkled": "#b2182b"}
     for kind, colour in colours.items():
@@ -120,7 +138,6 @@ def local_boundaries(membrane_result, boundary, ax=None, line=None):
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.legend(loc="lower left", fontsize=8)
-    ax.add_artist(classes)
     return ax
 
 
