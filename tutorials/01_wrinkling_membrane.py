@@ -35,8 +35,13 @@ import numpy as np
 from skwrinkle import plotting
 from skwrinkle.materials import STATE_NAMES, Wrinkling, plane_stress, wrinkle_state
 
-SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
-OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
+# "small" (the tests' size), "classroom" (the default) or "paper" (this tutorial has no paper
+# problem: 'paper' is the classroom size)
+SIZE = os.environ.get("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+assert SIZE in ("small", "classroom", "paper"), f"unknown size {SIZE!r}"
+SMALL = SIZE == "small"
+# the figures are saved here, relative to the working folder (shown inline in a notebook)
+OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", "_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]

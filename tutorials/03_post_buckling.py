@@ -46,8 +46,13 @@ from skwrinkle.solvers import (TABLE_HEADER, LinearSolver, Stabilisation, System
                                UnstableEquilibriumWarning, least_stable_damping, load_stepping,
                                newton, stability)
 
-SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
-OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
+# "small" (the tests' size), "classroom" (the default) or "paper" (this tutorial has no paper
+# problem: 'paper' is the classroom size)
+SIZE = os.environ.get("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+assert SIZE in ("small", "classroom", "paper"), f"unknown size {SIZE!r}"
+SMALL = SIZE == "small"
+# the figures are saved here, relative to the working folder (shown inline in a notebook)
+OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", "_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]

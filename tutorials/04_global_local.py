@@ -54,8 +54,13 @@ from skwrinkle.io import element_means
 from skwrinkle.membrane import ELEMENT_CLASS_NAMES, ELEMENT_WRINKLED
 from skwrinkle.problems.corner import CornerMembrane, quadrant_of, solve_global
 
-SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
-OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
+# "small" (the tests' size), "classroom" (the default) or "paper" (the paper's membrane;
+# the small and classroom sizes are the same 100 mm classroom membrane)
+SIZE = os.environ.get("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+assert SIZE in ("small", "classroom", "paper"), f"unknown size {SIZE!r}"
+PAPER = SIZE == "paper"
+# the figures are saved here, relative to the working folder (shown inline in a notebook)
+OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", "_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
@@ -65,7 +70,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 # corners cut by 14 mm edges carrying steel pins, loaded through 49.5 mm Kevlar cables by
 # $T_2 = 30$ N at corners 1 and 3 and $T_1 = 22.5$ N at corners 2 and 4.
 #
-# At the small (classroom) size we scale it to a 100 mm square that a laptop solves in
+# At the classroom size we scale it to a 100 mm square that a laptop solves in
 # seconds. The in-plane problem depends on the load only through the stress level and
 # the load ratio, so we keep both:
 #
@@ -79,7 +84,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 # fewer and a coarse local mesh already sees them start.
 
 # %%
-if SMALL:
+if not PAPER:
     problem = CornerMembrane.small(thickness=0.005, T1=2.25, T2=3.0, cut_edge=3.2,
                                    cable_length=9.9)
     density = 3          # local elements: each global element split 3 x 3 (then into triangles)
@@ -246,7 +251,7 @@ w_fixed = {lbc: w_supports(boundary, lbc) for lbc in ("LBC1", "LBC2", "LBC3")}
 print({lbc: f"w = 0 at {nodes.size} of {boundary.chain.size} nodes of Gamma"
        for lbc, nodes in w_fixed.items()})
 
-options = LocalOptions(density=density, lbc="LBC1", imperfection=1e-2 if SMALL else 1e-4, seed=0)
+options = LocalOptions(density=density, lbc="LBC1", imperfection=1e-4 if PAPER else 1e-2, seed=0)
 model = local_model(global_result, options, boundary=boundary)
 print("local model:", model.parts.counts())
 
@@ -279,7 +284,7 @@ plotting.save_figure(fig, OUT / "04_lbc1.png")
 # from a seeded `numpy.random.Generator` (the same seed gives the same field), with the
 # slopes of the faceted surface through them. At $t = 10$ µm that is one nanometre.
 #
-# At the small size we seed 1 % of $t$ instead (50 nm). Past the bifurcation the wrinkles
+# At the classroom size we seed 1 % of $t$ instead (50 nm). Past the bifurcation the wrinkles
 # do not depend on the amplitude — Assignment 5 measures that — but a larger seed makes
 # the loss of stability less abrupt, and the stabilised solver needs a third of the
 # increments.
@@ -382,7 +387,7 @@ print({k: summary[k] for k in ("max_wrinkle_height_um", "max_wrinkle_height_AA_u
 # Two things to notice. The largest deflections sit at the two ends of AA', where
 # $\Gamma_W$ meets the free membrane edges: there $w$ is free on both. The corner
 # wrinkles fan out from the pin across the middle of AA'. Whether this mesh resolves
-# them is the question of Tutorial 5 (at the small size: not yet).
+# them is the question of Tutorial 5 (at the classroom size: not yet).
 #
 # ## 9. Checks
 #

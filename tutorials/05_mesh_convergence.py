@@ -42,8 +42,13 @@ from skwrinkle.meshes import LOCAL_DENSITIES
 from skwrinkle.problems.corner import CornerMembrane
 from skwrinkle.studies import mesh_convergence, plot_convergence, plot_profiles, run_study
 
-SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
-OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
+# "small" (the tests' size), "classroom" (the default) or "paper" (the paper's membrane;
+# the small and classroom sizes are the same 100 mm classroom membrane)
+SIZE = os.environ.get("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+assert SIZE in ("small", "classroom", "paper"), f"unknown size {SIZE!r}"
+PAPER = SIZE == "paper"
+# the figures are saved here, relative to the working folder (shown inline in a notebook)
+OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", "_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 CACHE = OUT / "cache"          # solved cases are kept here: a second run only re-plots
 
@@ -56,22 +61,22 @@ CACHE = OUT / "cache"          # solved cases are kept here: a second run only r
 # Everything else — the global solution, the region, LBC1, the imperfection and its
 # seed — stays the same, so any change in $w$ comes from the mesh alone.
 #
-# At the small size the study is the classroom membrane of Tutorial 4 (100 mm,
-# $t = 5$ µm, the paper's stress level) on LM1–LM3; at full size the paper's two
+# At the classroom size the study is the classroom membrane of Tutorial 4 (100 mm,
+# $t = 5$ µm, the paper's stress level) on LM1–LM3; at the paper size the paper's two
 # membranes, 10 µm and 2 µm (loads scaled to 4.5 N and 6 N), on LM1–LM5. The paper
 # needed LM8–LM9 for the 2 µm membrane: add them to `meshes` if you have the time (and
 # PARDISO: with scipy's solver the full study takes hours; the cache keeps what is
 # done, so it can be run in pieces).
 
 #
-# One deviation at the small size: the imperfection amplitude is 1 % of $t$ instead of
+# One deviation at the classroom size: the imperfection amplitude is 1 % of $t$ instead of
 # the paper's 0.01 %. Past the bifurcation the wrinkles do not depend on it (Assignment
 # 5 measures that), but the larger seed makes the loss of stability less abrupt, and the
 # stabilised solver needs about 12 instead of 50 increments on LM3.
 
 # %%
-options = LocalOptions(lbc="LBC1", imperfection=1e-2 if SMALL else 1e-4, seed=0)
-if SMALL:
+options = LocalOptions(lbc="LBC1", imperfection=1e-4 if PAPER else 1e-2, seed=0)
+if not PAPER:
     classroom = CornerMembrane.small(thickness=0.005, T1=2.25, T2=3.0, cut_edge=3.2,
                                      cable_length=9.9)
     studies = {"t = 5 µm (classroom)": mesh_convergence(classroom, (1, 2, 3), options)}
@@ -199,7 +204,7 @@ for name, study in results.items():
         previous = r
 
 # %% [markdown]
-# At the small size the study is **not** converged, and it is instructive to see how it
+# At the classroom size the study is **not** converged, and it is instructive to see how it
 # fails: on LM1 the corner shows no wrinkles (only the free edges deflect), on LM2 a fan
 # of long waves appears, on LM3 there are twice as many lobes and the middle of AA'
 # doubles in height, while the measured wavelength keeps falling. Each refinement

@@ -49,29 +49,34 @@ from skwrinkle.globallocal import LocalOptions
 from skwrinkle.problems.corner import CornerMembrane, solve_global
 from skwrinkle.studies import boundary_condition_study, plot_profiles, run_study
 
-SMALL = os.environ.get("SKWRINKLE_TUTORIAL_SIZE") == "small"
-OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", Path(__file__).parent / "_output"))
+# "small" (the tests' size), "classroom" (the default) or "paper" (the paper's membrane;
+# the small and classroom sizes are the same 100 mm classroom membrane)
+SIZE = os.environ.get("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+assert SIZE in ("small", "classroom", "paper"), f"unknown size {SIZE!r}"
+PAPER = SIZE == "paper"
+# the figures are saved here, relative to the working folder (shown inline in a notebook)
+OUT = Path(os.environ.get("SKWRINKLE_TUTORIAL_OUT", "_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 CACHE = OUT / "cache"
 
 # %% [markdown]
 # ## 1. The problem and what each LBC fixes
 #
-# The classroom membrane of Tutorial 4 on LM2 at the small size (with a 1 % imperfection
+# The classroom membrane of Tutorial 4 on LM2 at the classroom size (with a 1 % imperfection
 # for speed, as in Tutorial 5), the paper's 10 µm membrane on LM3 with its 0.01 %
-# imperfection at full size. The global solution and the local region are the same for
+# imperfection at the paper size. The global solution and the local region are the same for
 # the three cases; the cheap part — region, $\Gamma_T$/$\Gamma_W$ split and the
 # constrained nodes — is computed here to draw them.
 
 # %%
-if SMALL:
+if not PAPER:
     problem = CornerMembrane.small(thickness=0.005, T1=2.25, T2=3.0, cut_edge=3.2,
                                    cable_length=9.9)
     density = 2
 else:
     problem = CornerMembrane()
     density = 3
-options = LocalOptions(density=density, imperfection=1e-2 if SMALL else 1e-4, seed=0)
+options = LocalOptions(density=density, imperfection=1e-4 if PAPER else 1e-2, seed=0)
 
 global_result = solve_global(problem)
 region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)

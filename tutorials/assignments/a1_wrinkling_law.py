@@ -69,3 +69,13 @@ raise NotImplementedError("assignment 1: compute the answer, then remove this li
 
 with open("answer_1.json", "w") as f:
     json.dump(answer, f, indent=1)
+
+# %% [markdown]
+# ## Check
+#
+# The checker of the command above, from here: it prints PASS, or what is wrong and why.
+
+# %%
+import check  # noqa: E402  (check.py, next to this file)
+
+print(check.check(1, answer))

@@ -53,13 +53,8 @@
 
 # %%
 import json
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import check  # noqa: E402
-
-from skwrinkle.problems.corner import solve_global  # noqa: E402
+import check  # check.py, next to this file: a notebook opened here or the script finds it
+from skwrinkle.problems.corner import solve_global
 
 global_result = solve_global(check.classroom_problem())
 answer = {}
@@ -69,3 +64,11 @@ raise NotImplementedError("assignment 4: compute the answer, then remove this li
 
 with open("answer_4.json", "w") as f:
     json.dump(answer, f, indent=1)
+
+# %% [markdown]
+# ## Check
+#
+# The checker of the command above, from here: it prints PASS, or what is wrong and why.
+
+# %%
+print(check.check(4, answer))

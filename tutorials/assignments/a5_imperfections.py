@@ -48,14 +48,9 @@
 
 # %%
 import json
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import check  # noqa: E402
-
-from skwrinkle.globallocal import LocalOptions, local_model, solve_local  # noqa: E402
-from skwrinkle.problems.corner import solve_global  # noqa: E402
+import check  # check.py, next to this file: a notebook opened here or the script finds it
+from skwrinkle.globallocal import LocalOptions, local_model, solve_local
+from skwrinkle.problems.corner import solve_global
 
 problem = check.classroom_problem()
 global_result = solve_global(problem)
@@ -65,3 +60,11 @@ raise NotImplementedError("assignment 5: compute the answer, then remove this li
 
 with open("answer_5.json", "w") as f:
     json.dump(answer, f, indent=1)
+
+# %% [markdown]
+# ## Check
+#
+# The checker of the command above, from here: it prints PASS, or what is wrong and why.
+
+# %%
+print(check.check(5, answer))
