@@ -12,7 +12,8 @@ import numpy as np
 
 from skwrinkle.materials import STATE_NAMES, Wrinkling, wrinkle_state
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "assignments"))
+if __name__ == "__main__":       # run as a script: the checker sits in ../assignments
+    sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1] / "assignments"))
 import check  # noqa: E402
 
 E, NU, T = 3500.0, 0.3, 0.01

@@ -10,7 +10,8 @@ from pathlib import Path
 
 from skwrinkle.problems.annulus import LameAnnulus, wrinkled_radius
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "assignments"))
+if __name__ == "__main__":       # run as a script: the checker sits in ../assignments
+    sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1] / "assignments"))
 import check  # noqa: E402
 
 

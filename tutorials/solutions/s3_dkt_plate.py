@@ -15,7 +15,8 @@ from skfem.helpers import ddot, sym_grad, trace
 from skwrinkle.elements import ElementTriDKT, deflection_at
 from skwrinkle.materials import Elastic
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "assignments"))
+if __name__ == "__main__":       # run as a script: the checker sits in ../assignments
+    sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1] / "assignments"))
 import check  # noqa: E402
 
 MATERIAL = Elastic(E=3500.0, nu=0.3, t=0.01)

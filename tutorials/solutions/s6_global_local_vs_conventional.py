@@ -17,7 +17,8 @@ from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model
                                    solve_local)
 from skwrinkle.problems.corner import solve_global
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "assignments"))
+if __name__ == "__main__":       # run as a script: the checker sits in ../assignments
+    sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[1] / "assignments"))
 import check  # noqa: E402
 
 
