@@ -130,8 +130,7 @@ def test_reproduce_warns_how_long_a_figure_takes(tmp_path, monkeypatch, capsys):
 
 
 def test_the_licence_is_in_the_repository_and_configured_for_the_wheel():
-    """Checked statically: the wheel itself is built in the next test where the build
-    tools are at hand (``pip wheel .`` with build isolation fetches them from PyPI)."""
+    """Checked statically; the next test builds the wheel."""
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("BSD 3-Clause License")
     assert "Copyright (c) 2026 the skwrinkle developers" in text
@@ -145,19 +144,16 @@ def test_the_licence_is_in_the_repository_and_configured_for_the_wheel():
 
 @pytest.mark.slow
 def test_the_wheel_holds_the_licence_and_py_typed(tmp_path):
+    """``pip wheel`` of a copy, with build isolation (the build tools from PyPI)."""
     import zipfile
 
-    pytest.importorskip("wheel")
-    setuptools = pytest.importorskip("setuptools")
-    if int(setuptools.__version__.split(".")[0]) < 77:
-        pytest.skip(f"setuptools {setuptools.__version__} predates license-files")
     source = tmp_path / "source"         # a copy: the build leaves build/ and egg-info
     shutil.copytree(ROOT / "skwrinkle", source / "skwrinkle",
                     ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy(ROOT / name, source / name)
     done = subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps",
-                           "--no-build-isolation", "-w", str(tmp_path / "wheel")],
+                           "-w", str(tmp_path / "wheel")],    # isolated: fetches its setuptools
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     (wheel,) = (tmp_path / "wheel").glob("skwrinkle-*.whl")
