@@ -21,7 +21,6 @@ import argparse
 import contextlib
 import functools
 import math
-import os
 import signal
 import sys
 import threading
@@ -29,6 +28,10 @@ import time
 from pathlib import Path
 
 from . import __version__
+from .preflight import (BYTES_PER_UNKNOWN, UNKNOWNS_PER_VERTEX, check_size, checked_out,
+                        checkpoint_plan, local_area_fraction, physical_memory, size_estimate)
+from .reproduce import (REPRODUCE_MINUTES, REPRODUCE_OUT, duration, figure_scripts,
+                        reproduce_out, run_reproduce, script_arguments, time_warning)
 
 __all__ = ["RESULT_FILES", "REPRODUCE_OUT", "BYTES_PER_UNKNOWN", "UNKNOWNS_PER_VERTEX", "SEED",
            "FRACTION", "LENGTH", "negative_values_joined", "physical_memory", "size_estimate",
@@ -42,13 +45,6 @@ __all__ = ["RESULT_FILES", "REPRODUCE_OUT", "BYTES_PER_UNKNOWN", "UNKNOWNS_PER_V
 RESULT_FILES = ("summary.json", "wrinkle_map.png", "global.vtu", "local_boundaries.png",
                 "local_w_contour.png", "local_w_AA.png", "local_shell.vtu",
                 "conventional_w_contour.png", "conventional_w_AA.png", "conventional_shell.vtu")
-#: where ``skwrinkle reproduce`` writes unless told otherwise (never over figures/)
-REPRODUCE_OUT = Path("skwrinkle-out") / "reproduce"
-#: memory of a direct sparse solve per unknown, roughly (DESIGN.md §5: PARDISO on a
-#: shell, 1.6 GB at 450k unknowns; scipy needs about three times as much)
-BYTES_PER_UNKNOWN = 4e3
-UNKNOWNS_PER_VERTEX = {"global": 2, "local": 5, "conventional": 5}
-
 
 # ------------------------------------------------------------------ option values
 
@@ -145,95 +141,6 @@ def _problem(args, density=1):
 def _progress(args):
     from .solvers import print_progress
     return None if args.quiet else print_progress
-
-
-# ------------------------------------------------------------------ checks before any solve
-
-def physical_memory() -> float | None:
-    """This machine's memory [bytes], None if unknown."""
-    try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, OSError, ValueError):
-        return None
-
-
-def size_estimate(problem, kind: str, density: int, area_fraction: float = 1.0) -> dict:
-    """Elements, unknowns and the memory of a direct solve of the ``kind`` model
-    ('global', 'local', 'conventional') at ``density``: the counts of the problem's
-    density-1 mesh (quads, two triangles each for shells) scaled by density**2 and
-    the fraction of the membrane's area it covers."""
-    from . import meshes
-    base = meshes.global_mesh(1, "quad", side=problem.side, cut_edge=problem.cut_edge,
-                              cells_per_side=problem.cells_per_side)
-    scale = density**2 * area_fraction
-    triangles = kind != "global" or problem.element == "tri"
-    unknowns = UNKNOWNS_PER_VERTEX[kind] * base.nvertices * scale
-    return {"elements": base.nelements * scale * (2 if triangles else 1),
-            "element": "triangles" if triangles else "quads", "unknowns": unknowns,
-            "bytes": BYTES_PER_UNKNOWN * unknowns,
-            "bytes_per_density2": BYTES_PER_UNKNOWN * unknowns / density**2}
-
-
-def check_size(problem, kind: str, density: int, area_fraction: float = 1.0,
-               force: bool = False) -> dict:
-    """Refuse a model whose direct solve would need more memory than this machine has
-    (unless ``force``), with the estimate of :func:`size_estimate` and the largest
-    density that fits."""
-    estimate = size_estimate(problem, kind, density, area_fraction)
-    memory = physical_memory() or 64 * 2**30
-    if estimate["bytes"] > memory and not force:
-        largest = max(1, int(math.sqrt(memory / estimate["bytes_per_density2"])))
-        bound = "at most " if kind == "local" else ""
-        raise ValueError(
-            f"--density {density}: the {kind} model would have {bound}about "
-            f"{estimate['elements']:.2g} {estimate['element']} and {estimate['unknowns']:.2g} "
-            f"unknowns, and its direct solve roughly {estimate['bytes'] / 2**30:.3g} GiB of "
-            f"memory, more than this machine's {memory / 2**30:.3g} GiB: choose --density "
-            f"{largest} or less (or --force to try anyway)")
-    return estimate
-
-
-def local_area_fraction(problem, options) -> float:
-    """The most of the membrane's area a local region can cover: the patch of side
-    ``size``, or a quadrant and the margin."""
-    side = problem.side
-    reach = options.size if options.size is not None else (
-        0.5 * side + (0.1 * side if options.margin is None else options.margin))
-    return min(1.0, (reach / side) ** 2)
-
-
-def checked_out(path) -> Path:
-    """The --out folder, refused if it is a file or cannot be written."""
-    from . import io
-    try:
-        return io.check_output_folder(path)
-    except ValueError as err:
-        raise ValueError(f"--out {err}") from None
-
-
-def checkpoint_plan(checkpoint, resume: bool, metadata: dict):
-    """The checkpoint to write and the one to resume from (None if not), checked before
-    any solve: --resume needs --checkpoint, whose file must be a checkpoint written with
-    the same ``metadata``; without --resume the file must not exist (it would be lost)."""
-    from . import io
-    from .solvers.checkpoint import check_resumable, read_checkpoint
-    if checkpoint is None:
-        if resume:
-            raise ValueError("--resume needs --checkpoint FILE: the checkpoint to go on from")
-        return None, None
-    if resume:
-        meta, _ = read_checkpoint(checkpoint)
-        check_resumable(checkpoint, meta, metadata=metadata)
-    elif checkpoint.is_dir():
-        raise ValueError(f"--checkpoint {checkpoint} is a folder, not a file")
-    elif checkpoint.exists():
-        raise ValueError(f"--checkpoint {checkpoint} exists: add --resume to go on from it, or "
-                         "give another file")
-    try:
-        io.check_output_folder(checkpoint.parent)
-    except ValueError as err:
-        raise ValueError(f"--checkpoint {checkpoint}: {err}") from None
-    return checkpoint, checkpoint if resume else None
 
 
 # ------------------------------------------------------------------ the analyses
@@ -379,103 +286,6 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
                               "output": time.perf_counter() - t2}
     _finish(out, summary, written, t0)
     return summary
-
-
-# ------------------------------------------------------------------ the paper's figures
-
-def figure_scripts(folder: Path | None = None) -> dict:
-    """The figure scripts of a repository checkout, by target: 'fig4' -> [path, ...].
-
-    A script ``figures/fig04_05_name.py`` serves fig4 and fig5, ``table01_02_x.py``
-    table1 and table2. The folder is ``figures/`` of the checkout that holds this
-    package, or of the current directory."""
-    import re
-    candidates = [folder] if folder else [Path(__file__).resolve().parents[1] / "figures",
-                                          Path.cwd() / "figures"]
-    for candidate in candidates:
-        if candidate is not None and candidate.is_dir() and any(candidate.glob("fig*.py")):
-            break
-    else:
-        raise ValueError("no figures/ folder with figure scripts found: run skwrinkle reproduce "
-                         "from a checkout of the skwrinkle repository")
-    targets: dict = {}
-    for script in sorted(candidate.glob("*.py")):
-        match = re.match(r"(fig|table)((?:\d\d[a-z]?_?)+)", script.stem)
-        if not match:
-            continue
-        for number in re.findall(r"(\d\d)", match.group(2)):
-            targets.setdefault(f"{match.group(1)}{int(number)}", []).append(script)
-    return targets
-
-
-#: rough minutes each target's scripts take on a 2-core laptop, (with --quick, without),
-#: with no cached solves (read off the wall times in figures/README.md; a cached solve
-#: is re-plotted in seconds). Figures drawn by the same script share its time.
-REPRODUCE_MINUTES = {
-    "table1": (1, 1), "table2": (1, 1), "fig1": (2, 20), "fig3": (1, 1),
-    "fig4": (10, 180), "fig5": (10, 180), "fig6": (20, 600), "fig7": (20, 600),
-    "fig8": (5, 30), "fig9": (10, 120), "fig10": (10, 120), "fig11": (10, 120),
-    "fig12": (10, 120), "fig13": (10, 120), "fig14": (10, 120),
-}
-
-
-def duration(minutes: float) -> str:
-    """'about 20 min', 'about 3 h'."""
-    return f"about {minutes:g} min" if minutes < 90 else f"about {minutes / 60:.0f} h"
-
-
-def time_warning(name: str, quick: bool) -> str:
-    """How long a figure takes, printed before it starts."""
-    if name not in REPRODUCE_MINUTES:
-        return f"{name}: no run-time estimate"
-    fast, full = REPRODUCE_MINUTES[name]
-    other = f"{duration(full)} without --quick" if quick else f"{duration(fast)} with --quick"
-    return (f"{name} takes {duration(fast if quick else full)} on a 2-core laptop "
-            f"({other}; less with cached solves)")
-
-
-def script_arguments(quick: bool, out: Path | None) -> list:
-    """The command line of each figure script: --quick, and --out unless the script
-    writes beside itself (``out`` None: in place, over the committed results)."""
-    return (["--quick"] if quick else []) + ([] if out is None else ["--out", str(out)])
-
-
-def run_reproduce(names, quick: bool, out: Path | None = None) -> None:
-    """Run the figure scripts for ``names`` ('all' for every one), each in turn, writing
-    into ``out`` (None: beside the scripts, in figures/)."""
-    import runpy
-    targets = figure_scripts()
-    if "all" in names:
-        names = sorted(targets, key=lambda n: (n[:3], int("".join(filter(str.isdigit, n)))))
-    unknown = [n for n in names if n not in targets]
-    if unknown:
-        raise ValueError(f"unknown figure {unknown}: choose from {sorted(targets)} or 'all'")
-    arguments = script_arguments(quick, out)
-    done = set()
-    for name in names:
-        scripts = [script for script in targets[name] if script not in done]
-        if scripts:
-            print(f"== {time_warning(name, quick)}", flush=True)
-        for script in scripts:
-            done.add(script)
-            print(f"== {name}: {script.name} {' '.join(arguments)}".rstrip(), flush=True)
-            saved = sys.argv, list(sys.path)
-            sys.argv = [str(script)] + arguments
-            sys.path.insert(0, str(script.parent))     # as `python script`: its helpers import
-            try:
-                runpy.run_path(str(script), run_name="__main__")
-            finally:
-                sys.argv, sys.path[:] = saved
-
-
-def reproduce_out(args) -> Path | None:
-    """Where ``skwrinkle reproduce`` writes: --out, figures/ itself with --in-place
-    (None), else a folder of its own."""
-    if args.in_place and args.out is not None:
-        raise ValueError("--out and --in-place exclude each other: give one")
-    if args.in_place:
-        return None
-    return checked_out(REPRODUCE_OUT if args.out is None else args.out)
 
 
 # ------------------------------------------------------------------ the command

@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 
 import skwrinkle.cli as cli
+import skwrinkle.preflight as preflight
+import skwrinkle.reproduce as reproduce
 from skwrinkle.cli import figure_scripts, main
 from skwrinkle.problems.corner import CornerMembrane
 from skwrinkle.solvers import read_checkpoint
@@ -51,14 +53,14 @@ def test_reproduce_runs_a_script_that_imports_its_neighbours(tmp_path, monkeypat
     when run as ``python figures/<script>.py``."""
     import sys
 
-    import skwrinkle.cli as cli
+    import skwrinkle.reproduce as reproduce
 
     (tmp_path / "neighbour_helper.py").write_text("def write(path):\n    path.write_text('ok')\n")
     script = tmp_path / "fig99_test.py"
     script.write_text("import sys\nfrom pathlib import Path\nimport neighbour_helper\n"
                       "neighbour_helper.write(Path(__file__).with_suffix('.out'))\n"
                       "assert sys.argv[1:] == ['--quick', '--out', 'skwrinkle-out/reproduce']\n")
-    monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig99": [script]})
+    monkeypatch.setattr(reproduce, "figure_scripts", lambda: {"fig99": [script]})
     path = list(sys.path)
     try:
         assert main(["reproduce", "fig99", "--quick"]) == 0
@@ -237,7 +239,7 @@ def test_reproduce_writes_into_a_folder_of_its_own_unless_told(tmp_path, monkeyp
     script.parent.mkdir()
     script.write_text("import json, sys\nfrom pathlib import Path\n"
                       "Path(__file__).with_suffix('.json').write_text(json.dumps(sys.argv[1:]))\n")
-    monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig99": [script]})
+    monkeypatch.setattr(reproduce, "figure_scripts", lambda: {"fig99": [script]})
     monkeypatch.chdir(tmp_path)
     for options, expected in (([], ["--out", "skwrinkle-out/reproduce"]),
                               (["--out", "mine"], ["--out", "mine"]),
@@ -272,7 +274,7 @@ def test_the_size_check_lets_the_papers_meshes_through_and_its_suggestion_fits(m
 
     from skwrinkle.globallocal import LocalOptions
 
-    monkeypatch.setattr(cli, "physical_memory", lambda: 16 * 2**30)
+    monkeypatch.setattr(preflight, "physical_memory", lambda: 16 * 2**30)
     paper = CornerMembrane()
     fraction = cli.local_area_fraction(paper, LocalOptions())
     for kind, density, area in (("global", 5, 1.0), ("local", 12, fraction),

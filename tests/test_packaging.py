@@ -114,13 +114,13 @@ def test_every_option_has_help_and_shows_its_default():
 
 
 def test_reproduce_warns_how_long_a_figure_takes(tmp_path, monkeypatch, capsys):
-    from skwrinkle import cli
+    from skwrinkle import cli, reproduce
 
     script = tmp_path / "figures" / "fig04_test.py"
     script.parent.mkdir()
     script.write_text("print('drawn')\n")
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "figure_scripts", lambda: {"fig4": [script]})
+    monkeypatch.setattr(reproduce, "figure_scripts", lambda: {"fig4": [script]})
     cli.run_reproduce(["fig4"], quick=True, out=tmp_path / "out")
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == ("== fig4 takes about 10 min on a 2-core laptop (about 3 h without "
