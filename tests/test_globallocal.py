@@ -162,6 +162,33 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_local_result(global_sm
     other = local_model(global_small, LocalOptions(density=2, size=PATCH))
     with pytest.raises(ValueError, match="dofs"):
         solve_local(other, solver="scipy", resume=target)
+    reseeded = local_model(global_small, LocalOptions(density=1, size=PATCH, seed=5))
+    with pytest.raises(ValueError, match="local.seed = 0; this run has local.seed = 5"):
+        solve_local(reseeded, solver="scipy", resume=target)
+
+
+def test_a_conventional_checkpoint_records_its_imperfection_settings(global_small, tmp_path):
+    """Through the API too, a resume with another seed or amplitude is refused."""
+    model = conventional_model(SMALL, 1)
+    line = local_model(global_small, LocalOptions(density=1, size=PATCH)).boundary.region.aa_line()
+    target = tmp_path / "conventional.npz"
+
+    accepted = []
+
+    def stop_after_twelve(row):
+        accepted.append(bool(row.accepted))
+        if sum(accepted) > 12:
+            raise Interrupt
+    with pytest.raises(Interrupt):
+        solve_conventional(model, line, solver="scipy", checkpoint=target,
+                           progress=stop_after_twelve)
+    assert read_checkpoint(target)[0]["metadata"]["conventional"]["seed"] == 0
+    with pytest.raises(ValueError, match="conventional.seed = 0; this run has conventional.seed = 5"):
+        solve_conventional(conventional_model(SMALL, 1, seed=5), line, solver="scipy",
+                           resume=target)
+    with pytest.raises(ValueError, match="conventional.imperfection"):
+        solve_conventional(conventional_model(SMALL, 1, imperfection=2e-4), line,
+                           solver="scipy", resume=target)
 
 
 # -------------------------------------------------- (c) bad input

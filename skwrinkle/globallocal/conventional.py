@@ -31,6 +31,9 @@ class ConventionalModel:
     parts: ShellParts
     system: System
     T: object
+    imperfection: float = 1e-4          # the random imperfection it was built with
+    seed: int = 0
+    distribution: str = "uniform"
 
 
 def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: int = 0,
@@ -70,14 +73,20 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]], parts.tip_dofs()[2::3]])
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
                     energy=parts.coupled.strain_energy, gradient=parts.gradient())
-    return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T)
+    return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T,
+                             imperfection, seed, distribution)
 
 
 def solve_conventional(model: ConventionalModel, line: Line, *, solver=None, solve=None,
                        **options) -> ShellResult:
     """Solve CMk (``solver`` and ``options`` as for :func:`solve_shell`; ``solve=`` is the
-    old name of ``solver``); the result is in x-y axes, w along ``line``."""
+    old name of ``solver``; a checkpoint records the density and the imperfection's
+    settings unless ``metadata`` is given); the result is in x-y axes, w along ``line``."""
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_conventional")
+    if options.get("metadata") is None:             # a checkpoint records the model it is of
+        options["metadata"] = {"conventional": {
+            "density": model.density, "imperfection": model.imperfection, "seed": model.seed,
+            "distribution": model.distribution}}
     x0 = None if options.get("resume") else model.T.T @ model.parts.initial_state()
     result = solve_shell(model.parts, model.system, line, x0=x0, solver=solver, **options)
     x = model.T @ result.x

@@ -328,7 +328,8 @@ def solve_local(model: LocalModel, *, solver=None, solve=None, **options) -> She
         default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
     **options
         ``x0``, ``stabilisation``, ``progress``, ``increment``, ``checkpoint``,
-        ``resume``, ``max_iter``, ``metadata`` of :func:`solve_shell`.
+        ``resume``, ``max_iter``, ``metadata`` of :func:`solve_shell`; the metadata a
+        checkpoint records (and a resume must repeat) is the local options by default.
 
     Returns
     -------
@@ -336,6 +337,8 @@ def solve_local(model: LocalModel, *, solver=None, solve=None, **options) -> She
         The converged state, its load path and the deflection along AA'.
     """
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_local")
+    if options.get("metadata") is None:             # a checkpoint records the model it is of
+        options["metadata"] = {"local": asdict(model.options)}
     return solve_shell(model.parts, model.system, model.boundary.region.aa_line(), solver=solver,
                        **options)
 
