@@ -8,6 +8,7 @@
                                      the paper's figures, into skwrinkle-out/reproduce/
     skwrinkle cache list|clear [--cache DIR] [--all]
                                      the studies' cache: its entries; remove the stale ones
+    skwrinkle assignments export DIR the course assignments for students, without solutions
 
 Every command writes its figures, VTU files and summary.json into --out; the files of an
 earlier run there move into previous/, and the file INCOMPLETE marks the folder until
@@ -39,7 +40,7 @@ __all__ = ["RESULT_FILES", "REPRODUCE_OUT", "BYTES_PER_UNKNOWN", "UNKNOWNS_PER_V
            "write_shell_figures", "local_metadata", "conventional_metadata", "run_local",
            "run_conventional", "figure_scripts", "REPRODUCE_MINUTES", "duration", "time_warning",
            "script_arguments", "run_reproduce",
-           "reproduce_out", "run_cache", "plan", "sigterm_as_interrupt", "main"]
+           "reproduce_out", "run_cache", "run_assignments", "plan", "sigterm_as_interrupt", "main"]
 
 #: the files a run writes into --out (an earlier run's move into previous/)
 RESULT_FILES = ("summary.json", "wrinkle_map.png", "global.vtu", "local_boundaries.png",
@@ -306,7 +307,8 @@ def _parser() -> argparse.ArgumentParser:
                                      formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"skwrinkle {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command",
-                                help="demo, global, local, conventional, reproduce or cache")
+                                help="demo, global, local, conventional, reproduce, cache or "
+                                     "assignments")
     sub.add_parser = functools.partial(sub.add_parser, formatter_class=HelpFormatter)
     demo = sub.add_parser("demo", help="the corner-loaded membrane, global then local, coarse")
     _add_out_option(demo)
@@ -351,7 +353,19 @@ def _parser() -> argparse.ArgumentParser:
                        help="the cache folder (default: $SKWRINKLE_CACHE or ~/.cache/skwrinkle)")
     cache.add_argument("--all", action="store_true",
                        help="clear: remove the current entries too, not only the stale ones")
+    tasks = sub.add_parser("assignments", help="write the course assignments for students")
+    tasks.add_argument("action", choices=("export",),
+                       help="export: the assignments, check.py and the README into DIR, "
+                            "without the model solutions")
+    tasks.add_argument("folder", type=Path, metavar="DIR", help="a new or empty folder")
     return parser
+
+
+def run_assignments(folder: Path) -> None:
+    """Write the student folder of the course assignments and say what it holds."""
+    from .assignments import export_assignments
+    written = export_assignments(folder)
+    print(f"wrote {len(written)} files into {folder}: {', '.join(p.name for p in written)}")
 
 
 def run_cache(action: str, folder: Path | None = None, everything: bool = False) -> None:
@@ -385,6 +399,8 @@ def plan(args):
         return None, lambda: run_reproduce(args.names, args.quick, out)
     if args.command == "cache":
         return None, lambda: run_cache(args.action, args.cache, args.all)
+    if args.command == "assignments":
+        return None, lambda: run_assignments(args.folder)
     from .globallocal import LocalOptions
     from .problems.corner import CornerMembrane
     from .solvers import LinearSolver

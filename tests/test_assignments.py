@@ -207,3 +207,46 @@ def test_every_assignment_has_a_task_a_solution_and_a_checker():
         assert f"check.py {task.name[1]}" in text and "NotImplementedError" in text
         assert task.name in readme
         assert list(SOLUTIONS.glob(f"s{task.name[1]}_*.py")), f"no model solution for {task.name}"
+
+
+# ------------------------------------------------------------------ the student folder
+
+#: text that only the instructor's copy may hold
+FORBIDDEN = ("solutions", "s1_wrinkling_law", "def answer(", "<!-- instructor", "Model solutions")
+
+
+def test_export_writes_a_student_folder_without_solutions(tmp_path):
+    from skwrinkle.assignments import export_assignments
+    folder = tmp_path / "students"
+    written = export_assignments(folder)
+    names = sorted(p.name for p in folder.iterdir())
+    tasks = sorted(p.name for p in ASSIGNMENTS.glob("a[0-9]_*.py"))
+    assert names == sorted([*tasks, "check.py", "README.md"])
+    assert sorted(p.name for p in written) == names
+    assert not list(folder.rglob("s[0-9]_*")), "a model solution is in the student folder"
+    for path in folder.iterdir():
+        text = path.read_text(encoding="utf-8")
+        for fragment in FORBIDDEN:
+            assert fragment not in text, f"{fragment!r} in the exported {path.name}"
+    readme = (folder / "README.md").read_text(encoding="utf-8")
+    assert "## What the checkers check" in readme and "a4_local_region.py" in readme
+    # the exported checker runs on its own and still judges an answer
+    answer = solution(1).answer(small=True)
+    (tmp_path / "a.json").write_text(json.dumps(answer))
+    run = subprocess.run([sys.executable, str(folder / "check.py"), "1", str(tmp_path / "a.json")],
+                         capture_output=True, text=True)
+    assert run.returncode == 0 and "Assignment 1: PASS" in run.stdout, run.stderr
+
+
+def test_export_refuses_a_folder_that_is_not_empty(tmp_path):
+    from skwrinkle.assignments import export_assignments
+    from skwrinkle.cli import main
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="not empty"):
+        export_assignments(tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+    with pytest.raises(SystemExit) as stop:
+        main(["assignments", "export", str(tmp_path)])
+    assert stop.value.code == 2
+    assert main(["assignments", "export", str(tmp_path / "new")]) == 0
+    assert (tmp_path / "new" / "check.py").is_file()
