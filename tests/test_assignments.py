@@ -212,7 +212,11 @@ def test_every_assignment_has_a_task_a_solution_and_a_checker():
 # ------------------------------------------------------------------ the student folder
 
 #: text that only the instructor's copy may hold
-FORBIDDEN = ("solutions", "s1_wrinkling_law", "def answer(", "<!-- instructor", "Model solutions")
+FORBIDDEN = ("solutions", "s1_wrinkling_law", "def answer(", "<!-- instructor", "Model solutions",
+             # the closed forms assignments 1 and 2 ask students to derive
+             "(1 − Pν)/(1 − Pν²)", "(1 + P(1 − 2ν))", "1 - P * nu", "(1 - nu) ** 2",
+             "(1 - nu)^2", "2 / (1 + nu)", "2/(1 + nu)", "2 * R_out**2", "2 R_out^2",
+             "sqrt(T_out")
 
 
 def test_export_writes_a_student_folder_without_solutions(tmp_path):

@@ -12,8 +12,9 @@ or from Python::
     report.passed
 
 Every checker takes the answer as a dict (the JSON object the assignment asks for) and
-returns a :class:`Report`: PASS, or a list of what is wrong and why. Closed forms are
-recomputed here (assignments 1-3); where an answer comes from a longer computation
+returns a :class:`Report`: PASS, or a list of what is wrong and why. The references of
+assignments 1 and 2 are evaluated at check time with skwrinkle's own material law and
+annulus problem, that of assignment 3 is the series solution below; where an answer comes from a longer computation
 (assignments 5 and 6) the checker tests its internal consistency, the physics it must
 show and, for the problems defined below, a band around the instructor's reference run.
 Assignment 4 recomputes the global analysis of the classroom membrane (a second).
@@ -142,16 +143,41 @@ def _polyfit_slope(x, y) -> float:
 
 # ------------------------------------------------------------------ assignment 1
 
+def _wrinkling(P: float, nu: float, strain):
+    """skwrinkle's own wrinkling law (E = t = 1) at the Voigt strains ``strain``, (3, n)."""
+    import numpy as np
+
+    from skwrinkle.materials import Wrinkling, wrinkle_state
+    return wrinkle_state(Wrinkling(1.0, nu, 1.0, P), np.asarray(strain, dtype=float)).stress
+
+
 def wrinkled_uniaxial(P: float, nu: float) -> tuple[float, float]:
-    r"""sigma_1/(E eps) and sigma_2/(E eps) of the wrinkled law at the strain
-    (eps, -eps, 0): :math:`(1 - P\nu)/(1 - P\nu^2)` and :math:`-P(1-\nu)/(1 - P\nu^2)`."""
-    return (1 - P * nu) / (1 - P * nu**2), -P * (1 - nu) / (1 - P * nu**2)
+    """sigma_1/(E eps) and sigma_2/(E eps) at the strain (eps, -eps, 0), evaluated with
+    skwrinkle's wrinkling law at check time."""
+    eps = 1e-3
+    stress = _wrinkling(P, nu, [[eps], [-eps], [0.0]])
+    return float(stress[0, 0] / eps), float(stress[1, 0] / eps)
 
 
 def wrinkled_shear(P: float, nu: float) -> float:
-    r"""N_xy/(E t g/4) of the wrinkled law in pure shear g:
-    :math:`(1 + P(1 - 2\nu))/(1 - P\nu^2)`."""
-    return (1 + P * (1 - 2 * nu)) / (1 - P * nu**2)
+    """N_xy/(E t g/4) in pure shear g, evaluated with skwrinkle's wrinkling law at check
+    time."""
+    g = 2e-3
+    return float(_wrinkling(P, nu, [[0.0], [0.0], [g]])[2, 0] / (g / 4))
+
+
+def taut_shear(nu: float) -> float:
+    """G g/(E g/4) of the elastic (taut) law, evaluated with skwrinkle at check time."""
+    import numpy as np
+
+    from skwrinkle.materials import Elastic, elastic_response
+    g = 2e-3
+    return float(elastic_response(Elastic(1.0, nu, 1.0), np.array([[0.0], [0.0], [g]])).stress[2, 0]
+                 / (g / 4))
+
+
+#: the small penalty parameter at which the checker takes the limit P -> 0 and the slope
+SMALL_P = 1e-7
 
 
 def check_1(answer: dict) -> Report:
@@ -167,7 +193,7 @@ def check_1(answer: dict) -> Report:
         states = _get(answer, "uniaxial_state", report, kind=str, length=n)
         slope = _get(answer, "shear_slope", report)
         limit = _get(answer, "uniaxial_limit", report)
-        taut_shear = _get(answer, "taut_shear_ratio", report)
+        taut_shear_ratio = _get(answer, "taut_shear_ratio", report)
     except _Invalid:
         return report
     if not 0 < nu < 0.5:
@@ -195,35 +221,42 @@ def check_1(answer: dict) -> Report:
         expected = wrinkled_shear(p, nu)
         if not _close(g, expected, 1e-6):
             hint = ""
-            if _close(g, 2 / (1 + nu), 1e-3):
+            if _close(g, taut_shear(nu), 1e-3):
                 hint = ": that is the taut value G g / (E g/4) - is the point really wrinkled?"
             report.fail(f"P = {p:g}: N_xy/(E t g/4) = {g:.8g}, expected {expected:.8g}{hint}")
-    if not _close(limit, 1.0, 1e-3):
-        report.fail(f"uniaxial_limit = {limit}: as P -> 0 the wrinkled law gives sigma_1 = E eps_1, "
-                    "a ratio of 1 (not 1/(1 - nu^2))")
-    exact_slope = (1 - nu) ** 2
+    limit_expected = wrinkled_uniaxial(SMALL_P, nu)[0]
+    if not _close(limit, limit_expected, 1e-3):
+        report.fail(f"uniaxial_limit = {limit}: the wrinkled law's sigma_1/(E eps) tends to "
+                    f"{limit_expected:.4g} as P -> 0 (in the wrinkled state the lateral "
+                    "direction carries almost no stress)")
+    exact_slope = (wrinkled_shear(2 * SMALL_P, nu) - wrinkled_shear(SMALL_P, nu)) / SMALL_P
     if not _close(slope, exact_slope, 0.03):
-        report.fail(f"shear_slope = {slope:.4g}: the wrinkled shear ratio approaches 1 linearly "
-                    f"in P with slope (1 - nu)^2 = {exact_slope:.4g} "
-                    "(fit (ratio - 1) against P for small P)")
-    if not _close(taut_shear, 2 / (1 + nu), 1e-6):
-        report.fail(f"taut_shear_ratio = {taut_shear:.6g}: a taut membrane carries G g, "
-                    f"G/(E/4) = 2/(1 + nu) = {2 / (1 + nu):.6g}")
+        report.fail(f"shear_slope = {slope:.4g}: the wrinkled shear ratio changes linearly "
+                    f"in P for small P with slope {exact_slope:.4g} "
+                    "(fit (ratio - its limit) against P for small P)")
+    taut_expected = taut_shear(nu)
+    if not _close(taut_shear_ratio, taut_expected, 1e-6):
+        report.fail(f"taut_shear_ratio = {taut_shear_ratio:.6g}: a taut membrane carries G g, "
+                    f"a ratio of {taut_expected:.6g}")
     return report
 
 
 # ------------------------------------------------------------------ assignment 2
 
+def _annulus(R_in, R_out, T_in=1.0, T_out=1.0):
+    from skwrinkle.problems.annulus import LameAnnulus
+    return LameAnnulus(R_in=R_in, R_out=R_out, T_in=T_in, T_out=T_out)
+
+
 def lame_wrinkled_radius(R_in, R_out, T_in, T_out) -> float:
-    """Tension-field radius of the wrinkled zone of the Lamé annulus (R_in when taut)."""
-    if T_in / T_out <= lame_onset_ratio(R_in, R_out):
-        return R_in
-    a = T_in * R_in
-    return R_out**2 * (T_out - math.sqrt(T_out**2 - (a / R_out) ** 2)) / a
+    """Tension-field radius of the wrinkled zone of the Lamé annulus (R_in when taut),
+    from skwrinkle's annulus problem at check time."""
+    return float(_annulus(R_in, R_out, T_in, T_out).wrinkled_radius_exact)
 
 
 def lame_onset_ratio(R_in, R_out) -> float:
-    return 2 * R_out**2 / (R_out**2 + R_in**2)
+    """T_in/T_out at which the annulus starts to wrinkle, from skwrinkle at check time."""
+    return float(_annulus(R_in, R_out).onset_ratio)
 
 
 def check_2(answer: dict) -> Report:
@@ -246,15 +279,13 @@ def check_2(answer: dict) -> Report:
         return report
     if not _close(onset, lame_onset_ratio(R_in, R_out), 1e-6):
         report.fail(f"onset_ratio = {onset:.6g}: wrinkling starts at the hole when the elastic hoop "
-                    f"stress there vanishes, T_in/T_out = 2 R_out^2/(R_out^2 + R_in^2) = "
-                    f"{lame_onset_ratio(R_in, R_out):.6g}")
+                    f"stress there vanishes, at T_in/T_out = {lame_onset_ratio(R_in, R_out):.6g}")
     exact = lame_wrinkled_radius(R_in, R_out, T_in, T_out)
     if T_in / T_out <= 1.05 * lame_onset_ratio(R_in, R_out):
         report.fail(f"T_in/T_out = {T_in / T_out:.3g} is (almost) at or below the onset ratio: "
                     "choose a load ratio with a wrinkled zone to measure")
     if not _close(L_exact, exact, 1e-6):
-        report.fail(f"L_exact = {L_exact:.6g}, the tension-field radius is {exact:.6g} "
-                    "(R_out^2 [T_out - sqrt(T_out^2 - T_in^2 R_in^2/R_out^2)] / (T_in R_in))")
+        report.fail(f"L_exact = {L_exact:.6g}, the tension-field radius is {exact:.6g}")
     if any(b >= a for a, b in zip(h, h[1:])):
         report.fail("mesh_size must decrease from the coarsest to the finest mesh")
     if h[0] / h[-1] < 3.5:
