@@ -131,6 +131,9 @@ def test_4_model_solution_passes_and_wrong_regions_fail(classroom_global):
 
     assert_fails(check.check_4(dict(answer, corner=2), global_result=classroom_global),
                  "corner 2 has")
+    for corner in (1, 3):                         # symmetric load: both are right answers
+        report = check.check_4(dict(answer, corner=corner), global_result=classroom_global)
+        assert report.passed, str(report)
     h = 100.0 / 36
     no_margin = dict(answer, size_mm=7 * h, lbc="LBC3", w_fixed_on="all")
     assert_fails(check.check_4(no_margin, global_result=classroom_global), "margin", "LBC1")
@@ -254,3 +257,11 @@ def test_export_refuses_a_folder_that_is_not_empty(tmp_path):
     assert stop.value.code == 2
     assert main(["assignments", "export", str(tmp_path / "new")]) == 0
     assert (tmp_path / "new" / "check.py").is_file()
+
+
+def test_4_task_gives_the_element_size_and_both_right_corners():
+    text = next(ASSIGNMENTS.glob("a4_*.py")).read_text(encoding="utf-8")
+    problem = check.classroom_problem()
+    assert problem.cells_per_side == 36 and problem.side == 100.0
+    assert "36 elements a side" in text and "100/36 \\approx 2.778$ mm" in text
+    assert "either corner 1 or corner 3 is a right answer" in text

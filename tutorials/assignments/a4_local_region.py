@@ -14,19 +14,24 @@
 #
 # You are given the global analysis of the classroom membrane
 # (`check.classroom_problem()`: 100 mm square, $t = 5$ µm, $T_1 = 2.25$ N,
-# $T_2 = 3$ N). Before a local shell analysis can start, someone has to decide *where*
-# and *with what boundary conditions*. That someone is you.
+# $T_2 = 3$ N; a global mesh of 36 elements a side, so the global element size is
+# $h = 100/36 \approx 2.778$ mm). Before a local shell analysis can start, someone has
+# to decide *where* and *with what boundary conditions*. That someone is you.
 #
 # ## Task
 #
 # 1. Run the global analysis and draw its wrinkle map. Which corner has the largest
-#    wrinkled area? (`corner`, 1–4 counter-clockwise from (0, 0).)
+#    wrinkled area? (`corner`, 1–4 counter-clockwise from (0, 0).) The load is
+#    symmetric, so corners 1 and 3 wrinkle alike, as do corners 2 and 4: when the
+#    largest area is at 1 and 3, **either corner 1 or corner 3 is a right answer** (the
+#    checker accepts every corner whose wrinkled area is the largest, to 0.1 %), and
+#    the steps below are about the corner you chose.
 # 2. How far do the fully *wrinkled* elements of that corner reach from the corner,
 #    measured along x or y (the largest $|x - x_c|$ or $|y - y_c|$ of their vertices)?
 #    (`wrinkled_extent_mm`.)
 # 3. Choose the side of a square corner patch that holds them with a margin of **at
-#    least two global elements**, laid along the global mesh lines (`size_mm`: the side
-#    the patch really has). Why a margin, and why along mesh lines?
+#    least two global elements** ($2h$), laid along the global mesh lines (`size_mm`:
+#    the side the patch really has). Why a margin, and why along mesh lines?
 # 4. Split its interior boundary $\Gamma$ into $\Gamma_T$ and $\Gamma_W$ and report their
 #    lengths (`gamma_taut_mm`, `gamma_wrinkled_mm`). Draw the picture of paper Fig. 1b.
 # 5. Which LBC do you use, and where does it set $w = 0$ (`lbc`, and `w_fixed_on`:
