@@ -213,7 +213,7 @@ def check_1(answer: dict) -> Report:
             hint = ""
             if _close(s1, 1 / (1 - nu**2), 1e-3):
                 hint = (": that is E/(1 - nu^2), the plane-stress modulus - in the wrinkled "
-                        "state the lateral direction contracts freely, so sigma_1 -> E eps_1")
+                        "state the lateral direction is no longer held by the plane-stress law")
             report.fail(f"P = {p:g}: sigma_1/(E eps) = {s1:.8g}, expected {e1:.8g}{hint}")
         if not _close(s2, e2, 1e-6, atol=1e-12):
             report.fail(f"P = {p:g}: sigma_2/(E eps) = {s2:.8g}, expected {e2:.8g} "
@@ -342,7 +342,7 @@ def check_3(answer: dict) -> Report:
         report.fail(f"rate = {rate:.3g}, but the least-squares slope of log|error| against log h "
                     f"of your own numbers is {fitted:.3g}")
     if not 1.6 <= fitted <= 2.4:
-        report.fail(f"the fitted rate {fitted:.3g} is not the O(h^2) of the DKT element: "
+        report.fail(f"the fitted rate {fitted:.3g} is not the rate the DKT element converges at: "
                     "are the errors relative to the right reference, and is h the element size?")
     report.note(f"relative errors: {', '.join(f'{e:.2e}' for e in errors)}; fitted rate {fitted:.2f}")
     return report
