@@ -131,6 +131,9 @@ def test_4_model_solution_passes_and_wrong_regions_fail(classroom_global):
 
     assert_fails(check.check_4(dict(answer, corner=2), global_result=classroom_global),
                  "corner 2 has")
+    for corner in (1, 3):                         # symmetric load: both are right answers
+        report = check.check_4(dict(answer, corner=corner), global_result=classroom_global)
+        assert report.passed, str(report)
     h = 100.0 / 36
     no_margin = dict(answer, size_mm=7 * h, lbc="LBC3", w_fixed_on="all")
     assert_fails(check.check_4(no_margin, global_result=classroom_global), "margin", "LBC1")
@@ -207,3 +210,58 @@ def test_every_assignment_has_a_task_a_solution_and_a_checker():
         assert f"check.py {task.name[1]}" in text and "NotImplementedError" in text
         assert task.name in readme
         assert list(SOLUTIONS.glob(f"s{task.name[1]}_*.py")), f"no model solution for {task.name}"
+
+
+# ------------------------------------------------------------------ the student folder
+
+#: text that only the instructor's copy may hold
+FORBIDDEN = ("solutions", "s1_wrinkling_law", "def answer(", "<!-- instructor", "Model solutions",
+             # the closed forms assignments 1 and 2 ask students to derive
+             "(1 − Pν)/(1 − Pν²)", "(1 + P(1 − 2ν))", "1 - P * nu", "(1 - nu) ** 2",
+             "(1 - nu)^2", "2 / (1 + nu)", "2/(1 + nu)", "2 * R_out**2", "2 R_out^2",
+             "sqrt(T_out")
+
+
+def test_export_writes_a_student_folder_without_solutions(tmp_path):
+    from skwrinkle.assignments import export_assignments
+    folder = tmp_path / "students"
+    written = export_assignments(folder)
+    names = sorted(p.name for p in folder.iterdir())
+    tasks = sorted(p.name for p in ASSIGNMENTS.glob("a[0-9]_*.py"))
+    assert names == sorted([*tasks, "check.py", "README.md"])
+    assert sorted(p.name for p in written) == names
+    assert not list(folder.rglob("s[0-9]_*")), "a model solution is in the student folder"
+    for path in folder.iterdir():
+        text = path.read_text(encoding="utf-8")
+        for fragment in FORBIDDEN:
+            assert fragment not in text, f"{fragment!r} in the exported {path.name}"
+    readme = (folder / "README.md").read_text(encoding="utf-8")
+    assert "## What the checkers check" in readme and "a4_local_region.py" in readme
+    # the exported checker runs on its own and still judges an answer
+    answer = solution(1).answer(small=True)
+    (tmp_path / "a.json").write_text(json.dumps(answer))
+    run = subprocess.run([sys.executable, str(folder / "check.py"), "1", str(tmp_path / "a.json")],
+                         capture_output=True, text=True)
+    assert run.returncode == 0 and "Assignment 1: PASS" in run.stdout, run.stderr
+
+
+def test_export_refuses_a_folder_that_is_not_empty(tmp_path):
+    from skwrinkle.assignments import export_assignments
+    from skwrinkle.cli import main
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="not empty"):
+        export_assignments(tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+    with pytest.raises(SystemExit) as stop:
+        main(["assignments", "export", str(tmp_path)])
+    assert stop.value.code == 2
+    assert main(["assignments", "export", str(tmp_path / "new")]) == 0
+    assert (tmp_path / "new" / "check.py").is_file()
+
+
+def test_4_task_gives_the_element_size_and_both_right_corners():
+    text = next(ASSIGNMENTS.glob("a4_*.py")).read_text(encoding="utf-8")
+    problem = check.classroom_problem()
+    assert problem.cells_per_side == 36 and problem.side == 100.0
+    assert "36 elements a side" in text and "100/36 \\approx 2.778$ mm" in text
+    assert "either corner 1 or corner 3 is a right answer" in text
