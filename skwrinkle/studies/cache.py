@@ -33,8 +33,8 @@ DEFAULT_CACHE = Path(os.environ.get("SKWRINKLE_CACHE", Path.home() / ".cache" / 
 #: the modules of the package (paths relative to it) left out of :func:`code_hash`:
 #: those that only parse a command line, draw, re-export, or name, store and list
 #: cached files, so that a change of them cannot change a number of a result
-NOT_NUMERICS = ("cli.py", "preflight.py", "reproduce.py", "plotting.py", "studies/__init__.py",
-                "studies/cache.py")
+NOT_NUMERICS = ("cli.py", "preflight.py", "reproduce.py", "assignments.py", "plotting.py",
+                "studies/__init__.py", "studies/cache.py")
 #: the distributions whose versions :func:`code_hash` includes: the arithmetic of a
 #: result is theirs too (the linear solver is left out, as it is of the case keys)
 NUMERIC_DEPENDENCIES = ("numpy", "scipy", "scikit-fem")
