@@ -39,7 +39,7 @@ import numpy as np
 
 from .assembly import Scatter
 from .materials import check_range
-from .meshes.operations import GEOMETRY_TOLERANCE, BoundaryChain, boundary_chain  # noqa: F401
+from .meshes.operations import GEOMETRY_TOLERANCE, BoundaryChain, boundary_chain
 
 __all__ = ["CircularSection", "STEEL_PIN", "KEVLAR_CABLE", "CABLE_LENGTH", "extra_dofs",
            "LineNodes", "membrane_line_nodes", "shell_line_nodes", "midpoint_node", "cable_points",

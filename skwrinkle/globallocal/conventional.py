@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import meshes
-from ..imperfections import check_imperfection, check_seed
 from .._compat import renamed_keyword
 from ..postprocess import Line
 from ..solvers import System
@@ -62,8 +61,6 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
         skew support: the in-plane supports of the global model and w = 0 at the four
         cable tips.
     """
-    check_imperfection(imperfection)
-    check_seed(seed)
     mesh = meshes.global_mesh(density, "tri", side=problem.side, cut_edge=problem.cut_edge,
                               cells_per_side=problem.cells_per_side)
     parts = imperfect_shell(problem, mesh, meshes.CORNERS, imperfection, seed, distribution)
