@@ -29,12 +29,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from skwrinkle import io, plotting  # noqa: E402
-from skwrinkle.solvers import Stabilisation, print_progress  # noqa: E402
+from skwrinkle.solvers import print_progress  # noqa: E402
 from skwrinkle.studies.pairs import (EDGE_WAVE_BAND, KINDS, cache_path, cached_case,  # noqa: E402
                                      case_settings, compare, conventional_along, edge_profile,
                                      in_region, inner_part, paper_problem, region_box)
 
-from pairs import CACHE_NAME  # noqa: E402
+from pairs import CACHE_NAME, cache_of, stabilisation_of  # noqa: E402
 
 HERE = Path(__file__).parent
 PAPER_DIFFERENCE_PERCENT = 3.34
@@ -128,13 +128,12 @@ def main(argv=None):
                              "GM1 lines) instead of the region from the wrinkle map; the "
                              "conventional cases are the same; outputs get -region-<MM>mm")
     args = parser.parse_args(argv)
-    options = Stabilisation.from_strings(args.stabilisation) if args.stabilisation else None
-    suffix = "" if options is None else f"-stabilisation-{options.key()}"
+    options, suffix = stabilisation_of(args)
     if args.region_size is not None:
         suffix += f"-region-{args.region_size:.0f}mm"
     densities = [1, 2] if args.quick else sorted(set(args.densities + ([5] if args.full else [])))
     problem = paper_problem()
-    cache_dir = args.out / CACHE_NAME if args.cache is None else args.cache
+    cache_dir = cache_of(args)
     progress = None if args.quiet else print_progress
     written, pairs = [], []
     for d in densities:
