@@ -29,8 +29,9 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .preflight import (BYTES_PER_UNKNOWN, UNKNOWNS_PER_VERTEX, check_size, checked_out,
-                        checkpoint_plan, local_area_fraction, physical_memory, size_estimate)
+from .preflight import (BYTES_PER_UNKNOWN, UNKNOWNS_PER_VERTEX, base_mesh, check_size,
+                        checked_out, checkpoint_plan, local_area_fraction, physical_memory,
+                        size_estimate)
 from .reproduce import (REPRODUCE_MINUTES, REPRODUCE_OUT, duration, figure_scripts,
                         reproduce_out, run_reproduce, script_arguments, time_warning)
 
@@ -268,10 +269,8 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
 
     t0 = time.perf_counter()
     model = conventional_model(problem, density, imperfection, seed, distribution)
-    base = meshes.global_mesh(1, "quad", side=problem.side, cut_edge=problem.cut_edge,
-                              cells_per_side=problem.cells_per_side)
-    region = corner_patch(base, corner, meshes.DEFAULT_PATCH_SIZE * problem.side / meshes.SIDE
-                          if size is None else size)
+    size = meshes.DEFAULT_PATCH_SIZE * problem.side / meshes.SIDE if size is None else size
+    region = corner_patch(base_mesh(problem), corner, size)
     counts = model.parts.counts()
     print(f"conventional analysis: CM{density}, {counts['shell_elements']} shells, "
           f"{counts['dofs']} dofs", flush=True)

@@ -24,14 +24,19 @@ def physical_memory() -> float | None:
         return None
 
 
+def base_mesh(problem):
+    """The problem's density-1 quad mesh (GM1), which the estimates and the corner
+    patches are reckoned on."""
+    from dataclasses import replace
+    return replace(problem, density=1, element="quad").mesh()
+
+
 def size_estimate(problem, kind: str, density: int, area_fraction: float = 1.0) -> dict:
     """Elements, unknowns and the memory of a direct solve of the ``kind`` model
     ('global', 'local', 'conventional') at ``density``: the counts of the problem's
     density-1 mesh (quads, two triangles each for shells) scaled by density**2 and
     the fraction of the membrane's area it covers."""
-    from . import meshes
-    base = meshes.global_mesh(1, "quad", side=problem.side, cut_edge=problem.cut_edge,
-                              cells_per_side=problem.cells_per_side)
+    base = base_mesh(problem)
     scale = density**2 * area_fraction
     triangles = kind != "global" or problem.element == "tri"
     unknowns = UNKNOWNS_PER_VERTEX[kind] * base.nvertices * scale
