@@ -427,6 +427,8 @@ def plan(args):
                                              local_metadata(problem, options))
         return out, lambda: run_local(problem, options, out, _progress(args), solver,
                                       checkpoint, resume is not None)
+    from .imperfections import check_imperfection
+    check_imperfection(args.imperfection)           # as conventional_model will, but before --out
     problem = _problem(args, args.density)
     check_size(problem, "conventional", args.density, force=args.force)
     metadata = conventional_metadata(problem, args.density, args.imperfection, args.seed,

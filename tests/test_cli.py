@@ -40,6 +40,17 @@ def test_thin_variant_and_bad_input(tmp_path, capsys):
         main(["local", "--lbc", "LBC9"])
 
 
+@pytest.mark.parametrize("amplitude", ["0", "2"])
+def test_conventional_imperfection_refused_before_the_output_folder(tmp_path, capsys, amplitude):
+    (tmp_path / "summary.json").write_text("{}")
+    with pytest.raises(SystemExit) as stop:
+        main(["conventional", "--imperfection", amplitude, "--out", str(tmp_path)])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "imperfection = " in err and "is not allowed" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json"]
+
+
 def test_reproduce_finds_the_figure_scripts(capsys):
     targets = figure_scripts()
     assert "fig1" in targets and "table1" in targets and targets["table1"] == targets["table2"]
