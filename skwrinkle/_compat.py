@@ -3,8 +3,6 @@ from __future__ import annotations
 
 import warnings
 
-_MISSING = object()
-
 
 def renamed_keyword(new_value, old_value, *, new: str, old: str, where: str, missing=None):
     """The value of a renamed keyword: ``new_value`` unless the caller used the old name.

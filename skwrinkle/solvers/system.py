@@ -94,13 +94,14 @@ class System:
 def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:
     """A damping on the dofs of ``system`` (one value per dof, or a sparse matrix) as a
     CSR matrix on its free dofs; ``name`` is the argument named in the error."""
-    D = (sp.csr_matrix(damping, dtype=float) if sp.issparse(damping)
-         else sp.diags(np.asarray(damping, dtype=float)).tocsr())
-    if D.shape != (system.ndofs, system.ndofs):
-        raise ValueError(f"{name} must be a vector of {system.ndofs} values or a "
-                         f"({system.ndofs}, {system.ndofs}) matrix, got shape {D.shape}")
-    return D[system.free][:, system.free]
-
+    n, free = system.ndofs, system.free
+    sparse = sp.issparse(damping)
+    D = sp.csr_matrix(damping, dtype=float) if sparse else np.asarray(damping, dtype=float)
+    if D.shape != ((n, n) if sparse else (n,)):
+        raise ValueError(f"{name} must be a vector of {n} values or a ({n}, {n}) matrix, "
+                         f"got shape {D.shape}")
+    # a vector is sliced before it becomes a matrix: no (n, n) matrix to slice per call
+    return D[free][:, free] if sparse else sp.diags(D[free]).tocsr()
 
 def quadratic_form(D, v) -> float:
     """:math:`v^T D v` for a damping D given as a diagonal (a vector) or a sparse matrix."""
