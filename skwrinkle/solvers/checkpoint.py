@@ -247,7 +247,7 @@ def load_checkpoint(path, system, settings: dict | None = None,
     state = RunState(arrays["x"], arrays["f"], 0.0, 0.0)
     for name in SCALARS:                  # checkpoints older than a field: its default
         default = getattr(state, name)
-        value = meta.get(name, 0.0)
+        value = meta.get(name, default)
         setattr(state, name, np.nan if value is None and isinstance(default, float) else value)
     state.rows = [Increment(**{k: _nan_for_null(v) if k in ROW_FLOATS else v
                                for k, v in row.items()}) for row in meta["table"]]
