@@ -1,0 +1,312 @@
+r"""The global analysis of a :class:`~skwrinkle.problems.description.MembraneProblem`: the
+wrinkling membrane with its pins and cables, the loads and supports by name, Newton with
+load stepping (DESIGN.md §4.1, §4.3, §4.5c).
+
+:func:`described_model` assembles the same kind of model as
+:func:`skwrinkle.problems.corner.global_model` (a :class:`DescribedModel` is a
+:class:`~skwrinkle.problems.corner.GlobalModel`), from names instead of corners: the
+membrane on the description's mesh, a pin and cable for each
+:class:`~skwrinkle.problems.description.Pin`
+(:func:`~skwrinkle.globallocal.pinned.pins_and_cables`), the edge and point loads, and the
+supports, skew ones through a rotated frame x = T y (:mod:`skwrinkle.supports`). Before
+anything is solved it checks that the supports and prescribed displacements hold all three
+rigid-body motions. :func:`solve_description` returns a :class:`DescribedResult`, a
+:class:`~skwrinkle.problems.corner.GlobalResult` whose reactions are named after the
+supports: ``<where>_u``, ``<where>_v`` (summed over a boundary), ``<point>_across``.
+"""
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import LinearForm
+
+from .. import lines
+from .._compat import renamed_keyword
+from ..globallocal.pinned import PinAndCable, outward_normal, pins_and_cables, slightly_taut
+from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning
+from ..meshes import boundary_chain, nearest_vertex
+from ..membrane import boundary_dofs, membrane_model
+from ..solvers import NonConvergenceError, System, load_stepping
+from ..supports import in_rotated_frame, rotation_matrix
+from .corner import LARGE_STRAIN_AREA, MAX_ITER, GlobalModel, GlobalResult
+from .description import (EdgeTraction, MembraneProblem, PointLoad,
+                          SkewSupport)
+
+__all__ = ["DescribedModel", "described_model", "DescribedResult", "solve_description",
+           "edge_traction_load", "rigid_body_modes"]
+
+RIGID_MOTIONS = ("translation along x", "translation along y", "rotation about z")
+
+
+@dataclass(frozen=True)
+class DescribedModel(GlobalModel):
+    """The global model of a description: a :class:`GlobalModel` (``corners`` holds the
+    pins, numbered 1, 2, ... in the description's order) plus ``groups``, the dofs (in
+    the rotated frame) of each named support or prescribed displacement, whose reactions
+    are summed."""
+
+    groups: dict = field(default_factory=dict)
+
+
+def edge_traction_load(basis, load: EdgeTraction) -> np.ndarray:
+    r"""The load vector :math:`\int_\Gamma (t + t_n n + t_t \tau)\cdot\delta u\,ds` of an
+    :class:`EdgeTraction` on the membrane ``basis`` (n the outward normal,
+    :math:`\tau = z \times n`)."""
+    fb = basis.boundary(load.boundary)
+    traction, normal, tangential = load.traction, load.normal, load.tangential
+
+    @LinearForm
+    def form(v, w):
+        n = w.n
+        T = [normal * n[0] - tangential * n[1], normal * n[1] + tangential * n[0]]
+        if callable(traction):
+            given = traction(w.x)
+            T = [T[0] + given[0], T[1] + given[1]]
+        elif traction is not None:
+            T = [T[0] + traction[0], T[1] + traction[1]]
+        return T[0] * v[0] + T[1] * v[1]
+
+    return form.assemble(fb)
+
+
+def _prescribed(where, value, points):
+    if callable(value):
+        values = np.asarray(value(points), dtype=float)
+        if values.shape != (points.shape[1],):
+            raise ValueError(f"{where} returned shape {values.shape}: one value per node "
+                             f"({points.shape[1]},) of the reference coordinates (2, n)")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{where} returned NaN or inf")
+        return values
+    return np.full(points.shape[1], float(value))
+
+
+def rigid_body_modes(basis, ndofs: int) -> np.ndarray:
+    """The three rigid-body motions (ndofs, 3) of a vector membrane basis: translations
+    along x and y and the (linearised) rotation about z; zero on the extra dofs."""
+    modes = np.zeros((ndofs, 3))
+    u, v = basis.split_indices()
+    x = basis.doflocs
+    modes[u, 0] = 1.0
+    modes[v, 1] = 1.0
+    modes[u, 2], modes[v, 2] = -x[1, u], x[0, v]
+    return modes
+
+
+def _check_rigid_motion(basis, T, fixed, ndofs) -> None:
+    if fixed.size == 0:
+        raise ValueError("supports: nothing holds the membrane (no Support, SkewSupport, "
+                         "FreeFloating or EdgeDisplacement): it can move rigidly; give "
+                         "supports, e.g. FreeFloating(held, across) for balanced loads")
+    modes = rigid_body_modes(basis, ndofs)
+    centre = basis.doflocs.mean(axis=1)             # rotate about the centre: well scaled
+    modes[:, 2] += centre[1] * modes[:, 0] - centre[0] * modes[:, 1]
+    held = (T.T @ modes)[fixed]
+    held = held / np.maximum(np.linalg.norm(modes, axis=0), 1e-300)
+    _, s, vt = np.linalg.svd(held, full_matrices=True)
+    s = np.concatenate([s, np.zeros(3 - s.size)])
+    free = s <= 1e-8 * max(s.max(), 1e-300)
+    if free.any():
+        null = vt[np.flatnonzero(free)[0]]
+        motion = RIGID_MOTIONS[int(np.argmax(np.abs(null)))]
+        raise ValueError(f"supports: the membrane can still move rigidly (a {motion} is not "
+                         f"held; the supports and prescribed displacements hold "
+                         f"{int((~free).sum())} of the 3 rigid-body motions): add a Support, a "
+                         "SkewSupport or use FreeFloating(held, across)")
+
+
+def described_model(problem: MembraneProblem) -> DescribedModel:
+    """Assemble the global model of ``problem``: membrane, pins and cables, loads and the
+    supports in the rotated frame of its skew supports."""
+    if not isinstance(problem, MembraneProblem):
+        raise TypeError(f"problem must be a MembraneProblem, got {type(problem).__name__}")
+    mesh = problem.mesh
+    membrane = membrane_model(mesh, problem.material, problem.element)
+    basis = membrane.basis
+    pins = []
+    for number, pin in enumerate(problem.pins, start=1):
+        chain = boundary_chain(mesh, pin.boundary)
+        element = mesh.f2t[0, chain.facets[0]]
+        direction = (np.asarray(pin.direction) if pin.direction is not None else
+                     outward_normal(chain.points, mesh.p[:, mesh.t[:, element]].mean(axis=1)))
+        pins.append(PinAndCable(number, lines.membrane_line_nodes(basis, chain), direction,
+                                pin.load))
+    pinned = pins_and_cables(membrane, pins, problem.pin, problem.cable, problem.cable_length)
+    ndofs = pinned.ndofs
+    external = pinned.external.copy()
+    u_dofs, v_dofs = basis.nodal_dofs
+    vertex = {name: nearest_vertex(mesh, xy) for name, xy in problem.points.items()}
+
+    groups, values = {}, {}
+    for load in problem.loads:
+        if isinstance(load, EdgeTraction):
+            external[:membrane.ndofs] += edge_traction_load(basis, load)
+        elif isinstance(load, PointLoad):
+            i = vertex[load.point]
+            external[[u_dofs[i], v_dofs[i]]] += load.force
+        else:
+            for c in ("u", "v"):
+                value = getattr(load, c)
+                if value is not None:
+                    dofs = boundary_dofs(basis, load.boundary, (c,))
+                    groups[f"{load.boundary}_{c}"] = dofs
+                    values[f"{load.boundary}_{c}"] = _prescribed(
+                        f"EdgeDisplacement.{c} on {load.boundary!r}", value, basis.doflocs[:, dofs])
+    skew_u, skew_v, angles = [], [], []
+    for support in problem.expanded_supports():
+        if isinstance(support, SkewSupport):
+            i = vertex[support.point]
+            skew_u.append(u_dofs[i])
+            skew_v.append(v_dofs[i])
+            angles.append(np.arctan2(support.direction[1], support.direction[0]))
+            groups[f"{support.point}_across"] = np.array([v_dofs[i]])
+            continue
+        for c in support.components:
+            if support.where in vertex:
+                dofs = np.array([(u_dofs if c == "u" else v_dofs)[vertex[support.where]]])
+            else:
+                dofs = boundary_dofs(basis, support.where, (c,))
+            groups[f"{support.where}_{c}"] = dofs
+    skew = set(skew_u) | set(skew_v)
+    for name, dofs in groups.items():
+        if not name.endswith("_across") and skew & set(dofs.tolist()):
+            raise ValueError(f"{name}: a skew-supported point lies on it; its u, v are turned "
+                             "to the skew frame and cannot also be held or prescribed in x-y")
+    T = (rotation_matrix(ndofs, skew_u, skew_v, angles) if skew_u
+         else sp.identity(ndofs, format="csr"))
+    fixed = np.concatenate([groups[n] for n in groups]) if groups else np.zeros(0, int)
+    prescribed = np.concatenate([values.get(n, np.zeros(groups[n].size)) for n in groups]) \
+        if groups else np.zeros(0)
+    _check_rigid_motion(basis, T, fixed, ndofs)
+    system = System(ndofs, pinned.coupled.internal, external, fixed, prescribed,
+                    energy=pinned.coupled.strain_energy)
+    if skew_u:
+        system = in_rotated_frame(system, T)
+    supports = {n: int(d[0]) for n, d in groups.items() if d.size == 1}
+    return DescribedModel(problem, membrane, pinned.corners, pinned.coupled, system, T,
+                          supports, groups)
+
+
+@dataclass(frozen=True)
+class DescribedResult(GlobalResult):
+    """The converged global analysis of a description: a
+    :class:`~skwrinkle.problems.corner.GlobalResult` whose reactions are keyed by the
+    support names and whose summary knows no corners."""
+
+    def wrinkled_area(self) -> float:
+        """Area [mm^2] of the wrinkled quadrature points."""
+        m = self.membrane
+        return float(m.basis.dx[m.state == WRINKLED].sum())
+
+    def wrinkled_area_by_subdomain(self) -> dict:
+        """Wrinkled area [mm^2] in each named subdomain of the mesh (e.g. Gmsh's physical
+        surfaces)."""
+        m = self.membrane
+        wrinkled = np.where(m.state == WRINKLED, m.basis.dx, 0.0).sum(axis=1)
+        return {name: float(wrinkled[np.asarray(elements)].sum())
+                for name, elements in (m.mesh.subdomains or {}).items()}
+
+    def wrinkled_area_by_corner(self) -> dict:
+        raise TypeError("a described membrane has no numbered corners: use wrinkled_area(), "
+                        "wrinkled_area_by_subdomain() or skwrinkle.problems.corner_description."
+                        "wrinkled_area_by_corner(result, side)")
+
+    def cable_tensions(self) -> dict:
+        """Cable tension [N] of each pin, keyed by the pin's boundary."""
+        pins = self.problem.pins
+        return {pins[c.corner - 1].boundary: float(c.cable.tension(self.x)[0])
+                for c in self.model.corners}
+
+    def summary(self) -> dict:
+        """Numbers of the run for ``summary.json``."""
+        return {"parameters": self.problem.as_dict(), "counts": self.model.counts(),
+                "reactions_N": self.reactions,
+                "max_abs_reaction_N": float(max((abs(r) for r in self.reactions.values()),
+                                                default=0.0)),
+                "wrinkled_area_mm2": self.wrinkled_area(),
+                "wrinkled_area_by_subdomain_mm2": self.wrinkled_area_by_subdomain(),
+                "area_by_element_class_mm2": self.membrane.area_by_class(),
+                "cable_tension_N": self.cable_tensions(),
+                "newton": {"increments": len(self.path.table),
+                           "converged_increments": int(self.path.load_factors.size),
+                           "iterations": self.path.newton_iterations},
+                "wall_time_s": self.seconds}
+
+
+def likely_causes(problem: MembraneProblem) -> str:
+    """One clause naming what most likely stops the global analysis of ``problem``."""
+    causes = [f"Pin on {p.boundary!r} has load 0: an unloaded cable has no stiffness across "
+              "it (its tip is a mechanism)" for p in problem.pins if p.load == 0]
+    causes.append(f"check the loads against E t = {problem.E * problem.thickness:g} N/mm "
+                  "(a small-strain membrane needs strains well under "
+                  f"{SMALL_STRAIN_LIMIT:g}), or give a larger max_iter or a smaller increment")
+    return "likely at fault: " + "; ".join(causes)
+
+
+def solve_description(problem: MembraneProblem, progress=None, *, solver=None, solve=None,
+                      **stepping) -> DescribedResult:
+    """Global analysis of a description: build the model, step the loads with Newton,
+    collect the result (as :func:`skwrinkle.problems.corner.solve_global` does).
+
+    Parameters
+    ----------
+    problem : MembraneProblem
+        The membrane, its loads, supports, pins and cables.
+    progress : callable, optional
+        Called with every load increment (e.g. :func:`skwrinkle.solvers.print_progress`).
+    solver : LinearSolver, str or None
+        The linear solver of :func:`skwrinkle.solvers.load_stepping`.
+    **stepping
+        Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
+        0.25, ``rtol`` to 1e-8, ``max_iter`` to 30).
+
+    Returns
+    -------
+    DescribedResult
+        Displacements in x-y axes, the membrane's stresses, strains and states, the load
+        path, the reactions by support name and the wall times.
+
+    Raises
+    ------
+    NonConvergenceError
+        If the load stepping stops; ``x`` holds the last converged state in x-y axes.
+    """
+    solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_description")
+    t0 = time.perf_counter()
+    model = described_model(problem)
+    t1 = time.perf_counter()
+    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
+    options = {"increment": 0.25, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
+    try:
+        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
+    except NonConvergenceError as error:
+        raise NonConvergenceError(f"{error}; {likely_causes(problem)}",
+                                  model.T @ error.x, error.load_factor, error.table) from error
+    t2 = time.perf_counter()
+    x = model.T @ path.x
+    forces = model.system.reactions(path.x)
+    fixed = model.system.fixed
+    reactions = {name: float(forces[np.searchsorted(fixed, dofs)].sum())
+                 for name, dofs in model.groups.items()}
+    result = DescribedResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
+                             reactions, {})
+    t3 = time.perf_counter()
+    object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1,
+                                           "postprocess": t3 - t2})
+    _warn_large_strain(result)
+    return result
+
+
+def _warn_large_strain(result: DescribedResult) -> None:
+    membrane = result.membrane
+    fraction = membrane.area_strained_beyond(SMALL_STRAIN_LIMIT)
+    if fraction > LARGE_STRAIN_AREA:
+        strain, (x, y) = membrane.largest_strain()
+        warnings.warn(f"the global solution strains {100 * fraction:.3g} % of the membrane "
+                      f"beyond {SMALL_STRAIN_LIMIT:g}, by up to {strain:.3g} (at x = {x:.4g}, "
+                      f"y = {y:.4g} mm): the material law is small-strain, these numbers are "
+                      "outside its range (loads too large?)", LargeStrainWarning, stacklevel=3)
