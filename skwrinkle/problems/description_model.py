@@ -39,9 +39,6 @@ from .description import (EdgeTraction, MembraneProblem, PointLoad,
 __all__ = ["DescribedModel", "described_model", "DescribedResult", "solve_description",
            "edge_traction_load", "rigid_body_modes"]
 
-RIGID_MOTIONS = ("translation along x", "translation along y", "rotation about z")
-
-
 @dataclass(frozen=True)
 class DescribedModel(GlobalModel):
     """The global model of a description: a :class:`GlobalModel` (``corners`` holds the
@@ -105,15 +102,19 @@ def _check_rigid_motion(basis, T, fixed, ndofs) -> None:
     modes = rigid_body_modes(basis, ndofs)
     centre = basis.doflocs.mean(axis=1)             # rotate about the centre: well scaled
     modes[:, 2] += centre[1] * modes[:, 0] - centre[0] * modes[:, 1]
-    held = (T.T @ modes)[fixed]
-    held = held / np.maximum(np.linalg.norm(modes, axis=0), 1e-300)
+    norms = np.maximum(np.linalg.norm(modes, axis=0), 1e-300)
+    held = (T.T @ modes)[fixed] / norms
     _, s, vt = np.linalg.svd(held, full_matrices=True)
     s = np.concatenate([s, np.zeros(3 - s.size)])
     free = s <= 1e-8 * max(s.max(), 1e-300)
     if free.any():
-        null = vt[np.flatnonzero(free)[0]]
-        motion = RIGID_MOTIONS[int(np.argmax(np.abs(null)))]
-        raise ValueError(f"supports: the membrane can still move rigidly (a {motion} is not "
+        tx, ty, omega = vt[np.flatnonzero(free)[0]] / norms
+        if abs(omega) * np.ptp(basis.doflocs, axis=1).max() > 1e-6 * np.hypot(tx, ty):
+            pivot = centre + np.array([-ty, tx]) / omega
+            motion = f"a rotation about ({pivot[0]:.4g}, {pivot[1]:.4g})"
+        else:
+            motion = f"a translation along ({tx / np.hypot(tx, ty):.3g}, {ty / np.hypot(tx, ty):.3g})"
+        raise ValueError(f"supports: the membrane can still move rigidly ({motion} is not "
                          f"held; the supports and prescribed displacements hold "
                          f"{int((~free).sum())} of the 3 rigid-body motions): add a Support, a "
                          "SkewSupport or use FreeFloating(held, across)")

@@ -1,0 +1,137 @@
+"""Bad descriptions of a membrane problem: one clear error each, naming the field and
+what is allowed, before any solve. The rows regenerate the README's table of refusals."""
+import numpy as np
+import pytest
+from refusals import Refusal
+from skfem import MeshTri
+
+from skwrinkle.problems.description import (EdgeDisplacement, EdgeTraction, FreeFloating,
+                                            MembraneProblem, Pin, PointLoad, SkewSupport,
+                                            Support, rigid_rotation)
+from skwrinkle.problems.description_model import described_model
+
+CATEGORY = "Membrane problems by description"
+MESH = MeshTri.init_tensor(np.linspace(0, 2, 9), np.linspace(0, 1, 5)).with_defaults()
+PULL = (EdgeTraction("right", normal=0.1),)
+HELD = (Support("left"),)
+
+
+def problem(**changes):
+    return lambda: MembraneProblem(**{"mesh": MESH, "loads": PULL, "supports": HELD, **changes})
+
+
+def model(**changes):
+    return lambda: described_model(problem(**changes)())
+
+
+REFUSALS = [
+    Refusal(CATEGORY, "a mesh that is not a scikit-fem triangle or quad mesh",
+            problem(mesh=np.zeros((2, 3))), TypeError,
+            r"mesh must be a skfem MeshTri1 or MeshQuad1 with named boundaries, got ndarray"),
+    Refusal(CATEGORY, "element Q1 on a triangle mesh", problem(element="Q1"), ValueError,
+            r"element = 'Q1' is not allowed on a MeshTri1: choose one of \('P1', 'P2'\)"),
+    Refusal(CATEGORY, "a negative Young's modulus", problem(E=-1.0), ValueError,
+            r"E = -1.0 is not allowed: E must lie in \(0.0, inf\)"),
+    Refusal(CATEGORY, "a penalty outside (0, 1)", problem(penalty=2.0), ValueError,
+            r"P = 2.0 is not allowed"),
+    Refusal(CATEGORY, "a thickness given as a string", problem(thickness="0.01"), TypeError,
+            r"t = '0.01' is not allowed: t must be a number"),
+    Refusal(CATEGORY, "a cable length of zero", problem(cable_length=0.0), ValueError,
+            r"cable_length = 0.0 is not allowed: a length in mm, > 0"),
+    Refusal(CATEGORY, "nothing loads the membrane", problem(loads=()), ValueError,
+            r"loads and pins are both empty: the membrane carries nothing"),
+    Refusal(CATEGORY, "a support in the loads", problem(loads=(Support("left"),)), TypeError,
+            r"loads holds a Support: allowed are EdgeTraction, EdgeDisplacement, PointLoad"),
+    Refusal(CATEGORY, "loads given as one load, not a tuple", problem(loads=PULL[0]), TypeError,
+            r"loads must be a tuple of EdgeTraction, EdgeDisplacement, PointLoad"),
+    # names
+    Refusal(CATEGORY, "an edge load on a boundary the mesh does not have",
+            problem(loads=(EdgeTraction("east", normal=1.0),)), ValueError,
+            r"EdgeTraction.boundary = 'east' is not a named boundary of the mesh: it has "
+            r"\['bottom', 'left', 'right', 'top'\]"),
+    Refusal(CATEGORY, "a boundary whose tag selects no facets",
+            problem(mesh=MESH.with_boundaries({"rim": lambda x: x[0] > 5.0}),
+                    loads=(EdgeTraction("rim", normal=1.0),)), ValueError,
+            r"EdgeTraction.boundary = 'rim': the boundary has no facets"),
+    Refusal(CATEGORY, "a point load at a point that is not named",
+            problem(loads=(PointLoad("tip", (1.0, 0.0)),)), ValueError,
+            r"PointLoad.point = 'tip' is not a named point: points has \[\]"),
+    Refusal(CATEGORY, "a named point that is not a mesh vertex",
+            problem(points={"tip": (0.1, 0.1)}), ValueError,
+            r"points\['tip'\] = \(0.1, 0.1\) is not a node of the mesh \(the nearest is "
+            r"0.141 mm away\): a named point must be a mesh vertex"),
+    Refusal(CATEGORY, "a name that is both a boundary and a point",
+            problem(points={"left": (0.0, 0.0)}), ValueError,
+            r"names \['left'\] are both boundaries and points"),
+    Refusal(CATEGORY, "a support on an unknown boundary or point",
+            problem(supports=(Support("west"),)), ValueError,
+            r"Support.where = 'west' is not a named boundary of the mesh"),
+    # loads
+    Refusal(CATEGORY, "an edge traction that is zero",
+            lambda: EdgeTraction("right"), ValueError,
+            r"EdgeTraction on 'right' is zero: give traction, normal or tangential \(N/mm\)"),
+    Refusal(CATEGORY, "an edge traction of three components",
+            lambda: EdgeTraction("right", traction=(1.0, 0.0, 0.0)), ValueError,
+            r"EdgeTraction.traction = \(1.0, 0.0, 0.0\) is not allowed: two numbers"),
+    Refusal(CATEGORY, "a NaN normal traction",
+            lambda: EdgeTraction("right", normal=np.nan), ValueError,
+            r"EdgeTraction.normal = nan is not allowed: a finite number \(N/mm\)"),
+    Refusal(CATEGORY, "a prescribed displacement that prescribes nothing",
+            lambda: EdgeDisplacement("right"), ValueError,
+            r"EdgeDisplacement on 'right' prescribes nothing: give u, v or both"),
+    Refusal(CATEGORY, "a prescribed displacement given as a string",
+            lambda: EdgeDisplacement("right", u="0.1"), TypeError,
+            r"EdgeDisplacement.u = '0.1' is not allowed: EdgeDisplacement.u must be a number"),
+    Refusal(CATEGORY, "a prescribed displacement function of the wrong shape",
+            model(loads=(EdgeDisplacement("right", u=lambda x: np.zeros(3)),)), ValueError,
+            r"EdgeDisplacement.u on 'right' returned shape \(3,\): one value per node \(5,\)"),
+    Refusal(CATEGORY, "a point force of three components",
+            lambda: PointLoad("tip", (1.0, 0.0, 0.0)), ValueError,
+            r"PointLoad.force = \(1.0, 0.0, 0.0\) is not allowed: two numbers \(F_x, F_y\) in N"),
+    Refusal(CATEGORY, "a negative pin load", lambda: Pin("right", -1.0), ValueError,
+            r"Pin.load = -1.0 on 'right' is not allowed: the tip load pulls along the cable, >= 0 N"),
+    Refusal(CATEGORY, "a pin with a zero cable direction",
+            lambda: Pin("right", 1.0, (0.0, 0.0)), ValueError,
+            r"Pin.direction on 'right' is zero"),
+    Refusal(CATEGORY, "a pin on an edge with no node at its middle",
+            problem(mesh=MeshTri.init_tensor(np.linspace(0, 2, 9),
+                                             np.linspace(0, 1, 4)).with_defaults(),
+                    pins=(Pin("right", 1.0),)), ValueError,
+            r"no node of the chain lies at its midpoint .* use an even number of segments"),
+    Refusal(CATEGORY, "pin number 3 of a problem with one pin",
+            lambda: problem(pins=(Pin("right", 1.0),))().load(3), ValueError,
+            r"pin = 3 is not allowed: the pins are numbered 1 to 1"),
+    Refusal(CATEGORY, "a rigid rotation by a NaN angle", lambda: rigid_rotation(np.nan),
+            ValueError, r"angle = nan is not allowed: a finite number \(radians\)"),
+    # supports
+    Refusal(CATEGORY, "a support of the deflection w",
+            lambda: Support("left", ("u", "w")), ValueError,
+            r"Support.components = \('u', 'w'\) on 'left' is not allowed: choose 'u', 'v' or both"),
+    Refusal(CATEGORY, "a skew support free along a zero direction",
+            lambda: SkewSupport("c", (0.0, 0.0)), ValueError,
+            r"SkewSupport.direction at 'c' is zero"),
+    Refusal(CATEGORY, "the free-floating supports at one point twice",
+            lambda: FreeFloating("c", "c"), ValueError,
+            r"FreeFloating needs two different points, got 'c' twice"),
+    Refusal(CATEGORY, "no support at all", model(supports=()), ValueError,
+            r"supports: nothing holds the membrane .* it can move rigidly"),
+    Refusal(CATEGORY, "supports that leave a rigid rotation free (one point held)",
+            model(supports=(Support("o"),), points={"o": (0.0, 0.0)}), ValueError,
+            r"supports: the membrane can still move rigidly \(a rotation about \(0, 0\) is not held; "
+            r"the supports and prescribed displacements hold 2 of the 3 rigid-body motions\)"),
+    Refusal(CATEGORY, "supports that leave a translation free (an edge held in u only)",
+            model(supports=(Support("left", "u"),)), ValueError,
+            r"supports: the membrane can still move rigidly \(a translation along \(0, 1\) is "
+            r"not held"),
+    Refusal(CATEGORY, "a skew support on an edge whose displacement is prescribed",
+            model(supports=(SkewSupport("o", (1.0, 1.0)), Support("right")),
+                  loads=(EdgeDisplacement("left", u=0.01),), points={"o": (0.0, 0.0)}),
+            ValueError, r"left_u: a skew-supported point lies on it"),
+]
+
+
+@pytest.mark.parametrize("row", REFUSALS, ids=[row.what for row in REFUSALS])
+def test_refusal(row):
+    assert row.category == CATEGORY
+    with pytest.raises(row.error, match=row.match):
+        row.call()
