@@ -108,7 +108,8 @@ def _check_rigid_motion(basis, T, fixed, ndofs) -> None:
     s = np.concatenate([s, np.zeros(3 - s.size)])
     free = s <= 1e-8 * max(s.max(), 1e-300)
     if free.any():
-        tx, ty, omega = vt[np.flatnonzero(free)[0]] / norms
+        null = vt[np.flatnonzero(free)[0]]
+        tx, ty, omega = null * np.sign(null[np.argmax(np.abs(null))]) / norms
         if abs(omega) * np.ptp(basis.doflocs, axis=1).max() > 1e-6 * np.hypot(tx, ty):
             pivot = centre + np.array([-ty, tx]) / omega
             motion = f"a rotation about ({pivot[0]:.4g}, {pivot[1]:.4g})"
