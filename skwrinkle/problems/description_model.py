@@ -114,7 +114,8 @@ def _check_rigid_motion(basis, T, fixed, ndofs) -> None:
             pivot = centre + np.array([-ty, tx]) / omega
             motion = f"a rotation about ({pivot[0]:.4g}, {pivot[1]:.4g})"
         else:
-            motion = f"a translation along ({tx / np.hypot(tx, ty):.3g}, {ty / np.hypot(tx, ty):.3g})"
+            d = np.round(np.array([tx, ty]) / np.hypot(tx, ty), 3) + 0.0       # no -0
+            motion = f"a translation along ({d[0]:.3g}, {d[1]:.3g})"
         raise ValueError(f"supports: the membrane can still move rigidly ({motion} is not "
                          f"held; the supports and prescribed displacements hold "
                          f"{int((~free).sum())} of the 3 rigid-body motions): add a Support, a "
