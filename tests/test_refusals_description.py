@@ -1,16 +1,23 @@
 """Bad descriptions of a membrane problem: one clear error each, naming the field and
 what is allowed, before any solve. The rows regenerate the README's table of refusals."""
+import tempfile
+import textwrap
+from pathlib import Path
+
 import numpy as np
 import pytest
 from refusals import Refusal
 from skfem import MeshTri
 
+from skwrinkle.casefile import CaseFileError, read_case, varied
+from skwrinkle.meshes.gmsh import read_gmsh, write_gmsh
 from skwrinkle.problems.description import (EdgeDisplacement, EdgeTraction, FreeFloating,
                                             MembraneProblem, Pin, PointLoad, SkewSupport,
                                             Support, rigid_rotation)
 from skwrinkle.problems.description_model import described_model
 
 CATEGORY = "Membrane problems by description"
+CASES = "Case files and Gmsh meshes"
 MESH = MeshTri.init_tensor(np.linspace(0, 2, 9), np.linspace(0, 1, 5)).with_defaults()
 PULL = (EdgeTraction("right", normal=0.1),)
 HELD = (Support("left"),)
@@ -18,6 +25,31 @@ HELD = (Support("left"),)
 
 def problem(**changes):
     return lambda: MembraneProblem(**{"mesh": MESH, "loads": PULL, "supports": HELD, **changes})
+
+
+def case(text: str):
+    """read_case of ``text`` written with a Gmsh mesh strip.msh beside it."""
+    def call():
+        with tempfile.TemporaryDirectory(prefix="skwrinkle-case-") as name:
+            folder = Path(name)
+            write_gmsh(MESH, folder / "strip.msh", points={"origin": (0.0, 0.0)})
+            (folder / "case.toml").write_text(textwrap.dedent(text))
+            return read_case(folder / "case.toml")
+    return call
+
+
+CORNER = '[problem]\nbuiltin = "corner"\n'
+STRIP = '[problem]\nmesh = "strip.msh"\n[[problem.loads]]\ntype = "traction"\n' \
+        'boundary = "right"\nnormal = 0.1\n[[problem.supports]]\ntype = "fixed"\nwhere = "left"\n'
+
+
+def gmsh_file(mesh, boundaries=(), points=()):
+    """read_gmsh of ``mesh`` written without named points, requiring the names given."""
+    def call():
+        with tempfile.TemporaryDirectory(prefix="skwrinkle-msh-") as name:
+            write_gmsh(mesh, Path(name) / "m.msh")
+            return read_gmsh(Path(name) / "m.msh", boundaries, points)
+    return call
 
 
 def model(**changes):
@@ -130,8 +162,79 @@ REFUSALS = [
 ]
 
 
+REFUSALS += [
+    Refusal(CASES, "a case file that does not exist", lambda: read_case("no/such.toml"),
+            FileNotFoundError, r"case file 'no/such.toml' does not exist"),
+    Refusal(CASES, "a case file that is not TOML", case("[problem\n"), CaseFileError,
+            r"case.toml: not valid TOML"),
+    Refusal(CASES, "a misspelt table ([globl])", case(CORNER + "[globl]\nrtol = 1e-8\n"),
+            CaseFileError, r"case.toml: key 'globl' is not known: allowed are \['analysis', "
+            r"'conventional', 'global', 'local', 'output', 'problem', 'solver'\]"),
+    Refusal(CASES, "no [problem] table", case("[analysis]\nstage = 'global'\n"), CaseFileError,
+            r"case.toml: no \[problem\] table: give builtin = ... or mesh = ..."),
+    Refusal(CASES, "an unknown built-in problem", case('[problem]\nbuiltin = "square"\n'),
+            CaseFileError, r"\[problem\] builtin: 'square' is not allowed: one of \['corner', "
+            r"'twisted_hub', 'sheared_rectangle'\]"),
+    Refusal(CASES, "a misspelt problem parameter",
+            case(CORNER + "[problem.parameters]\nthicknes = 0.01\n"), CaseFileError,
+            r"\[problem\].parameters: key 'thicknes' is not known: allowed are \['E', 'T1'"),
+    Refusal(CASES, "a problem parameter out of range",
+            case(CORNER + "[problem.parameters]\nthickness = -0.01\n"), CaseFileError,
+            r"\[problem\].parameters: t = -0.01 is not allowed: t must lie in \(0.0, inf\)"),
+    Refusal(CASES, "an unknown variant of a built-in problem",
+            case(CORNER + 'variant = "huge"\n'), CaseFileError,
+            r"\[problem\] variant: 'huge' is not allowed: one of \['thin', 'small', "
+            r"'small_wrinkling'\]"),
+    Refusal(CASES, "an unknown stage", case(CORNER + '[analysis]\nstage = "both"\n'),
+            CaseFileError, r"\[analysis\] stage: 'both' is not allowed: one of \['global', "
+            r"'local', 'conventional'\]"),
+    Refusal(CASES, "max_iter that is not an integer", case(CORNER + "[global]\nmax_iter = 2.5\n"),
+            CaseFileError, r"\[global\] max_iter: 2.5 is not allowed: an integer >= 1"),
+    Refusal(CASES, "a zero load increment", case(CORNER + "[global]\nincrement = 0\n"),
+            CaseFileError, r"\[global\] increment: 0 is not allowed: a number > 0"),
+    Refusal(CASES, "a misspelt local option", case(CORNER + "[local]\ndesnity = 2\n"),
+            CaseFileError, r"\[local\]: key 'desnity' is not known: allowed are \['corner', "
+            r"'density'"),
+    Refusal(CASES, "an unknown LBC", case(CORNER + '[local]\nlbc = "LBC4"\n'), CaseFileError,
+            r"\[local\]: lbc = 'LBC4' is not known: choose one of \('LBC1', 'LBC2', 'LBC3'\)"),
+    Refusal(CASES, "an unknown linear solver", case(CORNER + '[solver]\nlinear = "mumps"\n'),
+            CaseFileError, r"\[solver\] linear: 'mumps' is not allowed: one of \['auto', "
+            r"'pardiso', 'scipy'\]"),
+    Refusal(CASES, "an output switch given as a string", case(CORNER + '[output]\nvtu = "yes"\n'),
+            CaseFileError, r"\[output\] vtu: 'yes' is not allowed: true or false"),
+    Refusal(CASES, "the corner's local stage with other load stepping",
+            case(CORNER + '[analysis]\nstage = "local"\n[global]\nmax_iter = 20\n'),
+            CaseFileError, r"\[global\] max_iter: 20 is not allowed with stage = 'local'"),
+    Refusal(CASES, "a mesh file that does not exist", case('[problem]\nmesh = "sail.msh"\n'),
+            CaseFileError, r"\[problem\] mesh: the file '.*sail.msh' does not exist"),
+    Refusal(CASES, "an unknown load type",
+            case(STRIP + '[[problem.loads]]\ntype = "pressure"\nboundary = "top"\n'),
+            CaseFileError, r"case.toml: \[\[problem.loads\]\] #2 type: 'pressure' is not allowed: "
+            r"one of \['traction', 'displacement', 'point'\]"),
+    Refusal(CASES, "a misspelt key of a load",
+            case(STRIP + '[[problem.loads]]\ntype = "traction"\nboundry = "top"\n'),
+            CaseFileError, r"#2: key 'boundry' is not known"),
+    Refusal(CASES, "a load on a boundary the mesh does not have",
+            case(STRIP.replace('"right"', '"east"')), CaseFileError,
+            r"\[problem\]: EdgeTraction.boundary = 'east' is not a named boundary of the mesh"),
+    Refusal(CASES, "the local stage for a user's mesh",
+            case(STRIP + '[analysis]\nstage = "local"\n'), CaseFileError,
+            r"\[analysis\] stage: 'local' is not allowed for this problem yet"),
+    Refusal(CASES, "--vary of an unknown table",
+            lambda: varied(case(CORNER)(), "mesh.density", 2), CaseFileError,
+            r"--vary mesh.density: table 'mesh' is not allowed"),
+    Refusal(CASES, "a Gmsh file without the physical curve a case needs",
+            gmsh_file(MESH, boundaries=("luff",)), ValueError,
+            r"m.msh: no physical curve named 'luff': the file has \['bottom', 'left', 'right', "
+            r"'top'\] \(name the edges in Gmsh"),
+    Refusal(CASES, "a Gmsh file without the physical point a case needs",
+            gmsh_file(MESH, points=("tip",)), ValueError,
+            r"m.msh: no physical point named 'tip': the file has none"),
+]
+
+
 @pytest.mark.parametrize("row", REFUSALS, ids=[row.what for row in REFUSALS])
 def test_refusal(row):
-    assert row.category == CATEGORY
+    assert row.category in (CATEGORY, CASES)
     with pytest.raises(row.error, match=row.match):
         row.call()

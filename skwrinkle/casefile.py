@@ -1,0 +1,394 @@
+"""Case files: one analysis described in a TOML file (Python's ``tomllib``).
+
+A case names the problem, either a built-in one with its parameters::
+
+    [problem]
+    builtin = "corner"                 # corner, twisted_hub, sheared_rectangle
+    variant = "small_wrinkling"        # optional: a classmethod of the builder
+    [problem.parameters]
+    thickness = 0.01
+
+or a user's mesh with its loads and supports by name (paths relative to the case file)::
+
+    [problem]
+    mesh = "quadrant.msh"
+    E = 3500.0
+    thickness = 0.01
+    [[problem.loads]]
+    type = "traction"                  # traction, displacement, point
+    boundary = "luff"
+    normal = 0.4
+    [[problem.supports]]
+    type = "fixed"                     # fixed, skew, free_floating
+    where = "foot"
+
+and then how it is analysed: ``[analysis] stage`` (global, local, conventional), the load
+stepping in ``[global]``, the local model in ``[local]`` (the fields of
+:class:`~skwrinkle.globallocal.LocalOptions`), ``[conventional]``, the linear solver and
+checkpoints in ``[solver]``, and ``[output]``. Every key is checked: an unknown one, or a
+value of the wrong kind, is an error naming the key (``[problem.loads] #2: boundary``) and
+what is allowed. :func:`read_case` returns a :class:`CaseFile`; :func:`varied` and
+:func:`sweep_cases` change parameters for a study (``skwrinkle sweep --vary``).
+"""
+from __future__ import annotations
+
+import copy
+import importlib
+import itertools
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .materials import is_real_number
+
+__all__ = ["BUILTINS", "STAGES", "CaseFile", "read_case", "case_from_dict", "varied",
+           "sweep_cases", "run_case", "CaseFileError"]
+
+#: built-in problems: name -> (module, builder class)
+BUILTINS = {"corner": ("skwrinkle.problems.corner", "CornerMembrane"),
+            "twisted_hub": ("skwrinkle.problems.twisted_hub", "TwistedHub"),
+            "sheared_rectangle": ("skwrinkle.problems.sheared_rectangle", "ShearedRectangle")}
+STAGES = ("global", "local", "conventional")
+TABLES = ("problem", "analysis", "global", "local", "conventional", "solver", "output")
+STEPPING = {"increment": "a number > 0", "min_increment": "a number > 0",
+            "max_increment": "a number > 0", "rtol": "a number > 0",
+            "max_iter": "an integer >= 1", "easy_iterations": "an integer >= 1"}
+LOCAL = ("density", "lbc", "transfer", "imperfection", "distribution", "seed", "corner",
+         "margin", "size")
+CONVENTIONAL = {"density": "an integer >= 1", "imperfection": "a number in (0, 1]",
+                "seed": "an integer >= 0", "distribution": "'uniform' or 'gaussian'"}
+SOLVER = {"linear": "'auto', 'pardiso' or 'scipy'", "checkpoint": "a file name (.npz)",
+          "resume": "true or false"}
+OUTPUT = {"folder": "a folder name", "vtu": "true or false", "figures": "true or false"}
+DESCRIPTION = ("mesh", "name", "element", "E", "nu", "thickness", "penalty", "cable_length",
+               "loads", "supports", "pins", "points", "pin", "cable")
+LOAD_KEYS = {"traction": ("boundary", "traction", "normal", "tangential"),
+             "displacement": ("boundary", "u", "v"), "point": ("point", "force")}
+SUPPORT_KEYS = {"fixed": ("where", "components"), "skew": ("point", "direction"),
+                "free_floating": ("held", "across")}
+PIN_KEYS = ("boundary", "load", "direction")
+SECTION_KEYS = ("radius", "E", "nu")
+#: the load stepping of the corner's global membrane in the CLI (solve_global's defaults)
+CORNER_STEPPING = {"increment": 0.25, "rtol": 1e-8, "max_iter": 30}
+
+
+class CaseFileError(ValueError):
+    """A case file that cannot be run: the message names the file, the key and what is
+    allowed."""
+
+
+@dataclass(frozen=True, eq=False)
+class CaseFile:
+    """One analysis read from a case file.
+
+    ``problem`` is the built-in builder (e.g. a
+    :class:`~skwrinkle.problems.corner.CornerMembrane`) or a
+    :class:`~skwrinkle.problems.description.MembraneProblem`; :meth:`description` gives
+    the description either way. ``stepping`` holds the options of
+    :func:`skwrinkle.solvers.load_stepping`, ``local`` a
+    :class:`~skwrinkle.globallocal.LocalOptions` (for the local stage), ``raw`` the
+    parsed TOML (for :func:`varied`)."""
+
+    path: Path | None
+    problem: object
+    stage: str
+    stepping: dict
+    local: object
+    conventional: dict
+    solver: dict
+    output: dict
+    raw: dict = field(repr=False)
+
+    def description(self):
+        """The problem as a :class:`~skwrinkle.problems.description.MembraneProblem`."""
+        from .problems.corner import CornerMembrane
+        from .problems.corner_description import corner_description
+        from .problems.description import MembraneProblem
+        if isinstance(self.problem, MembraneProblem):
+            return self.problem
+        if isinstance(self.problem, CornerMembrane):
+            return corner_description(self.problem)
+        return self.problem.description()
+
+
+def _fail(where: str, message: str):
+    raise CaseFileError(f"{where}: {message}")
+
+
+def _keys(where: str, table, allowed) -> dict:
+    if not isinstance(table, dict):
+        _fail(where, f"must be a table, got {type(table).__name__}")
+    unknown = [k for k in table if k not in allowed]
+    if unknown:
+        _fail(where, f"key {unknown[0]!r} is not known: allowed are {sorted(allowed)}")
+    return table
+
+
+def _number(where, value, positive=False):
+    if not is_real_number(value):
+        _fail(where, f"{value!r} is not allowed: a number")
+    if positive and not value > 0:
+        _fail(where, f"{value!r} is not allowed: a number > 0")
+    return value
+
+
+def _integer(where, value, low):
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        _fail(where, f"{value!r} is not allowed: an integer >= {low}")
+    return value
+
+
+def _boolean(where, value):
+    if not isinstance(value, bool):
+        _fail(where, f"{value!r} is not allowed: true or false")
+    return value
+
+
+def _string(where, value, choices=None):
+    if not isinstance(value, str) or (choices is not None and value not in choices):
+        allowed = f"one of {list(choices)}" if choices is not None else "a string"
+        _fail(where, f"{value!r} is not allowed: {allowed}")
+    return value
+
+
+def _built(at, make, *args, **kwargs):
+    """``make(*args, **kwargs)``, its ValueError or TypeError prefixed with ``at``."""
+    try:
+        return make(*args, **kwargs)
+    except (ValueError, TypeError) as error:
+        raise CaseFileError(f"{at}: {error}") from None
+
+
+def _builtin(where: str, table: dict):
+    _keys(where, table, ("builtin", "variant", "parameters"))
+    name = _string(f"{where} builtin", table["builtin"], BUILTINS)
+    module, cls = BUILTINS[name]
+    builder = getattr(importlib.import_module(module), cls)
+    parameters = _keys(f"{where}.parameters", table.get("parameters", {}),
+                       builder.__dataclass_fields__)
+    make = builder
+    if "variant" in table:
+        variants = [n for n, v in vars(builder).items() if isinstance(v, classmethod)]
+        variant = _string(f"{where} variant", table["variant"], variants)
+        make = getattr(builder, variant)
+    return _built(f"{where}.parameters", make, **parameters)
+
+
+def _section(where, table, default):
+    from .lines import CircularSection
+    if table is None:
+        return default
+    _keys(where, table, SECTION_KEYS)
+    return _built(where, CircularSection, **{"nu": None, **table})
+
+
+def _description(name: str, table: dict, folder: Path):
+    from .meshes.gmsh import read_gmsh
+    from .problems import description as d
+    where = f"{name}: [problem]"
+    _keys(where, table, DESCRIPTION)
+    if "mesh" not in table:
+        _fail(where, "give builtin = one of " f"{sorted(BUILTINS)}, or mesh = a Gmsh .msh file")
+    mesh_path = folder / _string(f"{where} mesh", table["mesh"])
+    if not mesh_path.exists():
+        _fail(f"{where} mesh", f"the file {str(mesh_path)!r} does not exist")
+    gmsh = _built(f"{where} mesh", read_gmsh, mesh_path)
+    loads, supports, pins = [], [], []
+    for i, item in enumerate(table.get("loads", []), start=1):
+        at = f"{name}: [[problem.loads]] #{i}"
+        kind = _string(f"{at} type", _keys(at, item, ("type",) + tuple(
+            k for keys in LOAD_KEYS.values() for k in keys)).get("type"), LOAD_KEYS)
+        _keys(at, item, ("type",) + LOAD_KEYS[kind])
+        args = {k: v for k, v in item.items() if k != "type"}
+        make = {"traction": d.EdgeTraction, "displacement": d.EdgeDisplacement,
+                "point": d.PointLoad}[kind]
+        loads.append(_built(at, make, **args))
+    for i, item in enumerate(table.get("supports", []), start=1):
+        at = f"{name}: [[problem.supports]] #{i}"
+        kind = _string(f"{at} type", _keys(at, item, ("type",) + tuple(
+            k for keys in SUPPORT_KEYS.values() for k in keys)).get("type"), SUPPORT_KEYS)
+        _keys(at, item, ("type",) + SUPPORT_KEYS[kind])
+        args = {k: v for k, v in item.items() if k != "type"}
+        make = {"fixed": d.Support, "skew": d.SkewSupport, "free_floating": d.FreeFloating}[kind]
+        supports.append(_built(at, make, **args))
+    for i, item in enumerate(table.get("pins", []), start=1):
+        at = f"{name}: [[problem.pins]] #{i}"
+        pins.append(_built(at, d.Pin, **_keys(at, item, PIN_KEYS)))
+    points = {**gmsh.points, **_keys(f"{where}.points", table.get("points", {}),
+                                     table.get("points", {}))}
+    from .lines import CABLE_LENGTH, KEVLAR_CABLE, STEEL_PIN
+    scalars = {k: table[k] for k in ("name", "element", "E", "nu", "thickness", "penalty")
+               if k in table}
+    return _built(where, d.MembraneProblem, gmsh.mesh, loads=tuple(loads),
+                  supports=tuple(supports), pins=tuple(pins), points=points,
+                  pin_section=_section(f"{where}.pin", table.get("pin"), STEEL_PIN),
+                  cable_section=_section(f"{where}.cable", table.get("cable"), KEVLAR_CABLE),
+                  cable_length=table.get("cable_length", CABLE_LENGTH), **scalars)
+
+
+def case_from_dict(raw: dict, path: Path | None = None) -> CaseFile:
+    """A :class:`CaseFile` from the parsed TOML ``raw`` (``path``: where it was read,
+    for relative file names and messages)."""
+    name = str(path) if path is not None else "case"
+    folder = path.parent if path is not None else Path(".")
+    _keys(name, raw, TABLES)
+    if "problem" not in raw:
+        _fail(name, "no [problem] table: give builtin = ... or mesh = ...")
+    table = raw["problem"]
+    where = f"{name}: [problem]"
+    problem = (_builtin(where, table) if isinstance(table, dict) and "builtin" in table
+               else _description(name, table, folder))
+    analysis = _keys(f"{name}: [analysis]", raw.get("analysis", {}), ("stage",))
+    stage = _string(f"{name}: [analysis] stage", analysis.get("stage", "global"), STAGES)
+    stepping = _keys(f"{name}: [global]", raw.get("global", {}), STEPPING)
+    for key, value in stepping.items():
+        at = f"{name}: [global] {key}"
+        if STEPPING[key].startswith("an integer"):
+            _integer(at, value, 1)
+        else:
+            _number(at, value, positive=True)
+    from .globallocal import LocalOptions
+    local_table = _keys(f"{name}: [local]", raw.get("local", {}), LOCAL)
+    local = _built(f"{name}: [local]", LocalOptions, **local_table)
+    conventional = _keys(f"{name}: [conventional]", raw.get("conventional", {}), CONVENTIONAL)
+    if "density" in conventional:
+        _integer(f"{name}: [conventional] density", conventional["density"], 1)
+    if "seed" in conventional:
+        _integer(f"{name}: [conventional] seed", conventional["seed"], 0)
+    if "imperfection" in conventional:
+        _number(f"{name}: [conventional] imperfection", conventional["imperfection"], True)
+    if "distribution" in conventional:
+        _string(f"{name}: [conventional] distribution", conventional["distribution"],
+                ("uniform", "gaussian"))
+    solver = {"linear": "auto", "resume": False,
+              **_keys(f"{name}: [solver]", raw.get("solver", {}), SOLVER)}
+    _string(f"{name}: [solver] linear", solver["linear"], ("auto", "pardiso", "scipy"))
+    _boolean(f"{name}: [solver] resume", solver["resume"])
+    if "checkpoint" in solver:
+        _string(f"{name}: [solver] checkpoint", solver["checkpoint"])
+    output = {"folder": "skwrinkle-out", "vtu": True, "figures": True,
+              **_keys(f"{name}: [output]", raw.get("output", {}), OUTPUT)}
+    _string(f"{name}: [output] folder", output["folder"])
+    _boolean(f"{name}: [output] vtu", output["vtu"])
+    _boolean(f"{name}: [output] figures", output["figures"])
+    if stage != "global" and table.get("builtin") != "corner":
+        _fail(f"{name}: [analysis] stage", f"{stage!r} is not allowed for this problem yet: "
+              "the local and conventional stages take the corner square only (stage = "
+              "'global' for the others)")
+    if table.get("builtin") == "corner" and stage != "global":
+        for key, value in stepping.items():
+            if value != CORNER_STEPPING.get(key):
+                _fail(f"{name}: [global] {key}", f"{value!r} is not allowed with stage = "
+                      f"{stage!r}: the corner's local procedure steps the global membrane with "
+                      f"solve_global's defaults {CORNER_STEPPING}")
+    return CaseFile(path, problem, stage, dict(stepping), local, dict(conventional), solver,
+                    output, raw)
+
+
+def read_case(path) -> CaseFile:
+    """Read and check the case file ``path`` (TOML)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"case file {str(path)!r} does not exist")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise CaseFileError(f"{path}: not valid TOML: {error}") from None
+    return case_from_dict(raw, path)
+
+
+def varied(case: CaseFile, key: str, value) -> CaseFile:
+    """``case`` with one parameter changed: a problem parameter by its name
+    (``thickness``, ``T2``: of the builtin's ``[problem.parameters]`` or of the
+    description), or any key as ``table.key`` (``local.density``, ``global.rtol``)."""
+    raw = copy.deepcopy(case.raw)
+    if "." in key:
+        table, name = key.split(".", 1)
+        if table not in TABLES or table == "problem":
+            _fail(f"--vary {key}", f"table {table!r} is not allowed: one of "
+                  f"{[t for t in TABLES if t != 'problem']}, or a problem parameter without a table")
+        raw.setdefault(table, {})[name] = value
+    elif "builtin" in raw["problem"]:
+        raw["problem"].setdefault("parameters", {})[key] = value
+    else:
+        if key not in ("E", "nu", "thickness", "penalty", "element", "cable_length"):
+            _fail(f"--vary {key}", "a described problem varies E, nu, thickness, penalty, "
+                  "element or cable_length (or table.key)")
+        raw["problem"][key] = value
+    return case_from_dict(raw, case.path)
+
+
+def sweep_cases(case: CaseFile, variations: dict) -> list:
+    """Every combination of ``variations`` (key -> list of values, see :func:`varied`),
+    as a list of (changes, CaseFile), in the order of the keys (last varies fastest)."""
+    keys = list(variations)
+    out = []
+    for values in itertools.product(*(variations[k] for k in keys)):
+        changed = case
+        for key, value in zip(keys, values):
+            changed = varied(changed, key, value)
+        out.append((dict(zip(keys, values)), changed))
+    return out
+
+
+def run_case(case: CaseFile, out: Path, progress=None) -> dict:
+    """Run ``case`` into the folder ``out`` (which the caller has prepared, as the CLI's
+    ``plan`` does) and return its summary. The corner square runs through the CLI's own
+    :func:`~skwrinkle.cli.run_global`, :func:`~skwrinkle.cli.run_local` and
+    :func:`~skwrinkle.cli.run_conventional` with the same arguments as ``skwrinkle demo``,
+    ``local`` and ``conventional``; every other problem through
+    :func:`~skwrinkle.problems.description_model.solve_description`, writing
+    ``wrinkle_map.png``, ``global.vtu`` and ``summary.json``."""
+    import time
+
+    from . import cli
+    from .problems.corner import CornerMembrane
+
+    out = Path(out)
+    t0 = time.perf_counter()
+    solver = case.solver["linear"]
+    folder = case.path.parent if case.path is not None else Path(".")
+    checkpoint = folder / case.solver["checkpoint"] if "checkpoint" in case.solver else None
+    problem = case.problem
+    if isinstance(problem, CornerMembrane) and case.stage == "local":
+        return cli.run_local(problem, case.local, out, progress, solver, checkpoint,
+                             case.solver["resume"])
+    if isinstance(problem, CornerMembrane) and case.stage == "conventional":
+        c = {"density": 1, "imperfection": 1e-4, "seed": 0, "distribution": "uniform",
+             **case.conventional}
+        return cli.run_conventional(problem, c["density"], out, progress, solver,
+                                    c["imperfection"], c["seed"], c["distribution"],
+                                    checkpoint=checkpoint, resume=case.solver["resume"])
+    if isinstance(problem, CornerMembrane):
+        result, written = cli.run_global(problem, out, progress)
+        summary = result.summary()
+    else:
+        result, written = _run_description(case, out, progress, solver)
+        summary = result.summary()
+    cli._finish(out, summary, written, t0)
+    return summary
+
+
+def _run_description(case: CaseFile, out: Path, progress, solver):
+    import matplotlib.pyplot as plt
+
+    from . import io, plotting
+    from .problems.description_model import solve_description
+
+    problem = case.description()
+    print(f"global analysis: {problem.name}, {problem.mesh.nelements} elements "
+          f"({problem.element}), t = {problem.thickness} mm", flush=True)
+    result = solve_description(problem, progress=progress, solver=solver, **case.stepping)
+    written = []
+    if case.output["figures"]:
+        fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
+        plotting.wrinkle_map(result.membrane, ax)
+        ax.set_title(f"{problem.name}: t = {problem.thickness * 1e3:g} µm", pad=28)
+        written.append(plotting.save_figure(fig, out / "wrinkle_map.png"))
+    if case.output["vtu"]:
+        written.append(str(io.write_membrane_vtu(out / "global.vtu", result.membrane)))
+    s = result.summary()
+    print(f"wrinkled area {s['wrinkled_area_mm2']:.4g} mm^2; max |reaction| "
+          f"{s['max_abs_reaction_N']:.1e} N; {s['newton']['iterations']} Newton iterations",
+          flush=True)
+    return result, written
