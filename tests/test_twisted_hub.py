@@ -6,7 +6,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from skwrinkle.problems.description_model import solve_description
-from skwrinkle.problems.twisted_hub import TwistedHub, tension_angle, wrinkled_radius
+from skwrinkle.problems.twisted_hub import (TwistedHub, taut_field_radius, tension_angle,
+                                            wrinkled_radius)
 from skwrinkle.materials import WRINKLED
 
 HUB = TwistedHub()
@@ -63,6 +64,17 @@ def test_wrinkled_radius_converges_to_the_tension_field(sequence):
     error = np.array([abs(wrinkled_radius(r, HUB.E, HUB.nu) - L) for r in sequence.values()])
     rate = np.polyfit(np.log(h), np.log(error), 1)[0]
     assert rate > 1.0
+    assert error[-1] < 2.5e-3 * L
+
+
+def test_taut_field_converges_to_the_tension_field(sequence):
+    """The Lamé field fitted to the taut zone's displacements puts its zero minor stress
+    ever nearer L: errors -2.0e-2, -7.9e-3, -2.9e-3 mm measured on 8, 16, 32 rings."""
+    L = HUB.tension_field().L
+    h = np.array([(HUB.R_out - HUB.R_in) / n for n in sequence])
+    error = np.array([abs(taut_field_radius(r, HUB)[0] - L) for r in sequence.values()])
+    assert np.all(np.diff(error) < 0)
+    assert np.polyfit(np.log(h), np.log(error), 1)[0] > 1.2
     assert error[-1] < 2.5e-3 * L
 
 

@@ -45,7 +45,7 @@ from ..materials import WRINKLED, check_number, plane_stress, principal
 from .description import EdgeTraction, MembraneProblem, Support
 
 __all__ = ["TwistedHub", "TensionField", "wrinkled_radius", "wrinkled_area_radius",
-           "tension_angle"]
+           "taut_field_radius", "tension_angle"]
 
 
 @dataclass(frozen=True)
@@ -218,6 +218,25 @@ def wrinkled_radius(result, E: float, nu: float) -> float:
         return float(r[0]) if s[0] > 0 else float(r[-1])
     i = cross[0]
     return float(r[i] - s[i] * (r[i + 1] - r[i]) / (s[i + 1] - s[i]))
+
+
+def taut_field_radius(result, hub: "TwistedHub") -> tuple[float, float, float]:
+    r"""The wrinkled radius implied by the taut zone of a global result: the Lamé
+    constants A, B fitted (least squares) to the nodal radial displacements
+    :math:`u_r = r[(1-\nu)A - (1+\nu)B/r^2]/(Et)` outside the wrinkles (beyond a quarter
+    of the way from :func:`wrinkled_radius` to the rim), then
+    :math:`L = ((B^2 + m^2)/A^2)^{1/4}`, where the minor stress of that field vanishes.
+    Returns (L, A, B)."""
+    m = result.membrane
+    p, u = m.mesh.p, m.displacement
+    r = np.hypot(p[0], p[1])
+    u_r = (u[0] * p[0] + u[1] * p[1]) / r
+    start = wrinkled_radius(result, hub.E, hub.nu)
+    outside = r > start + 0.25 * (hub.R_out - start)
+    Et = hub.E * hub.thickness
+    M = np.array([r[outside] * (1 - hub.nu) / Et, -(1 + hub.nu) / (r[outside] * Et)]).T
+    A, B = np.linalg.lstsq(M, u_r[outside], rcond=None)[0]
+    return float(((B**2 + hub.m**2) / A**2)**0.25), float(A), float(B)
 
 
 def tension_angle(result) -> tuple[np.ndarray, np.ndarray]:
