@@ -41,6 +41,21 @@ def test_corner_description_solves_as_solve_global(element):
     assert described.summary()["counts"] == reference.summary()["counts"]
 
 
+def test_a_description_refines_with_its_mesh():
+    """The description on its mesh subdivided twice (names and points carry over) is
+    the corner square at density 2 (GM2 is GM1 subdivided)."""
+    from dataclasses import replace
+
+    from skwrinkle.meshes import subdivided
+    problem = CornerMembrane.small_wrinkling()
+    coarse = corner_description(problem)
+    fine = replace(coarse, mesh=subdivided(coarse.mesh, 2))
+    reference = solve_global(CornerMembrane.small_wrinkling(density=2))
+    described = solve_description(fine)
+    assert described.membrane.mesh.nelements == reference.membrane.mesh.nelements
+    assert np.abs(described.x - reference.x).max() < 1e-12 * np.abs(reference.x).max()
+
+
 @pytest.mark.parametrize("quad", [False, True])
 def test_biaxial_edge_tractions_give_the_uniform_stress(quad):
     """Dead normal tractions N1 on the right, N2 on the top, rollers on the other two

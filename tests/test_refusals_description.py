@@ -15,6 +15,8 @@ from skwrinkle.problems.description import (EdgeDisplacement, EdgeTraction, Free
                                             MembraneProblem, Pin, PointLoad, SkewSupport,
                                             Support, rigid_rotation)
 from skwrinkle.problems.description_model import described_model
+from skwrinkle.problems.sheared_rectangle import ShearedRectangle, wrinkle_estimates
+from skwrinkle.problems.twisted_hub import TwistedHub
 
 CATEGORY = "Membrane problems by description"
 CASES = "Case files and Gmsh meshes"
@@ -161,6 +163,29 @@ REFUSALS = [
             ValueError, r"left_u: a skew-supported point lies on it"),
 ]
 
+
+REFUSALS += [
+    Refusal(CATEGORY, "a twisted hub whose hub is larger than its rim",
+            lambda: TwistedHub(R_in=6.0), ValueError,
+            r"R_in = 6.0, R_out = 5.0 are not allowed: 0 < R_in < R_out \(mm\)"),
+    Refusal(CATEGORY, "a twisted hub without torque", lambda: TwistedHub(torque=0.0), ValueError,
+            r"N_out = 0.01, torque = 0.0 are not allowed: both > 0"),
+    Refusal(CATEGORY, "a twisted hub with one ring", lambda: TwistedHub(radial_divisions=1),
+            ValueError, r"radial_divisions = 1 is not allowed: an integer >= 2"),
+    Refusal(CATEGORY, "a torque beyond any tension field of the rim's tension",
+            lambda: TwistedHub(torque=2 * np.pi * 0.06).tension_field(), ValueError,
+            r"torque = 0.376991 N mm is not allowed: above the largest torque whose tension "
+            r"field keeps N_r\(R_in\) > 0"),
+    Refusal(CATEGORY, "a sheared panel with a negative pre-stretch",
+            lambda: ShearedRectangle(prestretch=-0.1), ValueError,
+            r"prestretch = -0.1 is not allowed: >= 0 mm"),
+    Refusal(CATEGORY, "a sheared panel with a string for its shear",
+            lambda: ShearedRectangle(shear="3"), TypeError,
+            r"shear = '3' is not allowed: shear must be a number"),
+    Refusal(CATEGORY, "wrinkle estimates of a panel that does not wrinkle",
+            lambda: wrinkle_estimates(ShearedRectangle(shear=0.01, prestretch=5.0)), ValueError,
+            r"the middle of the panel does not wrinkle"),
+]
 
 REFUSALS += [
     Refusal(CASES, "a case file that does not exist", lambda: read_case("no/such.toml"),
