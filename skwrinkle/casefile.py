@@ -182,6 +182,22 @@ def _section(where, table, default):
     return _built(where, CircularSection, **{"nu": None, **table})
 
 
+def _typed_items(name: str, table: str, items, keys: dict, makers: dict) -> list:
+    """The ``[[problem.<table>]]`` items, each made by ``makers[item["type"]]`` from its
+    other keys (those of ``keys[type]``)."""
+    if not isinstance(items, list):
+        _fail(f"{name}: problem.{table}", "must be an array of tables ([[problem."
+              f"{table}]])")
+    made = []
+    for i, item in enumerate(items, start=1):
+        at = f"{name}: [[problem.{table}]] #{i}"
+        every = ("type",) + tuple(k for allowed in keys.values() for k in allowed)
+        kind = _string(f"{at} type", _keys(at, item, every).get("type"), keys)
+        _keys(at, item, ("type",) + keys[kind])
+        made.append(_built(at, makers[kind], **{k: v for k, v in item.items() if k != "type"}))
+    return made
+
+
 def _description(name: str, table: dict, folder: Path):
     from .meshes.gmsh import read_gmsh
     from .problems import description as d
@@ -193,24 +209,13 @@ def _description(name: str, table: dict, folder: Path):
     if not mesh_path.exists():
         _fail(f"{where} mesh", f"the file {str(mesh_path)!r} does not exist")
     gmsh = _built(f"{where} mesh", read_gmsh, mesh_path)
-    loads, supports, pins = [], [], []
-    for i, item in enumerate(table.get("loads", []), start=1):
-        at = f"{name}: [[problem.loads]] #{i}"
-        kind = _string(f"{at} type", _keys(at, item, ("type",) + tuple(
-            k for keys in LOAD_KEYS.values() for k in keys)).get("type"), LOAD_KEYS)
-        _keys(at, item, ("type",) + LOAD_KEYS[kind])
-        args = {k: v for k, v in item.items() if k != "type"}
-        make = {"traction": d.EdgeTraction, "displacement": d.EdgeDisplacement,
-                "point": d.PointLoad}[kind]
-        loads.append(_built(at, make, **args))
-    for i, item in enumerate(table.get("supports", []), start=1):
-        at = f"{name}: [[problem.supports]] #{i}"
-        kind = _string(f"{at} type", _keys(at, item, ("type",) + tuple(
-            k for keys in SUPPORT_KEYS.values() for k in keys)).get("type"), SUPPORT_KEYS)
-        _keys(at, item, ("type",) + SUPPORT_KEYS[kind])
-        args = {k: v for k, v in item.items() if k != "type"}
-        make = {"fixed": d.Support, "skew": d.SkewSupport, "free_floating": d.FreeFloating}[kind]
-        supports.append(_built(at, make, **args))
+    loads = _typed_items(name, "loads", table.get("loads", []), LOAD_KEYS,
+                         {"traction": d.EdgeTraction, "displacement": d.EdgeDisplacement,
+                          "point": d.PointLoad})
+    supports = _typed_items(name, "supports", table.get("supports", []), SUPPORT_KEYS,
+                            {"fixed": d.Support, "skew": d.SkewSupport,
+                             "free_floating": d.FreeFloating})
+    pins = []
     for i, item in enumerate(table.get("pins", []), start=1):
         at = f"{name}: [[problem.pins]] #{i}"
         pins.append(_built(at, d.Pin, **_keys(at, item, PIN_KEYS)))

@@ -157,6 +157,12 @@ REFUSALS = [
             model(supports=(Support("left", "u"),)), ValueError,
             r"supports: the membrane can still move rigidly \(a translation along \(0, 1\) is "
             r"not held"),
+    Refusal(CATEGORY, "an edge both held and prescribed",
+            model(loads=(EdgeDisplacement("left", u=0.01),)), ValueError,
+            r"left_u: this component is held or prescribed twice"),
+    Refusal(CATEGORY, "two edges prescribing different values where they meet",
+            model(loads=(EdgeDisplacement("bottom", u=0.01),)), ValueError,
+            r"bottom_u and left_u prescribe different values \(0.01 and 0 mm\) at the node"),
     Refusal(CATEGORY, "a skew support on an edge whose displacement is prescribed",
             model(supports=(SkewSupport("o", (1.0, 1.0)), Support("right")),
                   loads=(EdgeDisplacement("left", u=0.01),), points={"o": (0.0, 0.0)}),

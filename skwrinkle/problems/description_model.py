@@ -12,7 +12,8 @@ supports, skew ones through a rotated frame x = T y (:mod:`skwrinkle.supports`).
 anything is solved it checks that the supports and prescribed displacements hold all three
 rigid-body motions. :func:`solve_description` returns a :class:`DescribedResult`, a
 :class:`~skwrinkle.problems.corner.GlobalResult` whose reactions are named after the
-supports: ``<where>_u``, ``<where>_v`` (summed over a boundary), ``<point>_across``.
+supports: ``<where>_u``, ``<where>_v`` (summed over a boundary; a node where two held
+edges meet counts in the first), ``<point>_across``.
 """
 from __future__ import annotations
 
@@ -122,6 +123,26 @@ def _check_rigid_motion(basis, T, fixed, ndofs) -> None:
                          "SkewSupport or use FreeFloating(held, across)")
 
 
+def _add_group(groups: dict, name: str, dofs: np.ndarray) -> None:
+    if name in groups:
+        raise ValueError(f"{name}: this component is held or prescribed twice (by a Support "
+                         "and an EdgeDisplacement, or by two of either): give it once")
+    groups[name] = dofs
+
+
+def _check_shared(groups: dict, values: dict) -> None:
+    """Dofs in two groups (a node where two edges meet) must get one value."""
+    seen = {}
+    for name, dofs in groups.items():
+        given = values.get(name, np.zeros(dofs.size))
+        for dof, value in zip(dofs.tolist(), given.tolist()):
+            if dof in seen and not np.isclose(seen[dof][1], value, rtol=1e-12, atol=0.0):
+                raise ValueError(f"{seen[dof][0]} and {name} prescribe different values "
+                                 f"({seen[dof][1]:g} and {value:g} mm) at the node where "
+                                 "they meet: make them agree there")
+            seen.setdefault(dof, (name, value))
+
+
 def described_model(problem: MembraneProblem) -> DescribedModel:
     """Assemble the global model of ``problem``: membrane, pins and cables, loads and the
     supports in the rotated frame of its skew supports."""
@@ -156,7 +177,7 @@ def described_model(problem: MembraneProblem) -> DescribedModel:
                 value = getattr(load, c)
                 if value is not None:
                     dofs = boundary_dofs(basis, load.boundary, (c,))
-                    groups[f"{load.boundary}_{c}"] = dofs
+                    _add_group(groups, f"{load.boundary}_{c}", dofs)
                     values[f"{load.boundary}_{c}"] = _prescribed(
                         f"EdgeDisplacement.{c} on {load.boundary!r}", value, basis.doflocs[:, dofs])
     skew_u, skew_v, angles = [], [], []
@@ -166,19 +187,20 @@ def described_model(problem: MembraneProblem) -> DescribedModel:
             skew_u.append(u_dofs[i])
             skew_v.append(v_dofs[i])
             angles.append(np.arctan2(support.direction[1], support.direction[0]))
-            groups[f"{support.point}_across"] = np.array([v_dofs[i]])
+            _add_group(groups, f"{support.point}_across", np.array([v_dofs[i]]))
             continue
         for c in support.components:
             if support.where in vertex:
                 dofs = np.array([(u_dofs if c == "u" else v_dofs)[vertex[support.where]]])
             else:
                 dofs = boundary_dofs(basis, support.where, (c,))
-            groups[f"{support.where}_{c}"] = dofs
+            _add_group(groups, f"{support.where}_{c}", dofs)
     skew = set(skew_u) | set(skew_v)
     for name, dofs in groups.items():
         if not name.endswith("_across") and skew & set(dofs.tolist()):
             raise ValueError(f"{name}: a skew-supported point lies on it; its u, v are turned "
                              "to the skew frame and cannot also be held or prescribed in x-y")
+    _check_shared(groups, values)
     T = (rotation_matrix(ndofs, skew_u, skew_v, angles) if skew_u
          else sp.identity(ndofs, format="csr"))
     fixed = np.concatenate([groups[n] for n in groups]) if groups else np.zeros(0, int)
@@ -293,8 +315,11 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
     x = model.T @ path.x
     forces = model.system.reactions(path.x)
     fixed = model.system.fixed
-    reactions = {name: float(forces[np.searchsorted(fixed, dofs)].sum())
-                 for name, dofs in model.groups.items()}
+    reactions, counted = {}, set()
+    for name, dofs in model.groups.items():           # a shared dof counts in its first group
+        own = np.array([d for d in dofs.tolist() if d not in counted], dtype=np.int64)
+        counted.update(own.tolist())
+        reactions[name] = float(forces[np.searchsorted(fixed, own)].sum())
     result = DescribedResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
                              reactions, {})
     t3 = time.perf_counter()
