@@ -1,4 +1,4 @@
-"""Case files: one analysis described in a TOML file (Python's ``tomllib``).
+"""Case files: one analysis described in a TOML file (Python's ``tomllib``; ``tomli`` on 3.10).
 
 A case names the problem, either a built-in one with its parameters::
 
@@ -35,14 +35,13 @@ from __future__ import annotations
 import copy
 import importlib
 import itertools
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .materials import is_real_number
 
 __all__ = ["BUILTINS", "STAGES", "CaseFile", "read_case", "case_from_dict", "varied",
-           "sweep_cases", "run_case", "CaseFileError"]
+           "sweep_cases", "parse_variations", "run_case", "CaseFileError"]
 
 #: built-in problems: name -> (module, builder class)
 BUILTINS = {"corner": ("skwrinkle.problems.corner", "CornerMembrane"),
@@ -290,11 +289,25 @@ def case_from_dict(raw: dict, path: Path | None = None) -> CaseFile:
                     output, raw)
 
 
+def _toml():
+    """Python's ``tomllib`` (3.11+), else the ``tomli`` package it came from."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:             # Python 3.10
+        try:
+            import tomli as tomllib
+        except ModuleNotFoundError:
+            raise ImportError("case files need Python >= 3.11 (tomllib) or, on 3.10, the "
+                              "tomli package (pip install tomli)") from None
+    return tomllib
+
+
 def read_case(path) -> CaseFile:
     """Read and check the case file ``path`` (TOML)."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"case file {str(path)!r} does not exist")
+    tomllib = _toml()
     try:
         raw = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as error:
@@ -321,6 +334,30 @@ def varied(case: CaseFile, key: str, value) -> CaseFile:
                   "element or cable_length (or table.key)")
         raw["problem"][key] = value
     return case_from_dict(raw, case.path)
+
+
+def parse_variations(texts) -> dict:
+    """``--vary`` options as key -> values: ``["thickness=0.01,0.005", "local.lbc=LBC1,LBC3"]``
+    gives ``{"thickness": [0.01, 0.005], "local.lbc": ["LBC1", "LBC3"]}`` (each value a TOML
+    number, boolean or string, bare words taken as strings)."""
+    tomllib = _toml()
+    variations = {}
+    for text in texts:
+        key, sep, values = str(text).partition("=")
+        key = key.strip()
+        if not sep or not key or not values.strip():
+            _fail(f"--vary {text}", "is not allowed: give KEY=V1,V2,... (e.g. thickness=0.01,0.005)")
+        if key in variations:
+            _fail(f"--vary {text}", f"{key!r} is varied twice: give its values once")
+        parsed = []
+        for value in values.split(","):
+            value = value.strip()
+            try:
+                parsed.append(tomllib.loads(f"v = {value}")["v"])
+            except tomllib.TOMLDecodeError:
+                parsed.append(value)
+        variations[key] = parsed
+    return variations
 
 
 def sweep_cases(case: CaseFile, variations: dict) -> list:

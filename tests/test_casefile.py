@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from skfem import MeshTri
 
-from skwrinkle.casefile import read_case, run_case, sweep_cases, varied
+from skwrinkle.casefile import parse_variations, read_case, run_case, sweep_cases, varied
 from skwrinkle.globallocal import LocalOptions
 from skwrinkle.meshes.gmsh import read_gmsh, write_gmsh
 from skwrinkle.problems.corner import CornerMembrane
@@ -85,7 +85,10 @@ def test_a_user_mesh_case_runs_the_description(strip):
 
 def test_vary_makes_the_cases_of_a_sweep(strip):
     corner = read_case(EXAMPLES / "corner.toml")
-    cases = sweep_cases(corner, {"thickness": [0.01, 0.005], "T2": [3.0, 30.0]})
+    variations = parse_variations(["thickness=0.01,0.005", "T2=3.0,30.0"])
+    assert variations == {"thickness": [0.01, 0.005], "T2": [3.0, 30.0]}
+    assert parse_variations(["local.lbc=LBC1, LBC3"]) == {"local.lbc": ["LBC1", "LBC3"]}
+    cases = sweep_cases(corner, variations)
     assert [changes for changes, _ in cases] == [
         {"thickness": 0.01, "T2": 3.0}, {"thickness": 0.01, "T2": 30.0},
         {"thickness": 0.005, "T2": 3.0}, {"thickness": 0.005, "T2": 30.0}]

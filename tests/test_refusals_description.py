@@ -9,7 +9,7 @@ import pytest
 from refusals import Refusal
 from skfem import MeshTri
 
-from skwrinkle.casefile import CaseFileError, read_case, varied
+from skwrinkle.casefile import CaseFileError, parse_variations, read_case, varied
 from skwrinkle.meshes.gmsh import read_gmsh, write_gmsh
 from skwrinkle.problems.description import (EdgeDisplacement, EdgeTraction, FreeFloating,
                                             MembraneProblem, Pin, PointLoad, SkewSupport,
@@ -254,6 +254,13 @@ REFUSALS += [
     Refusal(CASES, "--vary of an unknown table",
             lambda: varied(case(CORNER)(), "mesh.density", 2), CaseFileError,
             r"--vary mesh.density: table 'mesh' is not allowed"),
+    Refusal(CASES, "--vary without values", lambda: parse_variations(["thickness"]),
+            CaseFileError, r"--vary thickness: is not allowed: give KEY=V1,V2,..."),
+    Refusal(CASES, "--vary of one key twice", lambda: parse_variations(["T2=3", "T2=30"]),
+            CaseFileError, r"--vary T2=30: 'T2' is varied twice"),
+    Refusal(CASES, "--vary of a parameter the problem lacks",
+            lambda: varied(case(CORNER)(), "thicknes", 0.01), CaseFileError,
+            r"\[problem\].parameters: key 'thicknes' is not known"),
     Refusal(CASES, "a Gmsh file without the physical curve a case needs",
             gmsh_file(MESH, boundaries=("luff",)), ValueError,
             r"m.msh: no physical curve named 'luff': the file has \['bottom', 'left', 'right', "
