@@ -3,6 +3,7 @@ and every checker fails deliberately wrong answers (tutorials/assignments/README
 import copy
 import importlib.util
 import json
+import re
 import subprocess
 import sys
 import warnings
@@ -115,6 +116,43 @@ def test_3_clamped_deflection_for_a_simply_supported_plate_fails(answer_3):
 
 def test_3_claimed_rate_must_match_the_numbers(answer_3):
     assert_fails(check.check(3, dict(answer_3, rate=1.0)), "slope of log|error|")
+
+
+def _plate_answer(rate: float) -> dict:
+    """An answer whose errors fall exactly as C h^rate, 0.5 % on the finest mesh."""
+    h = [0.25, 0.125, 0.0625]
+    reference = check.DKT_REFERENCE["simply supported"]
+    w = [reference * (1 + 0.005 * (size / h[-1]) ** rate) for size in h]
+    return {"support": "simply supported", "mesh_size": h, "w_centre_normalised": w,
+            "rate": rate}
+
+
+@pytest.mark.parametrize("rate, passes", [(1.62, True), (2.0, True), (2.38, True), (1.58, False),
+                                          (2.42, False), (1.0, False), (3.0, False),
+                                          (4.0, False)])
+def test_3_rate_band_keeps_its_verdicts(rate, passes):
+    """The band of rates the element allows (stored hashed, not as numbers) passes and
+    fails what the written-out band 1.6 <= rate <= 2.4 did."""
+    report = check.check(3, _plate_answer(rate))
+    assert report.passed is passes, str(report)
+    if not passes:
+        assert_fails(report, "not the rate the DKT element converges at")
+
+
+def test_3_rate_band_edges_are_those_of_the_written_out_band():
+    import math
+    for edge in (1.6, 2.4):
+        assert check._element_rate(edge)
+    assert not check._element_rate(math.nextafter(1.6, 0))
+    assert not check._element_rate(math.nextafter(2.4, 3))
+
+
+def test_3_checker_does_not_spell_out_the_rate():
+    source = (ASSIGNMENTS / "check.py").read_text(encoding="utf-8")
+    part = source[source.index("# " + "-" * 66 + " assignment 3"):
+                  source.index("# " + "-" * 66 + " assignment 4")]
+    for fragment in ("1.6", "2.4", "rate 2", "O(h^2)", "order 2", "<= 2", "== 2"):
+        assert fragment not in part, fragment
 
 
 # Assignments 4-6 solve shell models: one test each, so that under pytest-xdist every
@@ -243,6 +281,31 @@ def test_export_writes_a_student_folder_without_solutions(tmp_path):
     run = subprocess.run([sys.executable, str(folder / "check.py"), "1", str(tmp_path / "a.json")],
                          capture_output=True, text=True)
     assert run.returncode == 0 and "Assignment 1: PASS" in run.stdout, run.stderr
+
+
+def test_exported_files_name_the_command_that_works_in_the_folder(tmp_path):
+    """Every exported file that tells how to run the checker says ``python check.py N ...``,
+    and that command, run in the folder as written, judges an answer."""
+    from skwrinkle.assignments import export_assignments
+    folder = tmp_path / "students"
+    export_assignments(folder)
+    commands = {}
+    for path in folder.iterdir():
+        text = path.read_text(encoding="utf-8")
+        assert "tutorials/assignments" not in text, path.name
+        commands[path.name] = re.findall(r"python (\S+) (\w+) (answer\S*\.json)", text)
+    tasks = sorted(p.name for p in folder.glob("a[0-9]_*.py"))
+    for name in [*tasks, "README.md"]:
+        assert commands[name], f"{name} no longer says how to run the checker"
+    assert {script for found in commands.values() for script, _, _ in found} == {"check.py"}
+    number, answer_file = commands["a1_wrinkling_law.py"][0][1:]
+    (folder / answer_file).write_text(json.dumps(solution(1).answer(small=True)))
+    run = subprocess.run([sys.executable, "check.py", number, answer_file], cwd=folder,
+                         capture_output=True, text=True)
+    assert run.returncode == 0 and "Assignment 1: PASS" in run.stdout, run.stderr
+    usage = subprocess.run([sys.executable, "check.py"], cwd=folder, capture_output=True,
+                           text=True)
+    assert usage.returncode == 2 and "usage: python check.py NUMBER" in usage.stderr
 
 
 def test_export_refuses_a_folder_that_is_not_empty(tmp_path):

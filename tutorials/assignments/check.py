@@ -307,6 +307,22 @@ def check_2(answer: dict) -> Report:
 
 # ------------------------------------------------------------------ assignment 3
 
+#: the integer order the DKT element's centre deflection converges at, hashed so that the
+#: checker does not give away what assignment 3 asks: sha256 of "skwrinkle assignment 3 rate N"
+DKT_RATE_SHA256 = "104519a8f304f1f1f398bd832353a60f62b13f991c79a5791ec4f76eb6ca347c"
+#: how far a fitted rate may lie from that order
+DKT_RATE_TOLERANCE = 0.4
+
+
+def _element_rate(fitted: float) -> bool:
+    """Whether ``fitted`` lies within DKT_RATE_TOLERANCE of the element's order (the nearest
+    integer is the only candidate, as the tolerance is below 1/2)."""
+    import hashlib
+    order = round(fitted)
+    digest = hashlib.sha256(f"skwrinkle assignment 3 rate {order}".encode()).hexdigest()
+    return abs(fitted - order) <= DKT_RATE_TOLERANCE and digest == DKT_RATE_SHA256
+
+
 def check_3(answer: dict) -> Report:
     """DKT plate convergence (see a3_dkt_plate.py)."""
     report = Report(3)
@@ -341,7 +357,7 @@ def check_3(answer: dict) -> Report:
     if not _close(rate, fitted, 0.0, atol=0.1):
         report.fail(f"rate = {rate:.3g}, but the least-squares slope of log|error| against log h "
                     f"of your own numbers is {fitted:.3g}")
-    if not 1.6 <= fitted <= 2.4:
+    if not _element_rate(fitted):
         report.fail(f"the fitted rate {fitted:.3g} is not the rate the DKT element converges at: "
                     "are the errors relative to the right reference, and is h the element size?")
     report.note(f"relative errors: {', '.join(f'{e:.2e}' for e in errors)}; fitted rate {fitted:.2f}")
