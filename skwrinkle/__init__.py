@@ -8,7 +8,7 @@ Units: mm, N, MPa throughout.
 __version__ = "0.2.0"
 
 #: the main entry points, importable from ``skwrinkle`` itself: name -> its module. They
-#: are imported at first use (:func:`__getattr__`), so ``import skwrinkle`` stays cheap.
+#: are imported at first use (the module's ``__getattr__``), so ``import skwrinkle`` stays cheap.
 ENTRY_POINTS = {
     "CornerMembrane": "skwrinkle.problems.corner",
     "global_model": "skwrinkle.problems.corner",

@@ -30,6 +30,7 @@ SIDE = 500.0
 CUT_EDGE = 14.0
 CELLS_PER_SIDE = 72
 DEFAULT_PATCH_SIZE = 175.0
+#: the corners of the square, numbered counter-clockwise from (0, 0)
 CORNERS = (1, 2, 3, 4)
 OUTER_BOUNDARIES = ("bottom", "right", "top", "left", "cut1", "cut2", "cut3", "cut4")
 GLOBAL_DENSITIES = (1, 2, 3, 4, 5)
