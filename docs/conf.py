@@ -28,6 +28,8 @@ sys.path.insert(0, str(ROOT))
 os.environ["PYTHONPATH"] = os.pathsep.join(
     p for p in (str(ROOT), str(DOCS), os.environ.get("PYTHONPATH", "")) if p)
 SIZE = os.environ.setdefault("SKWRINKLE_TUTORIAL_SIZE", "classroom")
+# the files the tutorials save go to the build folder, not into the sources
+os.environ.setdefault("SKWRINKLE_TUTORIAL_OUT", str(DOCS / "_build" / "tutorial-output"))
 EXECUTE = os.environ.get("SKWRINKLE_DOCS_EXECUTE", "cache")
 os.environ.pop("MPLBACKEND", None)            # the kernels draw inline, as in Jupyter
 
@@ -65,7 +67,8 @@ nitpick_ignore_regex = [
                r"ndarray|NDArray|spmatrix|csr_matrix|sparse matrix|Executor|Future|"
                r"array|array-like|array_like|optional|callable|iterable|default.*|"
                r"int|float|bool|str|dict|list|tuple|object|None|bytes|type|function|"
-               r"Mesh.*|Basis|CellBasis|FacetBasis|Element.*|Figure|Axes|Generator|"
+               r"Mesh(Tri|Quad|Line|Tet|Hex)?[0-9]*|Basis|CellBasis|FacetBasis|"
+               r"Element(Tri|Quad|Line|Vector|Global|Composite)\w*|DiscreteField|Figure|Axes|Generator|"
                r"LinearOperator|Namespace|ArgumentParser|TextIO|shape .*|\(.*)"),
     # a "class" in lower case, with spaces or with operators is a word of a numpydoc type
     # (or of a `#: text: more text` attribute comment napoleon reads as "type: text")
