@@ -51,6 +51,8 @@ extensions = [
 exclude_patterns = ["_build", "jupyter_execute", "**.ipynb_checkpoints"]
 html_theme = "furo"
 html_title = f"skwrinkle {release}"
+html_static_path = ["_static"]
+html_css_files = ["wide.css"]
 
 # ------------------------------------------------------------------ references
 # every cross-reference must resolve (sphinx-build -W turns a miss into an error); there is
