@@ -127,9 +127,13 @@ def test_a_missing_reference_fails_the_build(tmp_path):
         "    app.connect('missing-reference', settings['resolve_where_defined'])\n")
     (source / "index.md").write_text(
         "# A page\n\n```{eval-rst}\n.. autofunction:: skwrinkle.materials.wrinkle_state\n```\n\n"
-        "{py:func}`skwrinkle.materials.wrinkle_state` resolves, "
-        "{py:func}`skwrinkle.materials.no_such_law` does not.\n")
+        "{py:func}`skwrinkle.materials.wrinkle_state` and {py:func}`wrinkle_state` resolve, "
+        "{py:func}`skwrinkle.materials.no_such_law`, {py:class}`skwrinkle.shell.NoSuchModel` "
+        "and {py:class}`NoSuchResult` do not.\n")
     run = sphinx(source, tmp_path / "out")
     assert run.returncode != 0
-    assert "reference target not found: skwrinkle.materials.no_such_law" in run.stderr, run.stderr
+    for missing in ("py:func reference target not found: skwrinkle.materials.no_such_law",
+                    "py:class reference target not found: skwrinkle.shell.NoSuchModel",
+                    "py:class reference target not found: NoSuchResult"):
+        assert missing in run.stderr, run.stderr
     assert "wrinkle_state [ref" not in run.stderr
