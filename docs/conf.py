@@ -106,6 +106,7 @@ rst_prolog = "\n".join(f".. |{name}| replace:: \\|{name}\\|" for name in ABSOLUT
 # ------------------------------------------------------------------ notebooks (myst-nb)
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
+myst_dmath_double_inline = True          # $$ ... $$ inside a paragraph (a list item) is display math
 nb_execution_mode = EXECUTE
 nb_execution_cache_path = str(DOCS / "_build" / f".jupyter_cache-{SIZE}")
 nb_execution_timeout = 1800

@@ -50,6 +50,7 @@ def test_every_tutorial_has_a_page_with_its_equations(site):
         assert title.split("—")[0].strip() in html, script.name
         assert 'class="math' in html, f"{script.name}: no equation on its page"
         assert f"tutorials/{script.name}" in html             # where its source is
+        assert not re.search(r"\$<span class=\"math|\$\$", html), f"{script.name}: a $ unparsed"
     # MathJax comes with the site, so that the equations show offline
     assert (site / "_static" / "mathjax" / "tex-chtml.js").is_file()
     assert "_static/mathjax/tex-chtml.js" in page(site, f"_generated/tutorials/{TUTORIALS[0].stem}")
