@@ -59,6 +59,7 @@ def test_assignment_runs_as_a_notebook_once_answered(task, tmp_path, monkeypatch
                                 "answer = model_answer(small=True)", starters[0].source)
     cells = execute(notebook, tmp_path, monkeypatch)
     assert f"Assignment {number}: PASS" in printed(cells), printed(cells)[-3000:]
+    assert outputs(cells, "image/png"), "the notebook shows no figure"
     assert (tmp_path / f"answer_{number}.json").exists()
 
 

@@ -169,6 +169,7 @@ L = problem.wrinkled_radius_exact
 ax.plot(L * np.cos(phi), L * np.sin(phi), "k--", lw=1.5, label=f"tension-field L = {L:.3f}")
 ax.legend(loc="upper right")
 plotting.save_figure(fig, OUT / "01_annulus_wrinkle_map.png")
+plt.show()
 
 # %% [markdown]
 # ## 5. The wrinkled radius against the closed form

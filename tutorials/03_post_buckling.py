@@ -176,6 +176,7 @@ axes[0].set_title("random, seed 1, a = 1e-4 t")
 plot_imperfection(mesh, w0_mode, ax=axes[1], unit=1e-6, label=r"$w_0$ [nm]")
 axes[1].set_title("first buckling mode, max |w0| = 1e-4 t")
 plotting.save_figure(fig, OUT / "03_imperfections.png")
+plt.show()
 
 # %% [markdown]
 # An imperfection alone is not enough. Plain Newton with large load steps jumps past
@@ -340,6 +341,7 @@ axes[1].set_ylabel(r"$E_s / E$")
 axes[1].legend()
 axes[1].grid(alpha=0.3, which="both")
 plotting.save_figure(fig, OUT / "03_energies.png")
+plt.show()
 
 # %% [markdown]
 # ## 7. Thin sheets: damping the short waves

@@ -111,6 +111,7 @@ for ax, (name, study) in zip(axes[:, 0], results.items()):
     plot_profiles(study, ax)
     ax.set_title(f"{name}: w along AA'")
 plotting.save_figure(fig, OUT / "05_profiles.png")
+plt.show()
 
 # %% [markdown]
 # The contours show *where* the mesh starts to see the wrinkles: the free-edge
@@ -160,6 +161,7 @@ for ax, (name, study) in zip(axes[0], results.items()):
     ax.legend()
     ax.set_title(name)
 plotting.save_figure(fig, OUT / "05_max_height.png")
+plt.show()
 
 # %% [markdown]
 # ## 4. What "converged" means here

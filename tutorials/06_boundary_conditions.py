@@ -102,6 +102,7 @@ for ax, lbc in zip(axes, LBCS):
                  fontsize=9)
     ax.legend(loc="lower left", fontsize=8)
 plotting.save_figure(fig, OUT / "06_lbc_constraints.png")
+plt.show()
 
 # %% [markdown]
 # ## 2. The three local analyses
@@ -130,6 +131,7 @@ for ax, r in zip(axes, results):
     ax.set_title(f"{r.case.label}: max |w| = {r.max_height_um:.2f} µm")
 fig.colorbar(image, ax=axes.tolist(), label="w [µm]", shrink=0.85)
 plotting.save_figure(fig, OUT / "06_contours.png")
+plt.show()
 
 # %% [markdown]
 # Along AA', whole and zoomed on its second quarter as in the paper's Fig. 11 (away
@@ -147,6 +149,7 @@ axes[1].set_xlim(0.25 * length, 0.5 * length)
 axes[1].set_ylim(-1.2 * band, 1.2 * band)
 axes[1].set_title("second quarter of AA'")
 plotting.save_figure(fig, OUT / "06_profiles.png")
+plt.show()
 
 # %% [markdown]
 # ## 4. How different are they?

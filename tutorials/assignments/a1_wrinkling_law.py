@@ -79,3 +79,20 @@ with open("answer_1.json", "w") as f:
 import check  # noqa: E402  (check.py, next to this file)
 
 print(check.check(1, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# How the stresses of the wrinkled point and the shear stiffness move with $P$.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.semilogx(answer["P"], answer["uniaxial_sigma1_ratio"], "o-", label=r"$\sigma_{xx}/(E\epsilon)$")
+ax.semilogx(answer["P"], answer["uniaxial_sigma2_ratio"], "s-", label=r"$\sigma_{yy}/(E\epsilon)$")
+ax.semilogx(answer["P"], answer["shear_ratio"], "^-", label=r"$N_{xy}/(Etg/4)$")
+ax.set_xlabel("penalty parameter $P$")
+ax.legend()
+fig.savefig("answer_1.png", dpi=100, bbox_inches="tight")
+plt.show()

@@ -63,3 +63,20 @@ with open("answer_2.json", "w") as f:
 import check  # noqa: E402  (check.py, next to this file)
 
 print(check.check(2, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# Your wrinkled radius against the mesh size, and the exact radius.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.plot(answer["mesh_size"], answer["L_measured"], "o-", label="measured $L$")
+ax.axhline(answer["L_exact"], color="k", ls="--", label="exact $L$")
+ax.set_xlabel("mesh size $h$")
+ax.set_ylabel("wrinkled radius")
+ax.legend()
+fig.savefig("answer_2.png", dpi=100, bbox_inches="tight")
+plt.show()

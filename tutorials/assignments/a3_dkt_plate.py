@@ -63,3 +63,19 @@ with open("answer_3.json", "w") as f:
 import check  # noqa: E402  (check.py, next to this file)
 
 print(check.check(3, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# Your normalised centre deflection as the mesh is refined.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.semilogx(answer["mesh_size"], answer["w_centre_normalised"], "o-")
+ax.set_xlabel("mesh size $h$")
+ax.set_ylabel("normalised centre deflection")
+ax.set_title(answer["support"])
+fig.savefig("answer_3.png", dpi=100, bbox_inches="tight")
+plt.show()

@@ -77,3 +77,18 @@ with open("answer_4.json", "w") as f:
 
 # %%
 print(check.check(4, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# The lengths of your region's boundary: taut and wrinkled parts of $\Gamma$.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.bar([r"$\Gamma_T$", r"$\Gamma_W$"], [answer["gamma_taut_mm"], answer["gamma_wrinkled_mm"]])
+ax.set_ylabel("length [mm]")
+ax.set_title(f"corner {answer['corner']}, region {answer['size_mm']:.1f} mm")
+fig.savefig("answer_4.png", dpi=100, bbox_inches="tight")
+plt.show()

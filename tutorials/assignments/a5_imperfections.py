@@ -68,3 +68,22 @@ with open("answer_5.json", "w") as f:
 
 # %%
 print(check.check(5, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# The wrinkle height of each run against its imperfection amplitude.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+for seed in sorted({run["seed"] for run in answer["runs"]}):
+    runs = [run for run in answer["runs"] if run["seed"] == seed]
+    ax.semilogx([r["amplitude"] for r in runs], [r["max_abs_w_um"] for r in runs], "o",
+                label=f"seed {seed}")
+ax.set_xlabel("imperfection amplitude / t")
+ax.set_ylabel(r"max |w| [$\mu$m]")
+ax.legend()
+fig.savefig("answer_5.png", dpi=100, bbox_inches="tight")
+plt.show()

@@ -67,3 +67,22 @@ with open("answer_6.json", "w") as f:
 
 # %%
 print(check.check(6, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# The wrinkle height on AA' of both models against their numbers of unknowns.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+for model, marker in (("local", "o-"), ("conventional", "s-")):
+    rows = answer["comparisons"]
+    ax.semilogx([r[model]["dofs"] for r in rows], [r[model]["max_abs_w_AA_um"] for r in rows],
+                marker, label=model)
+ax.set_xlabel("unknowns")
+ax.set_ylabel(r"max |w| on AA' [$\mu$m]")
+ax.legend()
+fig.savefig("answer_6.png", dpi=100, bbox_inches="tight")
+plt.show()
