@@ -35,15 +35,18 @@ from numbers import Real
 
 import numpy as np
 from scipy.spatial import cKDTree
-from skfem import MeshTri1
+from skfem import ElementQuad1, MeshTri1
 from skfem.element import DiscreteField, Element
-from skfem.mapping import MappingAffine
-from skfem.refdom import RefTri
+from skfem.mapping import MappingAffine, MappingIsoparametric
+from skfem.refdom import RefQuad, RefTri
+
+from .meshes import triangulated
 
 __all__ = ["EDGES", "DOFNAMES", "quadratic_shape_functions", "dkt_nodal_map", "ElementTriDKT",
            "bernstein_coefficients", "bernstein_polynomials", "check_triangles",
            "deflection_basis", "vertex_dofs", "find_elements", "deflection_at",
-           "deflection_refined"]
+           "deflection_refined", "MINDLIN_DOFNAMES", "TYING_POINTS", "bilinear_shape_functions",
+           "ElementQuadMindlin", "ElementQuadMITC4", "find_quads"]
 
 #: the three edges (vertex pairs) of the reference triangle, in scikit-fem's facet order
 EDGES = ((0, 1), (1, 2), (0, 2))
@@ -302,3 +305,127 @@ def deflection_refined(mesh: MeshTri1, dofs: np.ndarray, nrefs: int = 2):
     p = np.einsum("cae,aq->ceq", x, lam).reshape(2, -1)
     t = (sub.t[:, None, :] + sub.p.shape[1] * np.arange(mesh.nelements)[None, :, None])
     return MeshTri1(p, t.reshape(3, -1)), w.ravel()
+
+
+# ------------------------------------------------------------------ Reissner-Mindlin quads
+
+#: the dofs of each node of the Reissner-Mindlin quadrilaterals: the deflection and the
+#: rotation vector theta, named like the DKT slopes because theta ~ grad w in the thin limit
+MINDLIN_DOFNAMES = ("w", "w_x", "w_y")
+#: the tying points of MITC4 on scikit-fem's reference square [0, 1]^2: the midpoints of
+#: the edges eta = 0 and eta = 1 (for gamma_xi), xi = 0 and xi = 1 (for gamma_eta)
+TYING_POINTS = {"A": (0.5, 0.0), "C": (0.5, 1.0), "D": (0.0, 0.5), "B": (1.0, 0.5)}
+
+
+def bilinear_shape_functions(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four bilinear shape functions of scikit-fem's ``ElementQuad1`` (nodes (0, 0),
+    (1, 0), (1, 1), (0, 1)) at local points X (2, ...): values (4, ...), reference
+    gradients (4, 2, ...)."""
+    xi, eta = X[0], X[1]
+    values = np.array([(1 - xi) * (1 - eta), xi * (1 - eta), xi * eta, (1 - xi) * eta])
+    grads = np.array([[eta - 1, xi - 1], [1 - eta, -xi], [eta, xi], [-eta, 1 - xi]])
+    return values, grads
+
+
+class ElementQuadMindlin(Element):
+    r"""Bilinear Reissner-Mindlin plate quadrilateral with *fully integrated* shear: the
+    element that locks (kept to show it, ``tutorials/07_shear_locking.py``).
+
+    Nodal dofs (w, w_x, w_y) = (w, :math:`\theta_x`, :math:`\theta_y`), all bilinear;
+    :math:`\theta` is the rotation vector with :math:`\theta\approx\nabla w` in the thin
+    limit (so supports and pins treat it like the DKT slopes). The value of a basis
+    function stacks the rotation and the transverse shear strain, four rows
+    :math:`(\theta_x, \theta_y, \gamma_x, \gamma_y)`; ``grad`` is :math:`\nabla\theta`
+    (2, 2). Here :math:`\gamma = \nabla w - \theta` pointwise; :class:`ElementQuadMITC4`
+    replaces it by the assumed strain. Works with :class:`~skfem.Basis` and
+    :class:`~skfem.element.ElementComposite` on ``MeshQuad1``."""
+
+    nodal_dofs = 3
+    maxdeg = 2
+    dofnames = list(MINDLIN_DOFNAMES)
+    doflocs = np.repeat(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), 3, axis=0)
+    refdom = RefQuad
+
+    def gbasis(self, mapping, X, i, tind=None):
+        if not 0 <= i < 12:
+            self._index_error()
+        values, grads = self.basis_all(mapping, X, tind)
+        return (DiscreteField(value=values[i], grad=grads[i]),)
+
+    def basis_all(self, mapping, X, tind=None) -> tuple[np.ndarray, np.ndarray]:
+        r"""All twelve basis functions at once: values :math:`(\theta, \gamma)` of shape
+        (12, 4, nelems, nqp) and :math:`\nabla\theta` of shape (12, 2, 2, nelems, nqp)."""
+        phi, dphi = bilinear_shape_functions(X)
+        invDF = mapping.invDF(X, tind)                                  # (2, 2, nel, nqp)
+        if phi.ndim == 2:
+            phi = np.broadcast_to(phi[:, None, :], (4,) + invDF.shape[2:])
+            dphi = np.broadcast_to(dphi[:, :, None, :], (4, 2) + invDF.shape[2:])
+        dphi_x = np.einsum("rjeq,areq->ajeq", invDF, dphi)             # grad N_a
+        shape = (12,) + invDF.shape[2:]
+        values = np.zeros((12, 4) + shape[1:])
+        grads = np.zeros((12, 2, 2) + shape[1:])
+        for a in range(4):
+            for c in range(2):
+                values[3 * a + 1 + c, c] = phi[a]
+                grads[3 * a + 1 + c, c] = dphi_x[a]
+        values[:, 2:] = self.shear_strains(mapping, X, tind, phi, dphi_x)
+        return values, grads
+
+    def shear_strains(self, mapping, X, tind, phi, dphi_x) -> np.ndarray:
+        r""":math:`\gamma = \nabla w - \theta` of each basis function, (12, 2, nel, nqp)."""
+        gamma = np.zeros((12, 2) + phi.shape[1:])
+        for a in range(4):
+            gamma[3 * a] = dphi_x[a]
+            gamma[3 * a + 1, 0] = -phi[a]
+            gamma[3 * a + 2, 1] = -phi[a]
+        return gamma
+
+
+class ElementQuadMITC4(ElementQuadMindlin):
+    r"""MITC4 (Bathe & Dvorkin 1985): :class:`ElementQuadMindlin` with the transverse
+    shear strain interpolated from its tangential values at the edge midpoints.
+
+    With covariant components :math:`\gamma_r = g_r\cdot(\nabla w - \theta)`,
+    :math:`g_r = \partial x/\partial\xi_r`, sampled at the midpoints A, C of the edges
+    :math:`\eta = 0, 1` and D, B of :math:`\xi = 0, 1` (:data:`TYING_POINTS`),
+
+    .. math::  \hat\gamma_\xi = (1-\eta)\,\gamma_\xi^A + \eta\,\gamma_\xi^C, \qquad
+               \hat\gamma_\eta = (1-\xi)\,\gamma_\eta^D + \xi\,\gamma_\eta^B, \qquad
+               \hat\gamma = J^{-T}(\hat\gamma_\xi, \hat\gamma_\eta).
+
+    On an edge, :math:`g\cdot\nabla w` is the constant difference quotient of the
+    linear trace of w and :math:`\theta` is linear, so the tying value is the edge mean
+    of the tangential shear: a pure bending state (:math:`\theta = \nabla w` in the edge
+    means) has no shear energy, which is why the element does not lock."""
+
+    def shear_strains(self, mapping, X, tind, phi, dphi_x) -> np.ndarray:
+        xi, eta = X[0], X[1]
+        nodes = mapping.F(np.array([[0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]]), tind)
+        covariant = {}
+        for name, point in TYING_POINTS.items():
+            r = 0 if name in "AC" else 1
+            tphi, tdphi = bilinear_shape_functions(np.array(point))
+            g = np.einsum("cea,a->ce", nodes, tdphi[:, r])              # (2, nel)
+            gamma = np.zeros((12,) + g.shape[1:])
+            for a in range(4):
+                gamma[3 * a] = tdphi[a, r]
+                gamma[3 * a + 1] = -tphi[a] * g[0]
+                gamma[3 * a + 2] = -tphi[a] * g[1]
+            covariant[name] = gamma[..., None]                          # (12, nel, 1)
+        if xi.ndim == 1:
+            xi, eta = xi[None, :], eta[None, :]
+        g_xi = (1 - eta) * covariant["A"] + eta * covariant["C"]        # (12, nel, nqp)
+        g_eta = (1 - xi) * covariant["D"] + xi * covariant["B"]
+        invDF = mapping.invDF(X, tind)
+        return np.einsum("rjeq,ireq->ijeq", invDF, np.stack([g_xi, g_eta], axis=1))
+
+
+def find_quads(mesh, points: np.ndarray):
+    """Element and local coordinates (2, npts) on scikit-fem's reference square of each
+    point (2, npts) of a ``MeshQuad1``; a ValueError for points outside the mesh."""
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    cells, _ = find_elements(triangulated(mesh), points)      # quad e -> triangles 2e, 2e + 1
+    cells = cells // 2
+    mapping = MappingIsoparametric(mesh, ElementQuad1())
+    X = mapping.invF(points[:, :, None], tind=cells)[:, :, 0]
+    return cells, X

@@ -23,6 +23,11 @@ is the unloaded, stress-free state. The modules, in reading order:
    the stabilisation's damping.
 8. :mod:`~skwrinkle.shell.buckling`: linear buckling under a membrane force state.
 
+The second family, MITC4 on quadrilaterals (``shell_model(..., shell='mitc4')``), has
+the same dof layout and model interface: :mod:`~skwrinkle.shell.mitc4_forms` (its forms),
+:mod:`~skwrinkle.shell.mitc4_kernel` (its kernel), :mod:`~skwrinkle.shell.mitc4`
+(:class:`MITC4Model`); loads, supports, mass and buckling above serve both.
+
 Tied dofs (:func:`tie`, x = T y) live with the other changes of unknowns in
 :mod:`skwrinkle.supports`.
 """
@@ -36,10 +41,15 @@ from .forms import (DEFAULT_INTORDER, IN_PLANE, bending_energy_form, geometric_s
                     isotropic, membrane_energy_form, shell_basis, shell_element, shell_residual,
                     shell_tangent, sym, voigt)
 from .kernel import CHUNK, ShellFields, ShellKernel
-from .model import ShellModel, shell_model
+from .mitc4 import MITC4Model, mitc4_model
+from .mitc4_forms import SHEAR, SHEAR_CORRECTION, mitc4_basis, mitc4_element
+from .mitc4_kernel import MITC4Fields, MITC4Kernel
+from .model import SHELLS, ShellModel, check_shell, shell_model
 from .simple_support import SMOOTH_TURN
 
 __all__ = ["BucklingModes", "CHUNK", "DEFAULT_INTORDER", "IN_PLANE", "PRESCRIBABLE", "SIGNS",
+           "MITC4Fields", "MITC4Kernel", "MITC4Model", "SHEAR", "SHEAR_CORRECTION", "SHELLS",
+           "check_shell", "mitc4_basis", "mitc4_element", "mitc4_model",
            "SMOOTH_TURN", "SUPPORTS", "ShellDofs", "ShellFields", "ShellKernel", "ShellModel",
            "SupportError", "Supports", "Tied",
            "bending_energy_form", "check_supports", "geometric_stiffness_form", "isotropic",

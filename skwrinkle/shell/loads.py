@@ -3,7 +3,9 @@ length along a named boundary, point forces.
 
 The deflection that a load works through is the DKT's reconstructed cubic one
 (:func:`~skwrinkle.elements.deflection_basis`), so out-of-plane loads may also load the
-slopes; the in-plane ones work through the Lagrange shape functions.
+slopes; the in-plane ones work through the Lagrange shape functions. On the MITC4 shell
+(``model.family == 'mitc4'``) w is bilinear and independent of the rotations: every
+load works through the bilinear shape functions, out-of-plane loads on w alone.
 """
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ from numbers import Integral
 
 import numpy as np
 
-from ..elements import deflection_basis, find_elements
+from ..elements import bilinear_shape_functions, deflection_basis, find_elements, find_quads
 from .boundary_conditions import boundary_facets
 from .forms import IN_PLANE, as_columns, as_field
 
@@ -22,13 +24,19 @@ def pressure(model, q, kind: str = "lumped") -> np.ndarray:
     ``kind='lumped'`` puts :math:`\int q\,\lambda_a\,dA` on the w dof of each vertex
     (the usual DKT load); ``'consistent'`` integrates q against the reduced cubic
     Hermite deflection (:func:`~skwrinkle.elements.deflection_basis`), which also loads
-    the slopes."""
+    the slopes. On the MITC4 shell both kinds are :math:`\int q\,N_a\,dA` on the w dofs
+    (w is bilinear, so the consistent load loads no rotation)."""
     if kind not in ("lumped", "consistent"):
         raise ValueError(f"kind = {kind!r} is not allowed: choose 'lumped' or 'consistent'")
     xq = model.quadrature_points()
     qv = as_field(q, xq, model.dx.shape, "pressure q",
                   "nelems, nqp: one value per quadrature point")
     X = model.kernel.scalar_basis.X
+    if model.family == "mitc4":
+        fa = np.einsum("aq,eq,eq->ae", bilinear_shape_functions(X)[0], qv, model.dx)
+        f = np.zeros(model.ndofs)
+        np.add.at(f, model.dofs.w[model.mesh.t], fa)
+        return f
     edofs = model.kernel.element_dofs[-9:]
     if kind == "lumped":
         lam = np.array([1.0 - X[0] - X[1], X[0], X[1]])
@@ -69,7 +77,7 @@ def edge_load(model, boundary: str, force, intorder: int = 4) -> np.ndarray:
     ends = mesh.facets[:, facets]
     d = model.dofs
     # in-plane: Lagrange shape functions along the edge
-    if model.in_plane == "P1":
+    if model.in_plane in ("P1", "Q1"):
         shapes = [(1.0 - s, ends[0]), (s, ends[1])]
         mid = None
     else:
@@ -80,6 +88,10 @@ def edge_load(model, boundary: str, force, intorder: int = 4) -> np.ndarray:
             np.add.at(f, vdofs[nodes], (values[comp] * phi * wts).sum(axis=1) * length)
         if mid is not None:
             np.add.at(f, mdofs[facets], (values[comp] * mid * wts).sum(axis=1) * length)
+    if model.family == "mitc4":                    # out of plane: w linear along the edge
+        for phi, nodes in shapes:
+            np.add.at(f, d.w[nodes], (values[2] * phi * wts).sum(axis=1) * length)
+        return f
     # out of plane: cubic Hermite along the edge, slopes along the unit tangent
     tangent = (b - a) / length
     h_w = [(1 - 3 * s**2 + 2 * s**3, ends[0]), (3 * s**2 - 2 * s**3, ends[1])]
@@ -97,12 +109,20 @@ def point_load(model, points, forces) -> np.ndarray:
     """Load vector of point forces ``forces`` (3, npoints) = (F_x, F_y, F_z) [N] at
     ``points`` (2, npoints) (a single point and force may be given as 2- and
     3-vectors). F_z acts through the reconstructed deflection, so a force at a
-    vertex loads only its w dof."""
+    vertex loads only its w dof (on the MITC4 shell, through the bilinear w)."""
     points = as_columns(points, 2, "points", "(x, y)")
     forces = as_columns(forces, 3, "forces", "(F_x, F_y, F_z)")
     if forces.shape[1] != points.shape[1]:
         raise ValueError(f"forces must have shape (3, {points.shape[1]}) for "
                          f"{points.shape[1]} points, got {forces.shape}")
+    if model.family == "mitc4":
+        cells, X = find_quads(model.mesh, points)
+        phi, _ = bilinear_shape_functions(X)
+        f = np.zeros(model.ndofs)
+        t = model.mesh.t[:, cells]
+        for comp, dofs in enumerate((model.dofs.u, model.dofs.v, model.dofs.w)):
+            np.add.at(f, dofs[t], forces[comp] * phi)
+        return f
     cells, X = find_elements(model.mesh, points)
     edofs = model.kernel.element_dofs[:, cells]
     ns = model.kernel.nscalar

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 from numbers import Real
+from typing import ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -41,6 +42,8 @@ class ShellModel:
     dofs: ShellDofs
     element: object = field(repr=False, compare=False)      # the composite skfem element
     kernel: ShellKernel = field(repr=False, compare=False)
+    #: the shell family ('dkt'; 'mitc4' for :class:`~skwrinkle.shell.mitc4.MITC4Model`)
+    family: ClassVar[str] = "dkt"
     _beta0: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -212,31 +215,63 @@ class ShellModel:
         return vertex_average(self, x, "N")
 
 
-def shell_model(mesh, material: Elastic, in_plane: str = "P1",
-                intorder: int = DEFAULT_INTORDER, w0=None) -> ShellModel:
-    """The von Kármán DKT shell of ``material`` on a triangle mesh.
+#: the shell families :func:`shell_model` builds
+SHELLS = ("dkt", "mitc4")
+#: ``shell_model``'s default quadrature: the family's own (4 for the DKT, 2 x 2 Gauss for MITC4)
+FAMILY_DEFAULT = "the family's default"
+
+
+def check_shell(shell) -> None:
+    """Raise a ValueError unless ``shell`` names a shell family of :data:`SHELLS`."""
+    if not isinstance(shell, str) or shell not in SHELLS:
+        raise ValueError(f"shell = {shell!r} is not known: choose one of {list(SHELLS)} "
+                         "('dkt' on triangles, 'mitc4' on quadrilaterals)")
+
+
+def shell_model(mesh, material: Elastic, in_plane: str | None = None,
+                intorder: int = FAMILY_DEFAULT, w0=None, shell: str = "dkt") -> ShellModel:
+    """The von Kármán shell of ``material``: DKT on a triangle mesh (the default), or
+    MITC4 on a quadrilateral mesh (``shell='mitc4'``,
+    :func:`skwrinkle.shell.mitc4.mitc4_model`).
 
     Parameters
     ----------
-    mesh : skfem.MeshTri1
-        Straight triangles; boundaries named with ``mesh.with_boundaries`` can be
-        used in :meth:`ShellModel.constraints` and :meth:`ShellModel.edge_load`.
+    mesh : skfem.MeshTri1 or skfem.MeshQuad1
+        Straight triangles (DKT) or bilinear quadrilaterals (MITC4); boundaries named
+        with ``mesh.with_boundaries`` can be used in :meth:`ShellModel.constraints` and
+        :meth:`ShellModel.edge_load`.
     material : Elastic
         Young's modulus E [MPa], Poisson's ratio nu and the thickness t [mm].
-    in_plane : {'P1', 'P2'}
-        The Lagrange element of the in-plane displacement (u, v).
-    intorder : int
-        The quadrature order (the default is exact for the bending stiffness and the
-        geometric stiffness of a constant stress).
+    in_plane : {'P1', 'P2'} or 'Q1', optional
+        The Lagrange element of the in-plane displacement (u, v): 'P1' (default) or
+        'P2' for the DKT, 'Q1' (the only one, default) for MITC4.
+    intorder : int, optional
+        The quadrature order; the family's default is exact for the bending stiffness and the
+        geometric stiffness of a constant stress (4 for the DKT, 2 x 2 Gauss points
+        for MITC4).
     w0 : ndarray, optional
         The stress-free initial deflection: per-vertex values (3, nvertices) (rows w,
-        w_x, w_y) or a full shell dof vector; default flat.
+        w_x, w_y; for MITC4 w and the rotation theta ~ grad w) or a full shell dof
+        vector; default flat.
+    shell : {'dkt', 'mitc4'}
+        The shell family.
 
     Returns
     -------
     ShellModel
-        The model, with the unknowns laid out as in ``model.dofs``.
+        The model (a :class:`~skwrinkle.shell.mitc4.MITC4Model` for MITC4), with the
+        unknowns laid out as in ``model.dofs`` (the same for both families).
     """
+    check_shell(shell)
+    if shell == "mitc4":
+        from .mitc4 import mitc4_model
+        if in_plane not in (None, "Q1"):
+            raise ValueError(f"in_plane = {in_plane!r} is not allowed for shell='mitc4': its "
+                             "in-plane displacement is bilinear, 'Q1'")
+        return mitc4_model(mesh, material, **({} if intorder is FAMILY_DEFAULT else {"intorder": intorder}),
+                           w0=w0)
+    in_plane = "P1" if in_plane is None else in_plane
+    intorder = DEFAULT_INTORDER if intorder is FAMILY_DEFAULT else intorder
     check_mesh(mesh)
     check_element_geometry(mesh)
     check_in_plane(in_plane)
