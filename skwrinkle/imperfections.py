@@ -1,7 +1,8 @@
 r"""Geometric imperfections that let an almost flat membrane leave its flat equilibrium.
 
 The stress-free initial shape :math:`w_0` of a :class:`~skwrinkle.shell.ShellModel` is
-given by DKT vertex values (w, w_x, w_y), shape (3, nvertices):
+given by DKT vertex values (w, w_x, w_y), shape (3, nvertices) (for the MITC4 shell
+the same rows, w and the rotation theta ~ grad w at the nodes):
 
 * :func:`random_imperfection`: random nodal heights on the interior vertices (the
   paper's seeding after Tessler et al.), uniform in :math:`[-a, a]` or Gaussian with
@@ -19,6 +20,7 @@ from numbers import Integral
 import numpy as np
 
 from .materials import check_number
+from .meshes import triangulated
 
 __all__ = ["DISTRIBUTIONS", "MAX_IMPERFECTION", "check_imperfection", "check_seed",
            "faceted_slopes", "interior_vertices", "random_imperfection", "eigenmode_imperfection",
@@ -64,7 +66,10 @@ def check_seed(seed, name: str = "seed") -> int:
 
 def faceted_slopes(mesh, w: np.ndarray) -> np.ndarray:
     """Vertex slopes (w_x, w_y) of the faceted surface through nodal heights w:
-    the area-weighted mean of the P1 gradients of the triangles around each vertex."""
+    the area-weighted mean of the P1 gradients of the triangles around each vertex (of
+    a quadrilateral mesh: of its two triangles per quad, the MITC4 rotations)."""
+    if mesh.t.shape[0] == 4:
+        mesh = triangulated(mesh)
     p, t = mesh.p, mesh.t[:3]
     a, b, c = (p[:, t[k]] for k in range(3))
     ab, ac = b - a, c - a
@@ -125,7 +130,8 @@ def plot_imperfection(mesh, w0: np.ndarray, ax=None, unit: float = 1e-3, label="
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
-    tri = ax.tripcolor(mesh.p[0], mesh.p[1], mesh.t[:3].T, w0[0] / unit, shading="gouraud",
+    triangles = triangulated(mesh).t if mesh.t.shape[0] == 4 else mesh.t[:3]
+    tri = ax.tripcolor(mesh.p[0], mesh.p[1], triangles.T, w0[0] / unit, shading="gouraud",
                        cmap="RdBu_r")
     ax.figure.colorbar(tri, ax=ax, label=label)
     ax.set_aspect("equal")
