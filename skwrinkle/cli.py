@@ -126,11 +126,18 @@ def _add_shell_options(p):
     p.add_argument("--distribution", choices=("uniform", "gaussian"), default="uniform",
                    help="distribution of the random imperfection's nodal values")
     p.add_argument("--seed", type=SEED, default=0, help="seed of the imperfection (>= 0)")
+    _add_shell_family_option(p)
     p.add_argument("--solver", default="auto", help="linear solver: auto, pardiso, scipy")
     p.add_argument("--checkpoint", type=Path, default=None,
                    help="checkpoint file (.npz) the shell solve writes (default: none)")
     p.add_argument("--resume", action="store_true",
                    help="go on from --checkpoint (written with the same options)")
+
+
+def _add_shell_family_option(p):
+    p.add_argument("--shell", choices=("dkt", "mitc4"), default="dkt",
+                   help="shell element: DKT triangles, or MITC4 quadrilaterals (the paper's "
+                        "element counts)")
 
 
 def _problem(args, density=1):
@@ -209,11 +216,13 @@ def local_metadata(problem, options) -> dict:
     return {"command": "local", "problem": problem.as_dict(), "local": asdict(options)}
 
 
-def conventional_metadata(problem, density, imperfection, seed, distribution) -> dict:
+def conventional_metadata(problem, density, imperfection, seed, distribution,
+                          shell="dkt") -> dict:
     """What a checkpoint of ``skwrinkle conventional`` records of its model."""
     return {"command": "conventional", "problem": problem.as_dict(),
             "conventional": {"density": density, "imperfection": imperfection, "seed": seed,
-                             "distribution": distribution}}
+                             "distribution": distribution,
+                             **({} if shell == "dkt" else {"shell": shell})}}
 
 
 def run_local(problem, options, out: Path, progress=None, solver="auto", checkpoint=None,
@@ -260,7 +269,7 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
 
 def run_conventional(problem, density, out: Path, progress=None, solver="auto", imperfection=1e-4,
                      seed=0, distribution="uniform", corner=3, size=None, checkpoint=None,
-                     resume=False) -> dict:
+                     resume=False, shell="dkt") -> dict:
     """CMk: the whole membrane as a shell; w along the AA' line of a corner patch (of
     side ``size``, default the paper's 175 mm scaled to the membrane's side)."""
     from . import meshes
@@ -268,7 +277,7 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
     from .globallocal import conventional_model, solve_conventional
 
     t0 = time.perf_counter()
-    model = conventional_model(problem, density, imperfection, seed, distribution)
+    model = conventional_model(problem, density, imperfection, seed, distribution, shell)
     size = meshes.DEFAULT_PATCH_SIZE * problem.side / meshes.SIDE if size is None else size
     region = corner_patch(base_mesh(problem), corner, size)
     counts = model.parts.counts()
@@ -278,7 +287,7 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
     result = solve_conventional(model, region.aa_line(), progress=progress, solver=solver,
                                 checkpoint=checkpoint, resume=checkpoint if resume else None,
                                 metadata=conventional_metadata(problem, density, imperfection,
-                                                               seed, distribution))
+                                                               seed, distribution, shell))
     t2 = time.perf_counter()
     written = write_shell_figures(result, out, "conventional_", f"conventional model CM{density}")
     summary = {"parameters": problem.as_dict(), "density": density, **result.summary()}
@@ -312,6 +321,7 @@ def _parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="the corner-loaded membrane, global then local, coarse")
     _add_out_option(demo)
     demo.add_argument("--quiet", action="store_true", help="no progress table")
+    _add_shell_family_option(demo)
     glob = sub.add_parser("global", help="global wrinkling-membrane analysis")
     _add_problem_options(glob)
     glob.add_argument("--density", type=int, default=1, help="global mesh density k (7/k mm)")
@@ -405,7 +415,7 @@ def plan(args):
     from .solvers import LinearSolver
     out = checked_out(args.out)
     if args.command == "demo":
-        problem, options = CornerMembrane(), LocalOptions(density=2)
+        problem, options = CornerMembrane(), LocalOptions(density=2, shell=args.shell)
         return out, lambda: run_local(problem, options, out, _progress(args))
     if args.command == "global":
         problem = _problem(args, args.density)
@@ -420,7 +430,10 @@ def plan(args):
         options = LocalOptions(density=args.density, lbc=args.lbc, transfer=args.transfer,
                                imperfection=args.imperfection, distribution=args.distribution,
                                seed=args.seed, corner=args.corner, margin=args.margin,
-                               size=args.size)
+                               size=args.size, shell=args.shell)
+        if args.shell == "mitc4" and args.element != "quad":
+            raise ValueError("--shell mitc4 needs --element quad: its local mesh is the "
+                             "quadrilateral global mesh subdivided")
         check_size(problem, "local", args.density, local_area_fraction(problem, options),
                    args.force)
         checkpoint, resume = checkpoint_plan(args.checkpoint, args.resume,
@@ -432,11 +445,12 @@ def plan(args):
     problem = _problem(args, args.density)
     check_size(problem, "conventional", args.density, force=args.force)
     metadata = conventional_metadata(problem, args.density, args.imperfection, args.seed,
-                                     args.distribution)
+                                     args.distribution, args.shell)
     checkpoint, resume = checkpoint_plan(args.checkpoint, args.resume, metadata)
     return out, lambda: run_conventional(problem, args.density, out, _progress(args), solver,
                                          args.imperfection, args.seed, args.distribution,
-                                         checkpoint=checkpoint, resume=resume is not None)
+                                         checkpoint=checkpoint, resume=resume is not None,
+                                         shell=args.shell)
 
 
 @contextlib.contextmanager

@@ -177,7 +177,8 @@ def shell_point_data(shell, x) -> dict:
     the VTU points lie in (ParaView's Warp By Vector draws the deformed shell), ``w``
     (the same total deflection), ``w0`` (the stress-free imperfection), ``u`` (u, v),
     the membrane forces ``N_xx``, ``N_yy``, ``N_xy`` [N/mm] and the moments ``M_xx``,
-    ``M_yy``, ``M_xy`` [N mm/mm] averaged at the vertices."""
+    ``M_yy``, ``M_xy`` [N mm/mm] averaged at the vertices; on the MITC4 shell also the
+    transverse shear forces ``Q_x``, ``Q_y`` [N/mm]."""
     state = np.asarray(x, dtype=float)[:shell.ndofs]
     uv = shell.dofs.in_plane_values(state)
     w = shell.total_deflection(state)[0]
@@ -186,6 +187,8 @@ def shell_point_data(shell, x) -> dict:
     for name, values in (("N", shell.nodal_membrane_forces(state)),
                          ("M", shell.nodal_moments(state))):
         data.update({f"{name}_{c}": values[i] for i, c in enumerate(("xx", "yy", "xy"))})
+    if getattr(shell, "family", "dkt") == "mitc4":
+        data.update(zip(("Q_x", "Q_y"), shell.nodal_shear_forces(state)))
     return data
 
 

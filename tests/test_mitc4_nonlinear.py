@@ -18,7 +18,8 @@ from skwrinkle.problems.plate import (EPS_CR, FINAL_STRAIN_OVER_CRITICAL, IMPERF
                                       MATERIAL, SEED, SIDE, SIGMA_CR, STEPPING, THICKNESS,
                                       Plate, marguerre_deflection_squared, marguerre_stress)
 from skwrinkle.shell import linear_buckling, shell_model, tie, uniform_stress
-from skwrinkle.solvers import LinearSolver, Stabilisation, System, load_stepping, newton
+from skwrinkle.solvers import (LinearSolver, Stabilisation, System, load_stepping, newton,
+                               trust_region_newton)
 
 NU = 0.3
 SIDES = {name: "simply_supported" for name in ("left", "right", "top", "bottom")}
@@ -195,3 +196,20 @@ def test_random_imperfection_slopes_on_quads_are_the_facets():
     from skwrinkle.imperfections import faceted_slopes
     slopes = faceted_slopes(mesh, 0.2 * mesh.p[0] - 0.5 * mesh.p[1])
     np.testing.assert_allclose(slopes, np.array([[0.2], [-0.5]]) * np.ones((1, mesh.nvertices)))
+
+
+def test_trust_region_newton_finds_the_buckled_plate_without_a_load_path(koiter):
+    """From the flat imperfect plate at the full shortening (tangent indefinite), the
+    trust region reaches the stabilised stepping's buckled state or its mirror image."""
+    plate, stepped = koiter
+    system = plate.system
+    flat = np.zeros(system.ndofs)
+    flat[system.fixed] = system.prescribed
+    res = trust_region_newton(system, flat, damping=system.mass, solver=LinearSolver("scipy"))
+    assert res.converged and res.negative_pivots == 0
+    wa, wb = plate.full(stepped.x)[plate.model.dofs.w], plate.full(res.x)[plate.model.dofs.w]
+    difference = min(np.abs(wa - wb).max(), np.abs(wa + wb).max()) / np.abs(wa).max()
+    print(f"MITC4 trust region: {len(res.residuals) - 1} updates, {res.factorisations} "
+          f"factorisations; max |w_a -+ w_b| / max |w| = {difference:.1e}")
+    assert difference < 1e-4
+    assert abs(plate.mean_stress(res.x) / plate.mean_stress(stepped.x) - 1) < 1e-6

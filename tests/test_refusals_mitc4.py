@@ -6,6 +6,8 @@ from refusals import Refusal
 from skfem import MeshQuad, MeshTri
 
 from skwrinkle.elements import find_quads
+from skwrinkle.globallocal import LocalOptions, conventional_model
+from skwrinkle.problems.corner import CornerMembrane
 from skwrinkle.materials import Elastic
 from skwrinkle.shell import mitc4_basis, mitc4_element, mitc4_model, shell_model
 
@@ -57,6 +59,11 @@ REFUSALS = [
     Refusal(CATEGORY, "a wrong-length state for the nodal moments",
             lambda: MODEL.nodal_moments(np.zeros(7)), ValueError,
             r"x must be a dof vector of the shell, shape \(45,\)"),
+    Refusal(CATEGORY, "an unknown shell in LocalOptions", lambda: LocalOptions(shell="MITC4"),
+            ValueError, r"shell = 'MITC4' is not known: choose one of \['dkt', 'mitc4'\]"),
+    Refusal(CATEGORY, "an unknown shell for the conventional model",
+            lambda: conventional_model(CornerMembrane.small_wrinkling(), 1, shell="s4r5"),
+            ValueError, r"shell = 's4r5' is not known"),
 ]
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from .. import meshes
 from .._compat import renamed_keyword
 from ..postprocess import Line
+from ..shell import MESH_ELEMENT, check_shell
 from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
 from .local import ShellParts, ShellResult, imperfect_shell, solve_shell
@@ -33,10 +34,11 @@ class ConventionalModel:
     imperfection: float = 1e-4          # the random imperfection it was built with
     seed: int = 0
     distribution: str = "uniform"
+    shell: str = "dkt"                  # the shell family: 'dkt' (triangles), 'mitc4' (quads)
 
 
 def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: int = 0,
-                       distribution: str = "uniform") -> ConventionalModel:
+                       distribution: str = "uniform", shell: str = "dkt") -> ConventionalModel:
     """CMk: the whole membrane as a shell with its four pins, cables and tip loads.
 
     Parameters
@@ -53,6 +55,9 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
         Seed of the imperfection's random numbers, an integer >= 0.
     distribution : str
         Distribution of the imperfection (see :func:`skwrinkle.imperfections.random_imperfection`).
+    shell : {'dkt', 'mitc4'}
+        The shell family: DKT on the triangulated cut square, or MITC4 on its
+        quadrilaterals (the paper's own element counts).
 
     Returns
     -------
@@ -61,9 +66,10 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
         skew support: the in-plane supports of the global model and w = 0 at the four
         cable tips.
     """
-    mesh = meshes.global_mesh(density, "tri", side=problem.side, cut_edge=problem.cut_edge,
-                              cells_per_side=problem.cells_per_side)
-    parts = imperfect_shell(problem, mesh, meshes.CORNERS, imperfection, seed, distribution)
+    check_shell(shell)
+    mesh = meshes.global_mesh(density, MESH_ELEMENT[shell], side=problem.side,
+                              cut_edge=problem.cut_edge, cells_per_side=problem.cells_per_side)
+    parts = imperfect_shell(problem, mesh, meshes.CORNERS, imperfection, seed, distribution, shell)
     d = parts.shell.dofs
     centre, diagonal = problem.support_vertices(mesh)
     T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
@@ -71,7 +77,7 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
                     energy=parts.coupled.strain_energy, gradient=parts.gradient())
     return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T,
-                             imperfection, seed, distribution)
+                             imperfection, seed, distribution, shell)
 
 
 def solve_conventional(model: ConventionalModel, line: Line, *, solver=None, solve=None,
@@ -83,7 +89,8 @@ def solve_conventional(model: ConventionalModel, line: Line, *, solver=None, sol
     if options.get("metadata") is None:             # a checkpoint records the model it is of
         options["metadata"] = {"conventional": {
             "density": model.density, "imperfection": model.imperfection, "seed": model.seed,
-            "distribution": model.distribution}}
+            "distribution": model.distribution,
+            **({} if model.shell == "dkt" else {"shell": model.shell})}}
     x0 = None if options.get("resume") else model.T.T @ model.parts.initial_state()
     result = solve_shell(model.parts, model.system, line, x0=x0, solver=solver, **options)
     x = model.T @ result.x

@@ -23,7 +23,7 @@ from ..imperfections import DISTRIBUTIONS, check_imperfection, check_seed, rando
 from ..lines import shell_line_nodes
 from ..materials import Elastic, check_number
 from ..postprocess import EDGE_BAND, Line, interior_height, wrinkle_metrics
-from ..shell import ShellModel, shell_model
+from ..shell import MESH_ELEMENT, ShellModel, check_shell, shell_model
 from ..solvers import LoadPath, Stabilisation, System, load_stepping
 from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
 from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
@@ -48,6 +48,7 @@ class LocalOptions:
     corner: int = 3
     margin: float | None = None         # mm around the corner's wrinkled elements (side/10)
     size: float | None = None           # patch side [mm], overrides the margin
+    shell: str = "dkt"                  # the shell family: 'dkt' (triangles), 'mitc4' (quads)
 
     def __post_init__(self):
         if isinstance(self.density, bool) or not isinstance(self.density, (int, np.integer)) \
@@ -63,6 +64,7 @@ class LocalOptions:
         check_imperfection(self.imperfection)
         check_seed(self.seed)
         meshes.check_corner(self.corner)
+        check_shell(self.shell)
         if self.margin is not None:
             check_number("margin", self.margin, " (a length in mm)")
             if not (np.isfinite(self.margin) and self.margin >= 0):
@@ -103,11 +105,11 @@ class ShellParts(PinnedField):
 
 
 def shell_with_lines(mesh, material: Elastic, corners, loads, pin, cable, cable_length: float,
-                     w0: np.ndarray | None = None) -> ShellParts:
-    """The shell on ``mesh`` with a 3-D pin along ``cut<c>`` and a 3-D cable from its
-    midpoint for every corner c in ``corners``, loaded at the tips by ``loads[c]`` N
-    (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`)."""
-    shell = shell_model(mesh, material, "P1", w0=w0)
+                     w0: np.ndarray | None = None, shell: str = "dkt") -> ShellParts:
+    """The shell (family ``shell``) on ``mesh`` with a 3-D pin along ``cut<c>`` and a 3-D
+    cable from its midpoint for every corner c in ``corners``, loaded at the tips by
+    ``loads[c]`` N (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`)."""
+    shell = shell_model(mesh, material, w0=w0, shell=shell)
     inside = mesh.p.mean(axis=1)
     pins = []
     for c in corners:
@@ -119,7 +121,7 @@ def shell_with_lines(mesh, material: Elastic, corners, loads, pin, cable, cable_
 
 
 def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: int = 0,
-                    distribution: str = "uniform") -> ShellParts:
+                    distribution: str = "uniform", shell: str = "dkt") -> ShellParts:
     """The shell of ``problem`` (its E, nu, t, pins, cables and corner loads) on ``mesh``
     with the pin, cable and tip load of each of ``corners``, seeded with a random
     imperfection of amplitude ``imperfection`` t (:func:`random_imperfection`)."""
@@ -129,7 +131,7 @@ def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: in
     w0 = random_imperfection(mesh, imperfection * problem.thickness,
                              np.random.default_rng(seed), distribution)
     return shell_with_lines(mesh, material, corners, {c: problem.load(c) for c in corners},
-                            problem.pin, problem.cable, problem.cable_length, w0)
+                            problem.pin, problem.cable, problem.cable_length, w0, shell)
 
 
 def check_global_result(global_result, where: str) -> None:
@@ -201,13 +203,14 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
     problem = global_result.problem
     if boundary is None:
         region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
-        boundary = local_boundary(region, global_result.membrane.element_class, options.density)
+        boundary = local_boundary(region, global_result.membrane.element_class, options.density,
+                                  MESH_ELEMENT[options.shell])
     mesh = boundary.mesh
     corner = boundary.region.corner
     if corner is None or f"cut{corner}" not in mesh.boundaries:
         raise ValueError("the local region must contain the pin of its corner (cut edge)")
     parts = imperfect_shell(problem, mesh, (corner,), options.imperfection, options.seed,
-                            options.distribution)
+                            options.distribution, options.shell)
     uv = boundary_displacements(boundary, global_result.membrane.displacement, options.transfer)
     d = parts.shell.dofs
     gamma = boundary.chain

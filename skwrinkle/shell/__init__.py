@@ -44,11 +44,11 @@ from .kernel import CHUNK, ShellFields, ShellKernel
 from .mitc4 import MITC4Model, mitc4_model
 from .mitc4_forms import SHEAR, SHEAR_CORRECTION, mitc4_basis, mitc4_element
 from .mitc4_kernel import MITC4Fields, MITC4Kernel
-from .model import SHELLS, ShellModel, check_shell, shell_model
+from .model import MESH_ELEMENT, SHELLS, ShellModel, check_shell, shell_model
 from .simple_support import SMOOTH_TURN
 
 __all__ = ["BucklingModes", "CHUNK", "DEFAULT_INTORDER", "IN_PLANE", "PRESCRIBABLE", "SIGNS",
-           "MITC4Fields", "MITC4Kernel", "MITC4Model", "SHEAR", "SHEAR_CORRECTION", "SHELLS",
+           "MESH_ELEMENT", "MITC4Fields", "MITC4Kernel", "MITC4Model", "SHEAR", "SHEAR_CORRECTION", "SHELLS",
            "check_shell", "mitc4_basis", "mitc4_element", "mitc4_model",
            "SMOOTH_TURN", "SUPPORTS", "ShellDofs", "ShellFields", "ShellKernel", "ShellModel",
            "SupportError", "Supports", "Tied",

@@ -217,6 +217,8 @@ class ShellModel:
 
 #: the shell families :func:`shell_model` builds
 SHELLS = ("dkt", "mitc4")
+#: the mesh element of each family, as ``skwrinkle.meshes`` names it
+MESH_ELEMENT = {"dkt": "tri", "mitc4": "quad"}
 #: ``shell_model``'s default quadrature: the family's own (4 for the DKT, 2 x 2 Gauss for MITC4)
 FAMILY_DEFAULT = "the family's default"
 
