@@ -17,7 +17,9 @@ assignments 1 and 2 are evaluated at check time with skwrinkle's own material la
 annulus problem, that of assignment 3 is the series solution below; where an answer comes from a longer computation
 (assignments 5 and 6) the checker tests its internal consistency, the physics it must
 show and, for the problems defined below, a band around the instructor's reference run.
-Assignment 4 recomputes the global analysis of the classroom membrane (a second).
+Assignment 4 recomputes the global analysis of the classroom membrane (a second);
+assignment 7 recomputes the plate deflections of the student's mesh with skwrinkle's
+MITC4 and fully integrated quadrilaterals.
 """
 from __future__ import annotations
 
@@ -581,7 +583,102 @@ def check_6(answer: dict, counts=None) -> Report:
     return report
 
 
-CHECKS = {1: check_1, 2: check_2, 3: check_3, 4: check_4, 5: check_5, 6: check_6}
+# ------------------------------------------------------------------ assignment 7
+
+#: the plate of assignment 7: the hard simply supported unit square, E = 1e4 MPa, nu = 0.3
+LOCKING_PLATE = {"E": 1.0e4, "nu": 0.3}
+
+
+def _locking_reference(a_over_t: float) -> float:
+    """Reissner-Mindlin centre deflection w D/(q a^4) (VERIFICATION.md §2.4)."""
+    nu = LOCKING_PLATE["nu"]
+    return DKT_REFERENCE["simply supported"] + 0.073671 / a_over_t**2 / (5 * (1 - nu))
+
+
+def _quad_plate_deflections(cells: int, a_over_t) -> dict:
+    """skwrinkle's centre deflections of the assignment's plate, {shear: [w D/(q a^4)]}."""
+    import numpy as np
+    import scipy.sparse.linalg as spla
+    from skfem import MeshQuad
+
+    from skwrinkle.materials import Elastic
+    from skwrinkle.shell.mitc4 import mitc4_model
+    x = np.linspace(0.0, 1.0, cells + 1)
+    mesh = MeshQuad.init_tensor(x, x).with_defaults()
+    out = {}
+    for shear in ("full", "mitc"):
+        out[shear] = []
+        for r in a_over_t:
+            material = Elastic(LOCKING_PLATE["E"], LOCKING_PLATE["nu"], 1.0 / r)
+            model = mitc4_model(mesh, material, shear=shear)
+            fixed, _ = model.constraints({s: "simply_supported"
+                                          for s in ("left", "right", "top", "bottom")})
+            free = np.setdiff1d(np.arange(model.ndofs), fixed)
+            K = model.material_stiffness()
+            w = np.zeros(model.ndofs)
+            w[free] = spla.spsolve(K[free][:, free].tocsc(), model.pressure(1.0)[free])
+            out[shear].append(float(model.deflection_at(w, [[0.5], [0.5]])[0]
+                                    * material.bending_stiffness))
+    return out
+
+
+def check_7(answer: dict) -> Report:
+    """Shear locking (see a7_shear_locking.py)."""
+    report = Report(7)
+    try:
+        cells = _get(answer, "cells", report, kind=int)
+        ratios = _get(answer, "a_over_t", report, minimum_length=4)
+        full = _get(answer, "w_full", report, length=len(ratios))
+        mitc = _get(answer, "w_mitc4", report, length=len(ratios))
+        exponent = _get(answer, "locking_exponent", report)
+        n_full = _get(answer, "constraints_per_element_full", report)
+        n_mitc = _get(answer, "constraints_per_element_mitc4", report)
+    except _Invalid:
+        return report
+    if cells < 4 or cells % 2 or cells > 64:
+        report.fail(f"cells = {cells}: use an even number of cells a side, 4 to 64 (a node at "
+                    "the centre, a mesh that solves in seconds)")
+        return report
+    if any(b <= a for a, b in zip(ratios, ratios[1:])) or ratios[0] < 5 or ratios[-1] < 1e4:
+        report.fail("a_over_t must increase, start at 5 or more and reach at least 1e4")
+        return report
+    thin = [k for k, r in enumerate(ratios) if r >= 1e3]
+    if len(thin) < 2:
+        report.fail("give at least two plates with a/t >= 1000 to see the thin limit")
+        return report
+    ours = _quad_plate_deflections(cells, ratios)
+    for name, given, key in (("fully integrated", full, "full"), ("MITC4", mitc, "mitc")):
+        bad = [r for r, g, o in zip(ratios, given, ours[key]) if not _close(g, o, 5e-3)]
+        if bad:
+            report.fail(f"the {name} deflection at a/t = {bad[0]:g} is not what that element "
+                        f"gives on a {cells} x {cells} mesh: hard simple support (w and the "
+                        "rotation along the edge held), 2 x 2 Gauss points, q = 1, "
+                        "normalised as w D/(q a^4)?")
+    spread = max(mitc[k] for k in range(1, len(mitc))) / min(mitc[k] for k in range(1, len(mitc)))
+    if spread - 1 > 1e-3:
+        report.fail("your MITC4 deflections change with a/t beyond a/t = 10^2: MITC4 does not lock")
+    if any(f >= m for f, m in zip(full, mitc)):
+        report.fail("a fully integrated deflection is not below the MITC4 one: locking stiffens")
+    if any(full[k] / _locking_reference(ratios[k]) > 0.1 for k in thin):
+        report.fail("the fully integrated element does not lock in your numbers for a/t >= 1000")
+    if min(full[k] for k in thin) <= 0:
+        report.fail("w_full must be positive")
+        return report
+    fitted = _polyfit_slope([math.log(ratios[k]) for k in thin], [math.log(full[k]) for k in thin])
+    if not _close(exponent, fitted, 0.0, atol=0.05):
+        report.fail(f"locking_exponent = {exponent:.3g}, but the least-squares slope of log w_full "
+                    f"against log(a/t) of your own numbers for a/t >= 1000 is {fitted:.3g}")
+    if n_full != 8:
+        report.fail("constraints_per_element_full: count the shear strain components at each "
+                    "Gauss point of the 2 x 2 rule")
+    if n_mitc != 2:
+        report.fail("constraints_per_element_mitc4: MITC4 constrains the shear at its tying points "
+                    "only, and each is shared with a neighbour")
+    report.note(f"fitted locking exponent {fitted:.2f} for a/t >= 1000")
+    return report
+
+
+CHECKS = {1: check_1, 2: check_2, 3: check_3, 4: check_4, 5: check_5, 6: check_6, 7: check_7}
 
 
 def check(number: int, answer) -> Report:
