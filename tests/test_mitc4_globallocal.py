@@ -126,3 +126,14 @@ def test_the_command_selects_the_shell(tmp_path, monkeypatch):
     with pytest.raises(SystemExit) as error:
         main(["local", "--out", str(tmp_path / "y"), "--shell", "mitc4", "--element", "tri"])
     assert error.value.code == 2 and not (tmp_path / "y").exists()
+
+
+def test_a_study_case_of_the_mitc4_shell_has_its_own_key():
+    from skwrinkle.studies import Case, mesh_convergence
+    default = Case()
+    assert Case(options=LocalOptions(shell="dkt")).key() == default.key()
+    mitc4 = Case(options=LocalOptions(shell="mitc4"))
+    assert mitc4.key() != default.key()
+    cases = mesh_convergence(SMALL, [1, 2], LocalOptions(shell="mitc4"))
+    assert [c.options.shell for c in cases] == ["mitc4", "mitc4"]
+    assert len({c.key() for c in cases}) == 2
