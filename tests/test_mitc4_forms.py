@@ -8,10 +8,9 @@ from skfem import MeshQuad
 
 from skwrinkle.elements import ElementQuadMITC4
 from skwrinkle.materials import Elastic
-from skwrinkle.shell import mitc4_basis, rigid_body_modes, shell_model
-from skwrinkle.shell.mitc4_forms import (mitc4_bending_energy_form,
-                                         mitc4_geometric_stiffness_form,
-                                         mitc4_membrane_energy_form, mitc4_residual,
+from skwrinkle.shell import (bending_energy_form, membrane_energy_form, mitc4_basis,
+                             rigid_body_modes, shell_model)
+from skwrinkle.shell.mitc4_forms import (mitc4_geometric_stiffness_form, mitc4_residual,
                                          mitc4_shear_energy_form, mitc4_tangent)
 
 NU = 0.3
@@ -49,8 +48,8 @@ def test_kernel_agrees_with_the_readable_forms(shear):
     Kg, Kg_form = model.geometric_stiffness(q.N), mitc4_geometric_stiffness_form.assemble(basis, **kw)
     assert abs(Kg - Kg_form).max() < 1e-13 * abs(Kg).max()
     e = model.energies(x)
-    np.testing.assert_allclose(mitc4_membrane_energy_form.assemble(basis, **kw), e["membrane"], rtol=1e-12)
-    np.testing.assert_allclose(mitc4_bending_energy_form.assemble(basis, **kw), e["bending"], rtol=1e-12)
+    np.testing.assert_allclose(membrane_energy_form.assemble(basis, **kw), e["membrane"], rtol=1e-12)
+    np.testing.assert_allclose(bending_energy_form.assemble(basis, **kw), e["bending"], rtol=1e-12)
     np.testing.assert_allclose(mitc4_shear_energy_form.assemble(basis, **kw), e["shear"], rtol=1e-12)
     assert e["shear"] > 0 and e["strain"] == pytest.approx(e["membrane"] + e["bending"] + e["shear"])
 

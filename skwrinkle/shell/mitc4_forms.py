@@ -33,7 +33,10 @@ below read it like any field: in the shell's composite element
 :math:`(\theta, \hat\gamma)` (rows 0-1 and 2-3, :func:`rotation` and :func:`shear`) and
 its ``grad`` is :math:`\nabla\theta`. ``shear="full"`` puts the fully integrated
 :class:`~skwrinkle.elements.ElementQuadMindlin` in its place (the element that locks).
-The forms take the quadrature-point fields of
+The membrane and bending energies are the DKT shell's functionals
+(:func:`~skwrinkle.shell.forms.membrane_energy_form`,
+:func:`~skwrinkle.shell.forms.bending_energy_form`: they read only the fields); the
+shear energy is :func:`mitc4_shear_energy_form`. The forms take the quadrature-point fields of
 :meth:`~skwrinkle.shell.mitc4.MITC4Model.fields` (``MITC4Fields.form_arguments``); the
 vectorised kernel (:mod:`skwrinkle.shell.mitc4_kernel`) computes the same residual and
 tangent, and ``tests/test_mitc4_forms.py`` checks they agree to round-off.
@@ -49,8 +52,7 @@ from .forms import isotropic, sym
 
 __all__ = ["SHEAR", "SHEAR_CORRECTION", "MITC4_INTORDER", "check_quad_mesh", "check_shear",
            "mitc4_element", "mitc4_basis", "rotation", "shear", "mitc4_residual",
-           "mitc4_tangent", "mitc4_geometric_stiffness_form", "mitc4_membrane_energy_form",
-           "mitc4_bending_energy_form", "mitc4_shear_energy_form"]
+           "mitc4_tangent", "mitc4_geometric_stiffness_form", "mitc4_shear_energy_form"]
 
 #: the transverse shear strain: MITC4's assumed strain, or the bilinear one fully
 #: integrated (which locks)
@@ -138,18 +140,6 @@ def mitc4_geometric_stiffness_form(du, dz, v, z, w):
     :math:`\int N : (\nabla\delta u^T \nabla\Delta u + \delta\theta \otimes \Delta\theta)\,dA`."""
     return (ddot(w.N, mul(transpose(grad(v)), grad(du)))
             + dot(rotation(z), mul(w.N, rotation(dz))))
-
-
-@Functional
-def mitc4_membrane_energy_form(w):
-    r""":math:`\tfrac12\int N : E_m\,dA`."""
-    return 0.5 * ddot(w.N, w.E_m)
-
-
-@Functional
-def mitc4_bending_energy_form(w):
-    r""":math:`\tfrac12\int M : \kappa\,dA`."""
-    return 0.5 * ddot(w.M, w.kappa)
 
 
 @Functional
