@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from skwrinkle import io, studies
+from skwrinkle import io, plotting, studies
 from skwrinkle.globallocal import EDGE_BAND
 from skwrinkle.postprocess import wrinkle_metrics
 from skwrinkle.problems.corner import CornerMembrane
@@ -155,7 +155,8 @@ def contour(ax, r, vmax: float | None = None, title: str = "", band: float = EDG
     inside, _ = interior(r, band)
     w = np.asarray(r.w) * 1e3
     top = vmax if vmax is not None else float(np.abs(w[inside]).max())
-    tri = ax.tripcolor(r.points[0], r.points[1], r.triangles[:3].T, w, shading="gouraud",
+    triangles = plotting.triangles_of(r.triangles).T
+    tri = ax.tripcolor(r.points[0], r.points[1], triangles, w, shading="gouraud",
                        cmap="RdBu_r", vmin=-top, vmax=top, rasterized=True)
     side = r.case.problem.side
     x0 = side - r.summary["local_region"]["size_mm"]

@@ -102,6 +102,15 @@ def _inline_backend() -> bool:
     return "inline" in matplotlib.get_backend()
 
 
+def triangles_of(cells) -> np.ndarray:
+    """Triangles (3, m) for drawing a field over ``cells``: triangles as they are (the
+    first three rows), each quadrilateral (0, 1, 2, 3) as (0, 1, 2) and (0, 2, 3)."""
+    cells = np.asarray(cells)
+    if cells.shape[0] == 4:
+        return np.hstack([cells[[0, 1, 2]], cells[[0, 2, 3]]])
+    return cells[:3]
+
+
 def save_figure(fig, path, dpi=150, close=None) -> str:
     """Save ``fig`` to ``path`` atomically and close it.
 
@@ -146,7 +155,7 @@ def deflection_contour(mesh, w, ax=None, unit=1e-3, label="w [µm]", symmetric=T
     ax = _axes(ax)
     values = np.asarray(w) / unit
     top = np.abs(values).max() if symmetric else None
-    tri = ax.tripcolor(mesh.p[0], mesh.p[1], mesh.t[:3].T, values, shading="gouraud",
+    tri = ax.tripcolor(mesh.p[0], mesh.p[1], triangles_of(mesh.t).T, values, shading="gouraud",
                        cmap="RdBu_r", vmin=-top if top else None, vmax=top)
     ax.figure.colorbar(tri, ax=ax, label=label, shrink=0.8)
     ax.set_xlabel("x [mm]")

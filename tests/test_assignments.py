@@ -232,7 +232,7 @@ def test_command_line_says_pass_and_fail(answer_1, tmp_path):
     script = str(ASSIGNMENTS / "check.py")
     passed = subprocess.run([sys.executable, script, "1", str(good)], capture_output=True, text=True)
     failed = subprocess.run([sys.executable, script, "1", str(bad)], capture_output=True, text=True)
-    usage = subprocess.run([sys.executable, script, "7", str(good)], capture_output=True, text=True)
+    usage = subprocess.run([sys.executable, script, "99", str(good)], capture_output=True, text=True)
     assert passed.returncode == 0 and "Assignment 1: PASS" in passed.stdout
     assert failed.returncode == 1 and "FAIL" in failed.stdout and "taut_shear_ratio" in failed.stdout
     assert usage.returncode == 2 and "not known" in usage.stderr

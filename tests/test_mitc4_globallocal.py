@@ -137,3 +137,25 @@ def test_a_study_case_of_the_mitc4_shell_has_its_own_key():
     cases = mesh_convergence(SMALL, [1, 2], LocalOptions(shell="mitc4"))
     assert [c.options.shell for c in cases] == ["mitc4", "mitc4"]
     assert len({c.key() for c in cases}) == 2
+
+
+def test_a_quad_mesh_is_drawn_over_all_of_each_quad():
+    from skfem import Basis, ElementQuad1, Functional
+
+    from skwrinkle.plotting import triangles_of
+
+    regular = MeshQuad1.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 2, 3))
+    mesh = MeshQuad1(regular.p + 0.05 * np.sin(3 * regular.p[::-1]), regular.t)
+    t = triangles_of(mesh.t)
+    a, b, c = (mesh.p[:, t[k]] for k in range(3))
+    area = 0.5 * np.abs((b - a)[0] * (c - a)[1] - (b - a)[1] * (c - a)[0])
+    assert t.shape == (3, 2 * mesh.nelements)
+    quad_area = Functional(lambda w: 1.0 + 0.0 * w.x[0]).assemble(Basis(mesh, ElementQuad1()))
+    assert area.sum() == pytest.approx(quad_area, rel=1e-12)
+
+
+def test_case_keys_of_dkt_options_are_those_written_before_the_shell_switch():
+    """Case keys of the DKT default leave `shell` out, so the cache entries written before
+    the switch still match; a MITC4 record names it."""
+    assert "shell" not in LocalOptions(density=3).as_record()
+    assert LocalOptions(density=3, shell="mitc4").as_record()["shell"] == "mitc4"

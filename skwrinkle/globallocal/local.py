@@ -34,6 +34,12 @@ from .region import region_from_wrinkles
 FULL_LOAD_TOLERANCE = 1e-9
 
 
+#: LocalOptions fields added after 0.2.0 and the values at which case keys leave them out,
+#: so that the cases that do not use them keep the keys they had before the fields existed
+LATER_OPTION_DEFAULTS = {"shell": "dkt", "coupling": "one-way"}
+_NO_DEFAULT = object()
+
+
 @dataclass(frozen=True)
 class LocalOptions:
     """How the local analysis is set up: the local mesh density (subdivisions of the
@@ -49,6 +55,13 @@ class LocalOptions:
     margin: float | None = None         # mm around the corner's wrinkled elements (side/10)
     size: float | None = None           # patch side [mm], overrides the margin
     shell: str = "dkt"                  # the shell family: 'dkt' (triangles), 'mitc4' (quads)
+
+    def as_record(self) -> dict:
+        """The options as a dict for case keys, without the fields of
+        :data:`LATER_OPTION_DEFAULTS` at their defaults. (A checkpoint records every field:
+        one written before a field existed is refused on resume, naming the field.)"""
+        return {name: value for name, value in asdict(self).items()
+                if LATER_OPTION_DEFAULTS.get(name, _NO_DEFAULT) != value}
 
     def __post_init__(self):
         if isinstance(self.density, bool) or not isinstance(self.density, (int, np.integer)) \

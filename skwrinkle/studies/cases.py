@@ -25,12 +25,6 @@ from ..solvers import LINEAR_SOLVER_NAMES, LinearSolver, Stabilisation
 from .cache import DEFAULT_CACHE, Cache, cache_folder, with_code
 
 
-#: LocalOptions fields added after 0.2.0, left out of a case's key at these values, so the
-#: cases that do not use them keep the keys they had before the fields existed
-LATER_OPTION_DEFAULTS = {"shell": "dkt", "coupling": "one-way"}
-_NO_DEFAULT = object()
-
-
 @dataclass(frozen=True)
 class Case:
     """One global/local analysis: the problem (with its global mesh), the local options,
@@ -62,9 +56,8 @@ class Case:
         a stabilisation given adds ``-stabilisation-<its key>``, so the cases without one
         keep the keys they had before the field existed. The code that computes the
         result is the other part of its cache name (:func:`cache_name`)."""
-        options = {name: value for name, value in asdict(self.options).items()
-                   if LATER_OPTION_DEFAULTS.get(name, _NO_DEFAULT) != value}
-        data = {"problem": asdict(self.problem), "options": options, "version": __version__}
+        data = {"problem": asdict(self.problem), "options": self.options.as_record(),
+                "version": __version__}
         key = hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
         if self.stabilisation is None:
             return key
