@@ -41,7 +41,8 @@ from pathlib import Path
 from .materials import is_real_number
 
 __all__ = ["BUILTINS", "STAGES", "CaseFile", "read_case", "case_from_dict", "varied",
-           "sweep_cases", "parse_variations", "run_case", "CaseFileError"]
+           "sweep_cases", "parse_variations", "run_case", "plan_run", "check_case_size",
+           "case_metadata", "conventional_settings", "local_keys", "CaseFileError"]
 
 #: built-in problems: name -> (module, builder class)
 BUILTINS = {"corner": ("skwrinkle.problems.corner", "CornerMembrane"),
@@ -52,8 +53,6 @@ TABLES = ("problem", "analysis", "global", "local", "conventional", "solver", "o
 STEPPING = {"increment": "a number > 0", "min_increment": "a number > 0",
             "max_increment": "a number > 0", "rtol": "a number > 0",
             "max_iter": "an integer >= 1", "easy_iterations": "an integer >= 1"}
-LOCAL = ("density", "lbc", "transfer", "imperfection", "distribution", "seed", "corner",
-         "margin", "size")
 CONVENTIONAL = {"density": "an integer >= 1", "imperfection": "a number in (0, 1]",
                 "seed": "an integer >= 0", "distribution": "'uniform' or 'gaussian'"}
 SOLVER = {"linear": "'auto', 'pardiso' or 'scipy'", "checkpoint": "a file name (.npz)",
@@ -86,7 +85,8 @@ class CaseFile:
     the description either way. ``stepping`` holds the options of
     :func:`skwrinkle.solvers.load_stepping`, ``local`` a
     :class:`~skwrinkle.globallocal.LocalOptions` (for the local stage), ``raw`` the
-    parsed TOML (for :func:`varied`)."""
+    parsed TOML (for :func:`varied`), ``text`` the file as written (None for a case
+    made in Python or varied)."""
 
     path: Path | None
     problem: object
@@ -97,6 +97,7 @@ class CaseFile:
     solver: dict
     output: dict
     raw: dict = field(repr=False)
+    text: str | None = field(default=None, repr=False)
 
     def description(self):
         """The problem as a :class:`~skwrinkle.problems.description.MembraneProblem`."""
@@ -108,6 +109,15 @@ class CaseFile:
         if isinstance(self.problem, CornerMembrane):
             return corner_description(self.problem)
         return self.problem.description()
+
+
+def local_keys() -> tuple:
+    """The keys of ``[local]``: the fields of :class:`~skwrinkle.globallocal.LocalOptions`,
+    read from the dataclass, so that a field added to it is a key of the case files."""
+    from dataclasses import fields
+
+    from .globallocal import LocalOptions
+    return tuple(f.name for f in fields(LocalOptions))
 
 
 def _fail(where: str, message: str):
@@ -230,9 +240,9 @@ def _description(name: str, table: dict, folder: Path):
                   cable_length=table.get("cable_length", CABLE_LENGTH), **scalars)
 
 
-def case_from_dict(raw: dict, path: Path | None = None) -> CaseFile:
+def case_from_dict(raw: dict, path: Path | None = None, text: str | None = None) -> CaseFile:
     """A :class:`CaseFile` from the parsed TOML ``raw`` (``path``: where it was read,
-    for relative file names and messages)."""
+    for relative file names and messages; ``text``: the file as written)."""
     name = str(path) if path is not None else "case"
     folder = path.parent if path is not None else Path(".")
     _keys(name, raw, TABLES)
@@ -252,7 +262,7 @@ def case_from_dict(raw: dict, path: Path | None = None) -> CaseFile:
         else:
             _number(at, value, positive=True)
     from .globallocal import LocalOptions
-    local_table = _keys(f"{name}: [local]", raw.get("local", {}), LOCAL)
+    local_table = _keys(f"{name}: [local]", raw.get("local", {}), local_keys())
     local = _built(f"{name}: [local]", LocalOptions, **local_table)
     conventional = _keys(f"{name}: [conventional]", raw.get("conventional", {}), CONVENTIONAL)
     if "density" in conventional:
@@ -279,14 +289,18 @@ def case_from_dict(raw: dict, path: Path | None = None) -> CaseFile:
         _fail(f"{name}: [analysis] stage", f"{stage!r} is not allowed for this problem yet: "
               "the local and conventional stages take the corner square only (stage = "
               "'global' for the others)")
-    if table.get("builtin") == "corner" and stage != "global":
+    if table.get("builtin") == "corner":
         for key, value in stepping.items():
             if value != CORNER_STEPPING.get(key):
                 _fail(f"{name}: [global] {key}", f"{value!r} is not allowed with stage = "
-                      f"{stage!r}: the corner's local procedure steps the global membrane with "
-                      f"solve_global's defaults {CORNER_STEPPING}")
+                      f"{stage!r}: the corner square runs as `skwrinkle {stage}` runs it, its "
+                      f"global membrane stepped with solve_global's defaults {CORNER_STEPPING}")
+    if "checkpoint" in solver and stage == "global" or solver["resume"] and "checkpoint" not in solver:
+        _fail(f"{name}: [solver] " + ("checkpoint" if "checkpoint" in solver else "resume"),
+              "a checkpoint (and resume = true from it) is for the shell solves of the local "
+              "and conventional stages; resume = true needs checkpoint = FILE")
     return CaseFile(path, problem, stage, dict(stepping), local, dict(conventional), solver,
-                    output, raw)
+                    output, raw, text)
 
 
 def _toml():
@@ -308,11 +322,12 @@ def read_case(path) -> CaseFile:
     if not path.is_file():
         raise FileNotFoundError(f"case file {str(path)!r} does not exist")
     tomllib = _toml()
+    text = path.read_text()
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseFileError(f"{path}: not valid TOML: {error}") from None
-    return case_from_dict(raw, path)
+    return case_from_dict(raw, path, text)
 
 
 def varied(case: CaseFile, key: str, value) -> CaseFile:
@@ -389,26 +404,128 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
     out = Path(out)
     t0 = time.perf_counter()
     solver = case.solver["linear"]
-    folder = case.path.parent if case.path is not None else Path(".")
-    checkpoint = folder / case.solver["checkpoint"] if "checkpoint" in case.solver else None
+    checkpoint = _checkpoint(case)
     problem = case.problem
     if isinstance(problem, CornerMembrane) and case.stage == "local":
-        return cli.run_local(problem, case.local, out, progress, solver, checkpoint,
-                             case.solver["resume"])
+        summary = cli.run_local(problem, case.local, out, progress, solver, checkpoint,
+                                case.solver["resume"])
+        return _recorded(out, summary, case)
     if isinstance(problem, CornerMembrane) and case.stage == "conventional":
-        c = {"density": 1, "imperfection": 1e-4, "seed": 0, "distribution": "uniform",
-             **case.conventional}
-        return cli.run_conventional(problem, c["density"], out, progress, solver,
-                                    c["imperfection"], c["seed"], c["distribution"],
-                                    checkpoint=checkpoint, resume=case.solver["resume"])
+        c = conventional_settings(case)
+        summary = cli.run_conventional(problem, c["density"], out, progress, solver,
+                                       c["imperfection"], c["seed"], c["distribution"],
+                                       checkpoint=checkpoint, resume=case.solver["resume"])
+        return _recorded(out, summary, case)
     if isinstance(problem, CornerMembrane):
         result, written = cli.run_global(problem, out, progress)
-        summary = result.summary()
     else:
         result, written = _run_description(case, out, progress, solver)
-        summary = result.summary()
+    summary = dict(result.summary(), case_file=case_metadata(case),
+                   max_principal_stress_MPa=float(result.membrane.principal_stress[0].max()))
     cli._finish(out, summary, written, t0)
     return summary
+
+
+def conventional_settings(case: CaseFile) -> dict:
+    """The ``[conventional]`` table with the defaults of ``skwrinkle conventional``."""
+    return {"density": 1, "imperfection": 1e-4, "seed": 0, "distribution": "uniform",
+            **case.conventional}
+
+
+def case_metadata(case: CaseFile) -> dict:
+    """What a summary records of the case it ran: the file (absolute path), its text as
+    written, the stage and the version of skwrinkle that read it."""
+    from . import __version__
+    return {"path": None if case.path is None else str(Path(case.path).resolve()),
+            "text": case.text, "stage": case.stage, "skwrinkle": __version__}
+
+
+def _recorded(out: Path, summary: dict, case: CaseFile) -> dict:
+    """summary.json of a run of the CLI's own functions written again (atomically) with
+    :func:`case_metadata` under ``case_file``."""
+    import json
+
+    from . import io
+    written = json.loads((out / "summary.json").read_text())
+    io.save_json(out / "summary.json", dict(written, case_file=case_metadata(case)))
+    return dict(summary, case_file=case_metadata(case))
+
+
+def check_case_size(case: CaseFile, force: bool = False) -> None:
+    """Refuse a case whose direct solve would need more memory than this machine has
+    (unless ``force``), as the commands refuse their ``--density``
+    (:func:`skwrinkle.preflight.check_size`), naming the case file's key."""
+    from .preflight import BYTES_PER_UNKNOWN, check_size, local_area_fraction, physical_memory
+    from .problems.corner import CornerMembrane
+
+    name = str(case.path) if case.path is not None else "case"
+    problem = case.problem
+    if not isinstance(problem, CornerMembrane):
+        mesh = case.description().mesh
+        needed = BYTES_PER_UNKNOWN * 2 * mesh.nvertices
+        memory = physical_memory() or 64 * 2**30
+        if needed > memory and not force:
+            _fail(f"{name}: [problem]", f"the global model would have {mesh.nelements} elements "
+                  f"and {2 * mesh.nvertices} unknowns, and its direct solve roughly "
+                  f"{needed / 2**30:.3g} GiB of memory, more than this machine's "
+                  f"{memory / 2**30:.3g} GiB: give a coarser mesh (or --force to try anyway)")
+        return
+    kind, key, density, fraction = {
+        "global": ("global", "[problem.parameters] density", problem.density, 1.0),
+        "local": ("local", "[local] density", case.local.density,
+                  local_area_fraction(problem, case.local)),
+        "conventional": ("conventional", "[conventional] density",
+                         conventional_settings(case)["density"], 1.0)}[case.stage]
+    try:
+        check_size(problem, kind, density, fraction, force)
+    except ValueError as error:
+        text = str(error).replace(f"--density {density}: ", "").replace("--density", key)
+        _fail(f"{name}: {key} = {density}", text.replace("(or --force", "(or skwrinkle run "
+                                                           "--force"))
+
+
+def _checkpoint(case: CaseFile):
+    """The case's checkpoint file (relative to the case file) or None."""
+    if "checkpoint" not in case.solver:
+        return None
+    folder = case.path.parent if case.path is not None else Path(".")
+    return folder / case.solver["checkpoint"]
+
+
+def plan_run(path, out=None, progress=None, force: bool = False):
+    """``skwrinkle run CASE.toml``: the case read and every key checked, its size, its
+    output folder (``out``, else ``[output] folder``, relative to the current folder) and
+    its checkpoint checked, before any solve or any folder is touched.
+
+    Returns
+    -------
+    (Path, callable)
+        The output folder and a function of no arguments that runs the case into it
+        (the caller makes the folder hold one run: :func:`skwrinkle.io.one_run`).
+    """
+    from . import cli
+    from .preflight import checked_out, checkpoint_plan
+    from .problems.corner import CornerMembrane
+
+    try:
+        case = read_case(path)
+    except FileNotFoundError as error:
+        raise CaseFileError(f"CASE.toml {error}") from None
+    check_case_size(case, force)
+    out = checked_out(Path(case.output["folder"]) if out is None else out)
+    checkpoint = _checkpoint(case)
+    if checkpoint is not None and isinstance(case.problem, CornerMembrane):
+        if case.stage == "local":
+            metadata = cli.local_metadata(case.problem, case.local)
+        else:
+            c = conventional_settings(case)
+            metadata = cli.conventional_metadata(case.problem, c["density"], c["imperfection"],
+                                                 c["seed"], c["distribution"])
+        try:
+            checkpoint_plan(checkpoint, case.solver["resume"], metadata)
+        except ValueError as error:
+            raise CaseFileError(f"{path}: [solver] checkpoint: {error}") from None
+    return out, lambda: run_case(case, out, progress)
 
 
 def _run_description(case: CaseFile, out: Path, progress, solver):

@@ -4,6 +4,10 @@
     skwrinkle global [options]       global wrinkling-membrane analysis (GMk)
     skwrinkle local [options]        global analysis, then the local shell of one corner
     skwrinkle conventional [options] the whole membrane as a shell (CMk)
+    skwrinkle run CASE.toml [--out DIR]
+                                     the analysis a case file describes (examples/*.toml)
+    skwrinkle sweep CASE.toml --vary KEY=V1,V2 [--vary ...] [--jobs N | --dask ADDRESS]
+                                     every combination of the variations, cached; a table
     skwrinkle reproduce [fig1 ... | table1 | all] [--quick] [--out DIR | --in-place]
                                      the paper's figures, into skwrinkle-out/reproduce/
     skwrinkle cache list|clear [--cache DIR] [--all]
@@ -306,8 +310,8 @@ def _parser() -> argparse.ArgumentParser:
                                      formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"skwrinkle {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command",
-                                help="demo, global, local, conventional, reproduce, cache or "
-                                     "assignments")
+                                help="demo, global, local, conventional, run, sweep, reproduce, "
+                                     "cache or assignments")
     sub.add_parser = functools.partial(sub.add_parser, formatter_class=HelpFormatter)
     demo = sub.add_parser("demo", help="the corner-loaded membrane, global then local, coarse")
     _add_out_option(demo)
@@ -338,6 +342,27 @@ def _parser() -> argparse.ArgumentParser:
     _add_problem_options(conv)
     _add_shell_options(conv)
     conv.add_argument("--density", type=int, default=1, help="mesh density k (CMk)")
+    run = sub.add_parser("run", help="the analysis a case file describes")
+    run.add_argument("case", type=Path, metavar="CASE.toml", help="the case file")
+    _add_out_option(run, None, "output folder (default: the case's [output] folder)")
+    run.add_argument("--quiet", action="store_true", help="no progress table")
+    run.add_argument("--force", action="store_true",
+                     help="run even when the size estimate exceeds this machine's memory")
+    sweep = sub.add_parser("sweep", help="a case file's analysis for every combination of "
+                                         "the variations, over the studies' executors and cache")
+    sweep.add_argument("case", type=Path, metavar="CASE.toml", help="the case file")
+    sweep.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2",
+                       help="a problem parameter (thickness=0.01,0.005) or TABLE.KEY "
+                            "(local.density=1,2); repeat for more keys")
+    sweep.add_argument("--jobs", type=_checked(int, "an integer >= 1", lambda v: v >= 1),
+                       default=None, help="cases solved at once, in local processes (default 1: "
+                                          "one at a time in this process)")
+    sweep.add_argument("--dask", default=None, metavar="ADDRESS",
+                       help="solve on the Dask scheduler at ADDRESS (tcp://host:8786)")
+    _add_out_option(sweep, Path("skwrinkle-sweep"), "output folder: cases/, sweep.json, sweep.md")
+    sweep.add_argument("--cache", type=Path, default=None,
+                       help="the cache folder (default: $SKWRINKLE_CACHE or ~/.cache/skwrinkle)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress table")
     rep = sub.add_parser("reproduce", help="run the scripts that draw the paper's figures")
     rep.add_argument("names", nargs="+", help="fig1 .. fig14, table1, table2, or all")
     rep.add_argument("--quick", action="store_true", help="small meshes, for a first look")
@@ -400,6 +425,13 @@ def plan(args):
         return None, lambda: run_cache(args.action, args.cache, args.all)
     if args.command == "assignments":
         return None, lambda: run_assignments(args.folder)
+    if args.command == "run":
+        from .casefile import plan_run
+        return plan_run(args.case, args.out, _progress(args), args.force)
+    if args.command == "sweep":
+        from .studies.sweep import plan_sweep
+        return None, plan_sweep(args.case, args.vary, args.out, args.jobs, args.dask,
+                                args.cache, _progress(args))
     from .globallocal import LocalOptions
     from .problems.corner import CornerMembrane
     from .solvers import LinearSolver
