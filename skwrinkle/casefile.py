@@ -383,7 +383,12 @@ def sweep_cases(case: CaseFile, variations: dict) -> list:
     for values in itertools.product(*(variations[k] for k in keys)):
         changed = case
         for key, value in zip(keys, values):
-            changed = varied(changed, key, value)
+            try:
+                changed = varied(changed, key, value)
+            except CaseFileError as error:
+                if str(error).startswith("--vary"):
+                    raise
+                raise CaseFileError(f"--vary {key}={value}: {error}") from None
         out.append((dict(zip(keys, values)), changed))
     return out
 
@@ -512,7 +517,12 @@ def plan_run(path, out=None, progress=None, force: bool = False):
     except FileNotFoundError as error:
         raise CaseFileError(f"CASE.toml {error}") from None
     check_case_size(case, force)
-    out = checked_out(Path(case.output["folder"]) if out is None else out)
+    if out is None:
+        try:
+            out = checked_out(Path(case.output["folder"]))
+        except ValueError as error:
+            raise CaseFileError(f"{path}: [output] folder: {str(error)[len('--out '):]}") from None
+    out = checked_out(out)
     checkpoint = _checkpoint(case)
     if checkpoint is not None and isinstance(case.problem, CornerMembrane):
         if case.stage == "local":
@@ -524,7 +534,8 @@ def plan_run(path, out=None, progress=None, force: bool = False):
         try:
             checkpoint_plan(checkpoint, case.solver["resume"], metadata)
         except ValueError as error:
-            raise CaseFileError(f"{path}: [solver] checkpoint: {error}") from None
+            text = str(error).replace("--checkpoint ", "").replace("--resume", "resume = true")
+            raise CaseFileError(f"{path}: [solver] checkpoint: {text}") from None
     return out, lambda: run_case(case, out, progress)
 
 

@@ -33,7 +33,7 @@ from .cache import Cache, cache_folder, with_code
 from .cases import DEFAULT_CACHE
 from .run import CaseFailure, InlineExecutor, StudyResults, _on_executor, fresh_process_pool
 
-__all__ = ["SWEEP_FILES", "SweepCase", "SweepResult", "sweep_of", "solve_sweep_case",
+__all__ = ["SWEEP_FILES", "DASK_TIMEOUT", "SweepCase", "SweepResult", "sweep_of", "solve_sweep_case",
            "key_results", "sweep_table", "markdown_table", "run_sweep", "sweep_executor",
            "plan_sweep"]
 
@@ -41,6 +41,8 @@ __all__ = ["SWEEP_FILES", "SweepCase", "SweepResult", "sweep_of", "solve_sweep_c
 SWEEP_FILES = ("sweep.json", "sweep.md")
 #: the tables of a case file that do not change its results: not part of its key
 NOT_RESULTS = ("output", "solver")
+#: seconds a sweep waits for the Dask scheduler of ``--dask`` before it gives up
+DASK_TIMEOUT = 10
 
 
 @dataclass(frozen=True, eq=False)
@@ -298,7 +300,7 @@ def sweep_executor(jobs: int | None, dask: str | None):
             raise ValueError(f"--dask {dask}: needs the distributed package "
                              "(pip install distributed)") from None
         try:
-            client = distributed.Client(dask, timeout=10)
+            client = distributed.Client(dask, timeout=DASK_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as err:
             raise ValueError(f"--dask {dask}: cannot reach the Dask scheduler ({err})") from None
         return client.get_executor(), client.close
