@@ -183,3 +183,34 @@ def test_a_case_lost_to_a_dead_worker_is_solved_again_in_a_fresh_process(tmp_pat
     assert (tmp_path / "out" / "cases" / cases[1].label / "summary.json").exists()
     assert [r.summary["sweep_changes"] for r in results] == [{"torque": 0.1}, {"torque": 0.12}]
     assert results[1].summary["wrinkled_area_mm2"] > 0
+
+
+def test_the_user_mesh_example_runs_into_its_output_folder(tmp_path, monkeypatch):
+    """`skwrinkle run examples/trapezoid.toml`: the case's [output] folder, relative to the
+    current folder, holds the map, the VTU and the summary recording the case file."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(EXAMPLES / "trapezoid.toml"), "--quiet"]) == 0
+    out = tmp_path / "trapezoid-out"
+    assert sorted(p.name for p in out.iterdir()) == ["global.vtu", "summary.json",
+                                                     "wrinkle_map.png"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["case_file"]["text"] == (EXAMPLES / "trapezoid.toml").read_text()
+    assert summary["wrinkled_area_mm2"] > 0 and summary["max_principal_stress_MPa"] > 0
+    normal = np.array([60.0, 320.0]) / np.hypot(60.0, 320.0)     # the head C-D's outward normal
+    applied = np.array([5.0, 0.0]) + 20.0 * normal                 # the peak's force, the cable's
+    reaction = np.array([summary["reactions_N"]["foot_u"], summary["reactions_N"]["foot_v"]])
+    assert np.allclose(reaction, -applied, rtol=0, atol=1e-6)
+
+
+def test_a_sweep_on_a_dask_cluster(tmp_path):
+    import distributed
+    case = tmp_path / "hub.toml"
+    case.write_text((EXAMPLES / "twisted_hub.toml").read_text().replace(
+        "radial_divisions = 32", "radial_divisions = 8"))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert main(["sweep", str(case), "--vary", "torque=0.1", "--dask",
+                     cluster.scheduler_address, "--out", str(tmp_path / "out"), "--cache",
+                     str(tmp_path / "cache"), "--quiet"]) == 0
+    row, = json.loads((tmp_path / "out" / "sweep.json").read_text())["cases"]
+    assert row["torque"] == 0.1 and not row["cached"] and row["wrinkled area [mm^2]"] > 0
