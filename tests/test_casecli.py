@@ -214,3 +214,23 @@ def test_a_sweep_on_a_dask_cluster(tmp_path):
                      str(tmp_path / "cache"), "--quiet"]) == 0
     row, = json.loads((tmp_path / "out" / "sweep.json").read_text())["cases"]
     assert row["torque"] == 0.1 and not row["cached"] and row["wrinkled area [mm^2]"] > 0
+
+
+def test_a_failed_case_does_not_stop_the_sweep(tmp_path, capsys):
+    """One case does not converge (one Newton iteration allowed): the other is solved,
+    written and cached, the table gives the failure's reason in its row, and the command
+    ends with status 1 naming the case."""
+    case = tmp_path / "panel.toml"
+    case.write_text((EXAMPLES / "trapezoid.toml").read_text().replace(
+        'mesh = "trapezoid.msh"', f'mesh = "{(EXAMPLES / "trapezoid.msh").as_posix()}"'))
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as stop:
+        main(["sweep", str(case), "--vary", "global.max_iter=1,30", "--out", str(out),
+              "--cache", str(tmp_path / "cache"), "--quiet"])
+    assert str(stop.value.code).startswith("skwrinkle sweep: error: 1 of 2 cases failed: "
+                                           "01_global.max_iter=1: NonConvergenceError")
+    failed, solved = json.loads((out / "sweep.json").read_text())["cases"]
+    assert failed["failed"].startswith("NonConvergenceError") and "cached" in failed
+    assert solved["wrinkled area [mm^2]"] > 0 and not (out / "cases" / failed["case"]).exists()
+    assert (out / "cases" / solved["case"] / "summary.json").exists()
+    assert "NonConvergenceError" in (out / "sweep.md").read_text()

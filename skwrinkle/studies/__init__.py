@@ -11,7 +11,9 @@ executor and cached on disk. Read the modules in this order:
   :func:`run_study` over any ``concurrent.futures`` executor (every case run, failures
   collected, a case lost to a dead worker process solved again);
 - :mod:`~skwrinkle.studies.pairs`: global/local against conventional at equal mesh
-  density (paper §IV.A), the pair LMd / CMd solved, cached and compared.
+  density (paper §IV.A), the pair LMd / CMd solved, cached and compared;
+- :mod:`~skwrinkle.studies.sweep`: ``skwrinkle sweep``, the cases of a case file's
+  variations run over the same executors and cache, and their table.
 """
 from .cache import Cache, CacheEntry, cache_entries, clear_cache, code_hash
 from .cases import (DEFAULT_CACHE, Case, CaseResult, boundary_condition_study, cache_file,
@@ -19,10 +21,11 @@ from .cases import (DEFAULT_CACHE, Case, CaseResult, boundary_condition_study, c
                     plot_profiles, thickness_study)
 from .run import (FALLBACK_DAMPING, CaseFailure, InlineExecutor, StudyError, StudyResults,
                   run_case, run_study, stabilisation_for)
+from .sweep import SweepCase, SweepResult, run_sweep, sweep_of
 
 __all__ = ["Cache", "CacheEntry", "CaseFailure", "DEFAULT_CACHE", "FALLBACK_DAMPING", "Case",
            "CaseResult", "InlineExecutor", "StudyError", "StudyResults",
            "boundary_condition_study", "cache_entries", "cache_file", "cache_name",
            "clear_cache", "code_hash", "load_cached", "load_level_study", "mesh_convergence",
            "plot_convergence", "plot_profiles", "run_case", "run_study", "stabilisation_for",
-           "thickness_study"]
+           "thickness_study", "SweepCase", "SweepResult", "run_sweep", "sweep_of"]

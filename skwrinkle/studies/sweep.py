@@ -34,7 +34,7 @@ from .cases import DEFAULT_CACHE
 from .run import CaseFailure, InlineExecutor, StudyResults, _on_executor, fresh_process_pool
 
 __all__ = ["SWEEP_FILES", "DASK_TIMEOUT", "SweepCase", "SweepResult", "sweep_of", "solve_sweep_case",
-           "key_results", "sweep_table", "markdown_table", "run_sweep", "sweep_executor",
+           "sweep_cache_name", "key_results", "sweep_table", "markdown_table", "run_sweep", "sweep_executor",
            "plan_sweep"]
 
 #: the files of a sweep in its output folder (beside cases/)
@@ -110,7 +110,7 @@ def sweep_of(case, variations: dict) -> list:
             for i, (changes, varied) in enumerate(sweep_cases(case, variations), start=1)]
 
 
-def cache_name(case: SweepCase) -> str:
+def sweep_cache_name(case: SweepCase) -> str:
     """``case-<key>-code-<code hash>``: the studies' name of a case's result (so that
     ``skwrinkle cache list`` and ``clear`` know it)."""
     return with_code(f"case-{case.key()}")
@@ -125,7 +125,7 @@ def solve_sweep_case(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult:
     from ..solvers import print_progress
 
     store = Cache(cache_folder(cache))
-    found = store.read(cache_name(case))
+    found = store.read(sweep_cache_name(case))
     if found is not None:
         summary, arrays = found
         return SweepResult(case, summary, {n: a.tobytes() for n, a in arrays.items()}, True)
@@ -138,7 +138,7 @@ def solve_sweep_case(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult:
     summary = dict(json.loads(files["summary.json"]), sweep_changes=case.changes)
     files["summary.json"] = skio.json_text(summary).encode()
     store = Cache(cache_folder(cache, writing=True))
-    store.save(cache_name(case), summary,
+    store.save(sweep_cache_name(case), summary,
                {n: np.frombuffer(data, dtype=np.uint8) for n, data in files.items()})
     return SweepResult(case, summary, files)
 
