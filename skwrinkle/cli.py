@@ -351,18 +351,21 @@ def _parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="a case file's analysis for every combination of "
                                          "the variations, over the studies' executors and cache")
     sweep.add_argument("case", type=Path, metavar="CASE.toml", help="the case file")
-    sweep.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2",
+    sweep.add_argument("--vary", action="append", default=None, metavar="KEY=V1,V2",
                        help="a problem parameter (thickness=0.01,0.005) or TABLE.KEY "
-                            "(local.density=1,2); repeat for more keys")
+                            "(local.density=1,2); repeat for more keys (no default: one at "
+                            "least)")
     sweep.add_argument("--jobs", type=_checked(int, "an integer >= 1", lambda v: v >= 1),
                        default=None, help="cases solved at once, in local processes (default 1: "
                                           "one at a time in this process)")
     sweep.add_argument("--dask", default=None, metavar="ADDRESS",
-                       help="solve on the Dask scheduler at ADDRESS (tcp://host:8786)")
+                       help="solve on the Dask scheduler at ADDRESS, tcp://host:8786 "
+                            "(default: none, the cases are solved here, see --jobs)")
     _add_out_option(sweep, Path("skwrinkle-sweep"), "output folder: cases/, sweep.json, sweep.md")
     sweep.add_argument("--cache", type=Path, default=None,
                        help="the cache folder (default: $SKWRINKLE_CACHE or ~/.cache/skwrinkle)")
-    sweep.add_argument("--quiet", action="store_true", help="no progress table")
+    sweep.add_argument("--quiet", action="store_true",
+                       help="no line per case (each case's progress table is in its log.txt)")
     rep = sub.add_parser("reproduce", help="run the scripts that draw the paper's figures")
     rep.add_argument("names", nargs="+", help="fig1 .. fig14, table1, table2, or all")
     rep.add_argument("--quick", action="store_true", help="small meshes, for a first look")

@@ -33,7 +33,7 @@ from .cache import Cache, cache_folder, with_code
 from .cases import DEFAULT_CACHE
 from .run import CaseFailure, InlineExecutor, StudyResults, _on_executor, fresh_process_pool
 
-__all__ = ["SWEEP_FILES", "DASK_TIMEOUT", "SweepCase", "SweepResult", "sweep_of", "solve_sweep_case",
+__all__ = ["SWEEP_FILES", "DASK_TIMEOUT", "SweepCase", "SweepResult", "sweep_of", "cached_result", "solve_sweep_case",
            "sweep_cache_name", "key_results", "sweep_table", "markdown_table", "run_sweep", "sweep_executor",
            "plan_sweep"]
 
@@ -116,6 +116,15 @@ def sweep_cache_name(case: SweepCase) -> str:
     return with_code(f"case-{case.key()}")
 
 
+def cached_result(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult | None:
+    """The result of ``case`` read back from ``cache``, or None if it is not there."""
+    found = Cache(cache_folder(cache)).read(sweep_cache_name(case))
+    if found is None:
+        return None
+    summary, arrays = found
+    return SweepResult(case, summary, {n: a.tobytes() for n, a in arrays.items()}, True)
+
+
 def solve_sweep_case(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult:
     """The result of ``case`` from ``cache``, else its run (:func:`~skwrinkle.casefile.
     run_case` into a temporary folder, its printed lines and load-stepping table kept as
@@ -124,11 +133,9 @@ def solve_sweep_case(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult:
     from ..casefile import run_case
     from ..solvers import print_progress
 
-    store = Cache(cache_folder(cache))
-    found = store.read(sweep_cache_name(case))
+    found = cached_result(case, cache)
     if found is not None:
-        summary, arrays = found
-        return SweepResult(case, summary, {n: a.tobytes() for n, a in arrays.items()}, True)
+        return found
     log = io.StringIO()
     with tempfile.TemporaryDirectory(prefix="skwrinkle-sweep-") as tmp:
         with contextlib.redirect_stdout(log):
@@ -211,6 +218,12 @@ def _write_case(folder: Path, result: SweepResult) -> None:
                 Path(tmp).write_bytes(result.files[name])
 
 
+def _done(result) -> cf.Future:
+    future = cf.Future()
+    future.set_result(result)
+    return future
+
+
 def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = None,
               progress=print) -> StudyResults:
     """Run every :class:`SweepCase` (cached ones read back) on ``executor`` and write
@@ -271,8 +284,14 @@ def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = No
             note(i, ("cached; " if results[i].cached else "solved; ") +
                  ", ".join(f"{k} {_cell(v)}" for k, v in row.items()))
 
-    executor = executor or InlineExecutor()
-    _on_executor(executor, range(len(cases)), submit, finish)
+    todo = []
+    for i, case in enumerate(cases):
+        found = cached_result(case, folder)
+        if found is None:
+            todo.append(i)
+        else:
+            finish(i, _done(found))
+    _on_executor(executor or InlineExecutor(), todo, submit, finish)
     for i in lost:
         with fresh_process_pool() as pool:
             _on_executor(pool, [i], submit, lambda i, future: finish(i, future, again=True))
