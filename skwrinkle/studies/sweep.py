@@ -351,6 +351,10 @@ def plan_sweep(path, vary, out, jobs=None, dask=None, cache=None, stepping_progr
     cases = sweep_of(case, parse_variations(vary))
     out = checked_out(out)
     folder = cache_folder(DEFAULT_CACHE if cache is None else cache)
+    try:
+        skio.check_output_folder(folder)            # writable, or can be made: nothing made
+    except ValueError as error:
+        raise ValueError(f"--cache {error}") from None
     executor, close = sweep_executor(jobs, dask)
     progress = print if stepping_progress is not None else None
 
