@@ -126,9 +126,9 @@ def cached_result(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult | None:
 
 
 def solve_sweep_case(case: SweepCase, cache=DEFAULT_CACHE) -> SweepResult:
-    """The result of ``case`` from ``cache``, else its run (:func:`~skwrinkle.casefile.
-    run_case` into a temporary folder, its printed lines and load-stepping table kept as
-    ``log.txt``), stored in ``cache`` before it is returned."""
+    """The result of ``case`` from ``cache``, else its run
+    (:func:`~skwrinkle.casefile.run_case` into a temporary folder, its printed lines and
+    load-stepping table kept as ``log.txt``), stored in ``cache`` before it is returned."""
     from .. import io as skio
     from ..casefile import run_case
     from ..solvers import print_progress
