@@ -151,6 +151,10 @@ def test_a_global_sweep_over_two_processes_then_from_the_cache(tmp_path, capsys)
     assert json.loads((out / "sweep.json").read_text())["cases"] == [
         dict(row, cached=True) for row in table]
     assert capsys.readouterr().out.count(": cached; wrinkled area") == 4
+    from skwrinkle.studies import cache_entries
+    described = sorted(e.description for e in cache_entries(cache) if e.kind == "case")
+    assert len(described) == 4 and all(d.startswith("sweep of ") for d in described)
+    assert any("T2 = " in d and "thickness = " in d for d in described), described
 
 
 class BreakingPool(cf.Executor):

@@ -26,7 +26,7 @@ from .operations import check_mesh_type
 
 __all__ = ["GmshMesh", "read_gmsh", "write_gmsh", "FLATNESS"]
 
-#: the largest |z| of a node, relative to the mesh's size, of a flat membrane
+#: the largest z (absolute) of a node, relative to the mesh's size, of a flat membrane
 FLATNESS = 1e-9
 
 

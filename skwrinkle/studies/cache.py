@@ -228,6 +228,9 @@ def _kind(base: str) -> str | None:
 
 def _described(document: dict, kind: str) -> tuple[str, dict]:
     """A line of the settings and the heights of a result from its JSON document."""
+    if kind == "case" and "case_file" in document:
+        changes = ", ".join(f"{k} = {v}" for k, v in document.get("sweep_changes", {}).items())
+        return f"sweep of {document['case_file']['path']}: {changes}", None
     if kind == "case":
         p, options = document["parameters"], document["local_options"]
         heights = {"region": document["max_wrinkle_height_um"],
