@@ -34,9 +34,9 @@ below read it like any field: in the shell's composite element
 its ``grad`` is :math:`\nabla\theta`. ``shear="full"`` puts the fully integrated
 :class:`~skwrinkle.elements.ElementQuadMindlin` in its place (the element that locks).
 The membrane and bending energies are the DKT shell's functionals
-(:func:`~skwrinkle.shell.forms.membrane_energy_form`,
-:func:`~skwrinkle.shell.forms.bending_energy_form`: they read only the fields); the
-shear energy is :func:`mitc4_shear_energy_form`. The forms take the quadrature-point fields of
+(``skwrinkle.shell.forms.membrane_energy_form``,
+``skwrinkle.shell.forms.bending_energy_form``: they read only the fields); the
+shear energy is ``mitc4_shear_energy_form``. The forms take the quadrature-point fields of
 :meth:`~skwrinkle.shell.mitc4.MITC4Model.fields` (``MITC4Fields.form_arguments``); the
 vectorised kernel (:mod:`skwrinkle.shell.mitc4_kernel`) computes the same residual and
 tangent, and ``tests/test_mitc4_forms.py`` checks they agree to round-off.
