@@ -9,6 +9,7 @@ turns what a caller passes as ``solver`` (a LinearSolver, a name, None) into one
 """
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import importlib.util
 import os
@@ -156,6 +157,7 @@ class LinearSolver:
         self.symmetry_tolerance = symmetry_tolerance
         self._stats = SolverStats()
         self._last: Factorisation | None = None
+        self._pattern: _Pattern | None = None
 
     def __repr__(self):
         return (f"LinearSolver({self.name!r}, symmetric={self.symmetric!r}, "
@@ -168,26 +170,39 @@ class LinearSolver:
             return bool(self.symmetric)
         if A.nnz == 0:
             return True
-        A = sp.csr_matrix(A)
-        if not A.has_canonical_format:              # never change the caller's matrix
-            A = A.copy()
-            A.sum_duplicates()
-        At = A.T.tocsr()                            # canonical: sorted, no duplicates
+        A = _canonical(A)
+        return self._symmetric_values(A, self._pattern_of(A))
+
+    def _symmetric_values(self, A: sp.csr_matrix, pattern: "_Pattern") -> bool:
+        r""":math:`\max|A - A^T| \le` tolerance :math:`\max|A|`; on a structurally
+        symmetric pattern by the transpose permutation of the pattern (no transpose is
+        formed)."""
         tolerance = self.symmetry_tolerance * _max_abs(A.data)
-        if np.array_equal(At.indptr, A.indptr) and np.array_equal(At.indices, A.indices):
-            return _max_abs(A.data, At.data) <= tolerance
-        return bool(abs(A - At).max() <= tolerance)
+        if pattern.transpose is not None:
+            return _max_abs(A.data, A.data, pattern.transpose) <= tolerance
+        return bool(abs(A - A.T.tocsr()).max() <= tolerance)
+
+    def _pattern_of(self, A: sp.csr_matrix) -> "_Pattern":
+        """The :class:`_Pattern` of A, computed once while the pattern stays the same."""
+        last = self._pattern
+        if last is None or not last.matches(A):
+            last = self._pattern = _Pattern(A.indptr, A.indices, A.shape[0])
+        return last
 
     def factorise(self, A) -> Factorisation:
         """Factorise the square sparse matrix A (any scipy format)."""
-        A = sp.csr_matrix(A, dtype=float)
+        A = _canonical(A)
         if A.shape[0] != A.shape[1]:
             raise ValueError(f"A must be square, got shape {A.shape}")
-        A.sum_duplicates()
-        A.sort_indices()
-        symmetric = self.is_symmetric(A)
+        if A.nnz and not self._pattern_of(A).full_diagonal:
+            A = _with_full_diagonal(A)
+        pattern = self._pattern_of(A) if A.nnz else None
+        if self.symmetric != "auto":
+            symmetric = bool(self.symmetric)
+        else:
+            symmetric = A.nnz == 0 or self._symmetric_values(A, pattern)
         self._last = None                                 # free the previous factors first
-        self._last = self._backend.factorise(self, _with_full_diagonal(A), symmetric)
+        self._last = self._backend.factorise(self, A, symmetric, pattern)
         return self._last
 
     #: old spelling
@@ -245,22 +260,64 @@ def as_linear_solver(solver, default: str = "auto", *, functions: str = "keep"):
     return solver if functions == "keep" else LinearSolver(default)
 
 
-def _max_abs(a: np.ndarray, b: np.ndarray | None = None, block: int = 1 << 16) -> float:
-    """max |a - b| (or max |a|) block by block: temporaries of 1e7 entries cost more in
-    page faults than in arithmetic."""
-    return max((float(np.abs(a[i:i + block] - (0.0 if b is None else b[i:i + block])).max())
-                for i in range(0, a.size, block)), default=0.0)
+def _canonical(A) -> sp.csr_matrix:
+    """A as a float CSR matrix with sorted indices and no duplicates; the caller's
+    matrix is never changed, and one already so is not copied."""
+    A = sp.csr_matrix(A, dtype=float)
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
+    return A
+
+
+def _max_abs(a: np.ndarray, b: np.ndarray | None = None, order: np.ndarray | None = None,
+             block: int = 1 << 16) -> float:
+    """max |a - b[order]| (or max |a - b|, or max |a|) block by block: temporaries of
+    1e7 entries cost more in page faults than in arithmetic."""
+    def other(i):
+        if b is None:
+            return 0.0
+        return b[i:i + block] if order is None else b[order[i:i + block]]
+    return max((float(np.abs(a[i:i + block] - other(i)).max()) for i in range(0, a.size, block)),
+               default=0.0)
+
+
+class _Pattern:
+    """What a factorisation needs of a sparsity pattern (CSR, sorted indices), found once
+    per pattern: whether every diagonal entry is stored, the permutation of the stored
+    entries that gives the transpose (None if the pattern is not structurally
+    symmetric), and the upper triangle (what PARDISO's symmetric modes read) as a mask
+    with its own indptr and indices."""
+
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, n: int):
+        self.indptr, self.indices, self.n = indptr.copy(), indices.copy(), n
+        rows = np.repeat(np.arange(n, dtype=indices.dtype), np.diff(indptr))
+        on_diagonal = indices == rows
+        self.full_diagonal = bool(np.count_nonzero(on_diagonal) == n)
+        self.upper = indices >= rows
+        self.upper_indptr = np.zeros(n + 1, dtype=indptr.dtype)
+        np.cumsum(np.bincount(rows[self.upper], minlength=n), out=self.upper_indptr[1:])
+        self.upper_indices = indices[self.upper]
+        order = np.lexsort((rows, indices))                  # the entries column by column
+        symmetric = (np.array_equal(np.bincount(indices, minlength=n), np.diff(indptr))
+                     and np.array_equal(rows[order], indices))
+        self.transpose = order if symmetric else None
+        self.id = _Pattern.count = getattr(_Pattern, "count", 0) + 1
+
+    def matches(self, A: sp.csr_matrix) -> bool:
+        return (A.shape == (self.n, self.n) and A.nnz == self.indices.size
+                and (A.indices is self.indices or np.array_equal(A.indices, self.indices))
+                and np.array_equal(A.indptr, self.indptr))
+
+    def upper_triangle(self, A: sp.csr_matrix) -> sp.csr_matrix:
+        return sp.csr_matrix((A.data[self.upper], self.upper_indices, self.upper_indptr),
+                             shape=A.shape)
 
 
 def _upper_triangle(A: sp.csr_matrix) -> sp.csr_matrix:
     """The upper triangle of a CSR matrix with sorted indices (what PARDISO's symmetric
     modes read), by a mask on its arrays (scipy's ``triu`` goes through COO)."""
-    n = A.shape[0]
-    rows = np.repeat(np.arange(n), np.diff(A.indptr))
-    keep = A.indices >= rows
-    indptr = np.zeros(n + 1, dtype=A.indptr.dtype)
-    np.cumsum(np.bincount(rows[keep], minlength=n), out=indptr[1:])
-    return sp.csr_matrix((A.data[keep], A.indices[keep], indptr), shape=A.shape)
+    return _Pattern(A.indptr, A.indices, A.shape[0]).upper_triangle(A)
 
 
 def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
@@ -279,15 +336,22 @@ def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
     return B
 
 
+#: SuperLU's supernode relaxation and panel size for symmetric shell tangents: smaller
+#: than scipy's defaults (see ``benchmarks/solvers.py``)
+SUPERLU_OPTIONS = {"relax": 1, "panel_size": 10}
+
+
 class _ScipyBackend:
     name = "scipy"
 
-    def factorise(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool):
+    def factorise(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool, pattern=None):
         t0 = time.perf_counter()
         try:
             if symmetric:
-                lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.001,
-                               options={"SymmetricMode": True})
+                # the CSR arrays of A read as CSC are A^T, which is A: no conversion
+                At = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+                lu = spla.splu(At, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.001,
+                               options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
             else:
                 lu = spla.splu(A.tocsc())
         except RuntimeError as err:                         # "Factor is exactly singular"
@@ -309,7 +373,8 @@ class _ScipyBackend:
 
 class _PardisoBackend:
     """pypardiso's PyPardisoSolver driven phase by phase: 11 analysis, 22 numerical
-    factorisation, 33 solve (iparm(23): number of negative pivots of LDL^T)."""
+    factorisation, 33 solve (iparm(23): number of negative pivots of LDL^T). The
+    one-based index arrays PARDISO reads are made once per sparsity pattern."""
 
     name = "pardiso"
 
@@ -317,7 +382,8 @@ class _PardisoBackend:
         import pypardiso
         self._pypardiso = pypardiso
         self.positive_definite, self.reuse_analysis = positive_definite, reuse_analysis
-        self._handles = {}          # mtype -> (PyPardisoSolver, pattern or None)
+        self._handles = {}          # mtype -> (PyPardisoSolver, analysed pattern or None)
+        self._indices = (None, None, None)      # (pattern id, symmetric) -> ia, ja (one-based)
         self.generation = 0
         self._handle(11)                                       # fail early if MKL is missing
 
@@ -339,29 +405,49 @@ class _PardisoBackend:
                 except Exception:                               # interpreter shutdown
                     pass
 
-    def _call(self, handle, phase, M, b):
-        handle.set_phase(phase)
-        try:
-            return handle._call_pardiso(M, b)
-        except self._pypardiso.pardiso_wrapper.PyPardisoError as err:
-            hint = (" (error -4 with positive_definite=True: the matrix is not positive "
-                    "definite)" if err.value == -4 and handle.mtype == 2 else "")
-            raise np.linalg.LinAlgError(f"PARDISO mtype {handle.mtype} phase {phase}: "
-                                        f"error {err.value}{hint}") from err
+    def _one_based(self, key, M):
+        if self._indices[0] != key:
+            self._indices = (key, (M.indptr + 1).astype(np.int32), (M.indices + 1).astype(np.int32))
+        return self._indices[1], self._indices[2]
 
-    def factorise(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool):
+    def _call(self, handle, phase, M, b, ia, ja):
+        """PARDISO's phase on M (its one-based ia, ja given) and the right-hand sides b
+        (n, nrhs), Fortran order: what pypardiso's _call_pardiso does, without making
+        the index arrays again at every call."""
+        x = np.zeros_like(b)
+        error = ctypes.c_int32(0)
+        int_p, double_p = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
+        handle._mkl_pardiso(
+            handle.pt.ctypes.data_as(ctypes.POINTER(handle._pt_type[0])),
+            ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+            ctypes.byref(ctypes.c_int32(handle.mtype)), ctypes.byref(ctypes.c_int32(phase)),
+            ctypes.byref(ctypes.c_int32(M.shape[0])), M.data.ctypes.data_as(double_p),
+            ia.ctypes.data_as(int_p), ja.ctypes.data_as(int_p),
+            handle.perm.ctypes.data_as(int_p), ctypes.byref(ctypes.c_int32(b.shape[1])),
+            handle.iparm.ctypes.data_as(int_p), ctypes.byref(ctypes.c_int32(handle.msglvl)),
+            b.ctypes.data_as(double_p), x.ctypes.data_as(double_p), ctypes.byref(error))
+        if error.value != 0:
+            hint = (" (error -4 with positive_definite=True: the matrix is not positive "
+                    "definite)" if error.value == -4 and handle.mtype == 2 else "")
+            raise np.linalg.LinAlgError(f"PARDISO mtype {handle.mtype} phase {phase}: "
+                                        f"error {error.value}{hint}")
+        return x
+
+    def factorise(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool, pattern=None):
         mtype = (2 if self.positive_definite else -2) if symmetric else 11
-        M = _upper_triangle(A) if symmetric else A
-        handle, pattern = self._handle(mtype)
+        pattern = pattern or _Pattern(A.indptr, A.indices, A.shape[0])
+        M = pattern.upper_triangle(A) if symmetric else A
+        M.data = np.ascontiguousarray(M.data, dtype=float)
+        ia, ja = self._one_based((pattern.id, symmetric), M)
+        handle, analysed = self._handle(mtype)
         dummy = np.zeros((A.shape[0], 1), order="F")
-        same = (pattern is not None and self.reuse_analysis
-                and np.array_equal(pattern[0], M.indptr) and np.array_equal(pattern[1], M.indices))
+        same = analysed == pattern.id and self.reuse_analysis
         t0 = time.perf_counter()
         if not same:
-            self._call(handle, 11, M, dummy)
-            self._handles[mtype] = (handle, (M.indptr.copy(), M.indices.copy()))
+            self._call(handle, 11, M, dummy, ia, ja)
+            self._handles[mtype] = (handle, pattern.id)
         t1 = time.perf_counter()
-        self._call(handle, 22, M, dummy)
+        self._call(handle, 22, M, dummy, ia, ja)
         t2 = time.perf_counter()
         owner._count(analyses=int(not same), factorisations=1,
                      symmetric_factorisations=int(symmetric),
@@ -374,8 +460,8 @@ class _PardisoBackend:
             if generation != self.generation:
                 raise RuntimeError("this PARDISO factorisation was replaced by a later "
                                    "factorise(); factorise the matrix again")
-            x = self._call(handle, 33, M, np.asfortranarray(b.reshape(b.shape[0], -1)))
-            return x.reshape(b.shape)
+            rhs = np.asfortranarray(b.reshape(b.shape[0], -1), dtype=float)
+            return self._call(handle, 33, M, rhs, ia, ja).reshape(b.shape)
 
         return Factorisation(owner, A.shape[0], symmetric, solve,
                              (lambda: negative) if symmetric else None)
