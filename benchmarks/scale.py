@@ -1,220 +1,295 @@
-"""Scale of the local analysis: GM1 x LM5, LM8, LM9 at t = 2 um (and LM5 at 10 um), the
-paper's largest local meshes (issue 7: LM5 in under 5 minutes, LM9 in under an hour on
-the 2-core machine).
+"""What the paper-scale runs cost, at this checkout and at a baseline commit, side by side
+(issue 22): each case is run as a whole process with the same command at both commits,
+in turn (this checkout first, then the baseline; with ``--repeat 2`` the second round in
+the other order), so that the ratio holds when the machine is shared.
 
-    nice -n 10 python benchmarks/scale.py [--cases LM5-10um LM5-2um LM8-2um LM9-2um]
-                                          [--solver auto] [--cache figures/_cache]
-                                          [--damping-factor C] [--stabilisation NAME=VALUE ...]
+    python benchmarks/scale.py [--cases demo GM3 LM5-10um ...] [--baseline 79d1586]
+                               [--python PY] [--python-default PY] [--out FILE]
 
-Each case runs in a fresh process (so its peak memory is its own): the global analysis
-on GM1, the local model and the stabilised post-buckling solve with exactly the settings
-of :func:`skwrinkle.studies.run_case`. It records the unknowns, wall times (global, local
-build, local solve), Newton increments and iterations, the linear solver's analyses,
-factorisations and their seconds, the peak resident memory, the solver used and the
-machine load; the result is also stored in the figure cache (same key and format as
-``skwrinkle.studies``), so the figure scripts re-plot it without solving again.
+Cases (``--cases``, default: the short ones, ``demo GM3 breakdown-LM2``):
 
-With ``--checkpoint DIR`` the load stepping writes DIR/<case>.npz as it goes and a
-later run of the same case resumes from it (the row then says how many seconds the
-earlier session spent). Results are merged case by case into
-benchmarks/results/scale.json. Cases not run get a prediction from the measured ones
-(time per Newton iteration ~ unknowns^alpha).
+========================  ==================================================================
+demo                      ``skwrinkle demo`` with ``--python-default`` (the default install:
+                          scipy's SuperLU, no pypardiso)
+GM3                       ``skwrinkle global --density 3`` (the global analysis as shipped)
+LM5-10um, LM5-2um,        ``skwrinkle local --density 5 | 12 [--thin]``: GM1 + LM5, LM9
+LM9-2um
+CM5-10um                  ``skwrinkle conventional --density 5``
+breakdown-LMk             one process per commit: the global analysis on GM1, the local
+                          model at density k and its stabilised solve, stopped after
+                          ``--factorisations`` factorisations; the seconds per Newton
+                          iteration of the shell kernel, the assembly (scatter), the
+                          factorisation, the solve and everything else (glue)
+========================  ==================================================================
+
+The processes other than ``demo`` run with ``--python`` (default: this interpreter; give
+the one with the ``fast`` extra for PARDISO). Each row records the wall, user and system
+seconds and the peak memory of the process (``os.wait4``), the load average before and
+after, the linear solvers the interpreter has, and the answers (interior and largest
+wrinkle height, wrinkle count along AA', stability; the global run's increments,
+iterations and wrinkled area) read from the run's ``summary.json``. The baseline is a
+``git worktree`` of ``--baseline`` under ``--trees`` (made when missing). The JSON goes to
+``--out`` (default: outside the repository); ``benchmarks/results/`` holds the runs meant
+to be kept.
 """
 from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import os
-import resource
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
-HERE = Path(__file__).parent
+HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-CASES = {                      # name -> (LM index, density, thickness)
-    "LM5-10um": (5, 5, 0.01),
-    "LM5-2um": (5, 5, 0.002),
-    "LM8-2um": (8, 10, 0.002),
-    "LM9-2um": (9, 12, 0.002),
+BASELINE = "79d1586"
+#: case -> (skwrinkle command line, uses the default-install interpreter)
+COMMANDS = {
+    "demo": (["demo"], True),
+    "GM3": (["global", "--density", "3"], False),
+    "LM5-10um": (["local", "--density", "5"], False),
+    "LM5-2um": (["local", "--thin", "--density", "5"], False),
+    "LM9-2um": (["local", "--thin", "--density", "12"], False),
+    "CM5-10um": (["conventional", "--density", "5"], False),
 }
-TARGETS_S = {"LM5": 300.0, "LM9": 3600.0}
+BREAKDOWN_DENSITIES = {"LM2": 2, "LM3": 3, "LM5": 5, "LM9": 12}
+SHORT_CASES = ["demo", "GM3", "breakdown-LM2"]
+ALL_CASES = list(COMMANDS) + [f"breakdown-{k}" for k in BREAKDOWN_DENSITIES]
 
 
-def _problem(thickness):
-    from skwrinkle.problems.corner import CornerMembrane
-    return CornerMembrane() if thickness == 0.01 else CornerMembrane.thin()
+# ------------------------------------------------------------------ the trees
+
+def baseline_tree(commit: str, trees: Path) -> Path:
+    """A worktree of ``commit`` under ``trees`` (made with ``git worktree add --detach``
+    when missing)."""
+    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", commit],
+                         check=True, capture_output=True, text=True).stdout.strip()
+    tree = trees / f"skwrinkle-{sha}"
+    if not (tree / "skwrinkle").is_dir():
+        trees.mkdir(parents=True, exist_ok=True)
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), sha],
+                       check=True, capture_output=True)
+    return tree
 
 
-def run_one(name: str, solver_name: str, cache: str, checkpoint: str | None, queue,
-            stabilisation: list[str] = ()) -> None:
-    """Child process: one case, measured; puts a dict (or an error) on ``queue``.
-    ``stabilisation``: NAME=VALUE options of a Stabilisation replacing the default."""
-    try:
-        queue.put(_run_one(name, solver_name, cache, checkpoint, stabilisation))
-    except Exception as err:                                   # reported, not raised
-        queue.put({"case": name, "error": f"{type(err).__name__}: {err}"})
+def commit_of(tree: Path) -> str:
+    head = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+                          capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain", "--", "skwrinkle"],
+                           capture_output=True, text=True).stdout.strip()
+    return head + ("+changes" if dirty else "")
 
 
-def _run_one(name, solver_name, cache, checkpoint, options=()):
-    from skwrinkle.globallocal import LocalOptions
-    from skwrinkle.solvers import LinearSolver, Stabilisation, print_progress
-    from skwrinkle.studies import Case, cache_file, run_case
+def solvers_of(python: str) -> list[str]:
+    code = "import importlib.util as u; print('pardiso' if u.find_spec('pypardiso') else '')"
+    out = subprocess.run([python, "-c", code], capture_output=True, text=True).stdout.strip()
+    return ([out] if out else []) + ["scipy"]
 
-    index, density, thickness = CASES[name]
-    case = Case(_problem(thickness), LocalOptions(density=density), solver_name, label=f"LM{index}",
-                stabilisation=Stabilisation.from_strings(options) if options else None)
-    stabilisation = case.stabilisation
-    if cache_file(case, cache).exists():
-        raise RuntimeError(f"{name} is already in the cache {cache}: nothing to time "
-                           "(remove its case file to run it again)")
+
+# ------------------------------------------------------------------ one process
+
+def timed(argv: list[str], env: dict, cwd: Path, log: Path, timeout: float | None) -> dict:
+    """Run argv to its end; wall, user, sys seconds and peak memory of the process."""
     load0 = os.getloadavg()
-    solver = LinearSolver(solver_name)
-    print(f"{name}: solver {solver.name}", flush=True)
-    ckpt = resume = None
-    if checkpoint:
-        ckpt = Path(checkpoint) / f"{name}.npz"
-        ckpt.parent.mkdir(parents=True, exist_ok=True)
-        if ckpt.exists():
-            resume = ckpt
-            print(f"{name}: resuming from its checkpoint {ckpt}", flush=True)
     t0 = time.perf_counter()
-    r = run_case(case, cache, solver=solver, progress=print_progress, checkpoint=ckpt,
-                 resume=resume)
-    total = time.perf_counter() - t0
-    summary = r.summary
-    local = summary["local"]
-    stats = solver.stats
-    counts = local["counts"]
-    return {
-        "case": name, "mesh": f"GM1 x LM{index}", "density": density,
-        "thickness_mm": thickness, "T1_N": case.problem.T1, "T2_N": case.problem.T2,
-        "damping_factor_given": None if stabilisation is None else stabilisation.damping_factor,
-        "stabilisation_given": None if stabilisation is None else stabilisation.changed(),
-        "unknowns": counts["dofs"], "shell_elements": counts["shell_elements"],
-        "nodes": counts["nodes"], "solver": solver.name,
-        "wall_time_s": {"total": total, **summary["timings_s"]},
-        "resumed_from": local.get("resumed_from"),
-        "newton": {"increments": local["newton"]["increments"],
-                   "iterations": local["newton"]["iterations"],
-                   "final_residual": local["newton"]["final_residual"]},
-        "linear_solver": {"analyses": stats.analyses, "factorizations": stats.factorisations,
-                          "symmetric_factorizations": stats.symmetric_factorisations,
-                          "solves": stats.solves, "analysis_s": stats.analysis_seconds,
-                          "factor_s": stats.factor_seconds, "solve_s": stats.solve_seconds},
-        "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "static_equilibrium": local.get("static_equilibrium", True),
-        "stabilised": local.get("stabilised"),
-        "stable": local["stable"],
-        "max_wrinkle_height_um": local["max_wrinkle_height_um"],
-        "w_range_um": local["w_range_um"],
-        "load_average": {"start": list(load0), "end": list(os.getloadavg())},
-        "cache_key": case.key(),
-        "library": summary.get("library"),
-    }
+    with open(log, "w") as out:
+        proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=out, stderr=subprocess.STDOUT)
+        try:
+            _, status, usage = os.wait4(proc.pid, 0)
+        except BaseException:
+            proc.kill()
+            raise
+        proc.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.perf_counter() - t0
+    if timeout is not None and wall > timeout:
+        print(f"   (over the {timeout:.0f} s expected)", flush=True)
+    return {"exit_code": proc.returncode, "wall_s": wall, "user_s": usage.ru_utime,
+            "sys_s": usage.ru_stime, "peak_memory_MB": usage.ru_maxrss / 1024,
+            "load_average": {"start": list(load0), "end": list(os.getloadavg())}}
 
 
-def predict(results: dict) -> dict:
-    """Fit seconds per Newton iteration and peak memory against unknowns (power laws,
-    from the 2 um cases run) and predict the cases not run."""
-    runs = [r for r in results.values() if "error" not in r and r.get("thickness_mm") == 0.002]
-    if not runs:
-        runs = [r for r in results.values() if "error" not in r]
-    if not runs:
-        return {}
-    n = np.array([r["unknowns"] for r in runs], float)
-    per_iter = np.array([r["wall_time_s"]["local_solve"] / max(r["newton"]["iterations"], 1)
-                         for r in runs])
-    mem = np.array([r["peak_memory_MB"] for r in runs])
-    iters = max(r["newton"]["iterations"] for r in runs)
-    if len(runs) >= 2 and np.ptp(np.log(n)) > 0:
-        a_t = float(np.polyfit(np.log(n), np.log(per_iter), 1)[0])
-        a_m = float(np.polyfit(np.log(n), np.log(mem), 1)[0])
-    else:
-        a_t, a_m = 1.1, 1.0              # assembly-dominated: about linear in the unknowns
-    ref = int(np.argmax(n))
-    out = {}
-    # 5 unknowns per vertex (Table 2 of figures/: LM5 15,851, LM8 62,901, LM9 90,457
-    # vertices) plus the pin and the cable tip
-    unknowns = {"LM5": 79_269, "LM8": 5 * 62_901 + 24, "LM9": 5 * 90_457 + 28}
-    for name, (index, density, thickness) in CASES.items():
-        if name in results and "error" not in results[name]:
-            continue
-        nn = unknowns.get(f"LM{index}", n[ref] * (density / 5) ** 2)
-        t_iter = per_iter[ref] * (nn / n[ref]) ** a_t
-        out[name] = {"unknowns_approx": nn, "exponent_time": a_t, "exponent_memory": a_m,
-                     "seconds_per_iteration": t_iter,
-                     "iterations_assumed": iters,
-                     "local_solve_s": t_iter * iters,
-                     "peak_memory_MB": mem[ref] * (nn / n[ref]) ** a_m,
-                     "basis": [r["case"] for r in runs]}
+def needs_force(python: str, tree: Path, command: str) -> bool:
+    """Whether this tree's CLI has ``--force`` (the size check came after the baseline)."""
+    help_text = subprocess.run([python, "-m", "skwrinkle", command, "--help"],
+                               env=_env(tree), capture_output=True, text=True).stdout
+    return "--force" in help_text
+
+
+def _env(tree: Path) -> dict:
+    return dict(os.environ, PYTHONPATH=str(tree), MPLBACKEND="Agg")
+
+
+def answers(summary: dict) -> dict:
+    """The numbers the runs must agree on, from a summary.json."""
+    local = summary.get("local", summary)
+    keys = ("max_wrinkle_height_um", "max_wrinkle_height_interior_um",
+            "max_wrinkle_height_AA_um", "wrinkle_count_AA", "stable")
+    out = {k: local[k] for k in keys if k in local}
+    if "local" in summary:
+        out["local_newton"] = local.get("newton")
+    glob = summary.get("global", summary)
+    if "newton" in glob and "wrinkled_area_mm2" in summary:
+        out["global_newton"] = glob["newton"]
+        out["wrinkled_area_mm2"] = summary["wrinkled_area_mm2"]
+    if "wall_time_s" in summary:
+        out["stage_seconds"] = summary["wall_time_s"]
     return out
 
 
+def run_command(case: str, tree: Path, python: str, scratch: Path) -> dict:
+    args, _ = COMMANDS[case]
+    out = scratch / f"{case}-{tree.name}"
+    argv = [python, "-m", "skwrinkle", *args, "--out", str(out), "--quiet"]
+    if case != "demo" and needs_force(python, tree, args[0]):
+        argv.append("--force")
+    row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
+    summary = out / "summary.json"
+    row["answers"] = answers(json.loads(summary.read_text())) if summary.exists() else None
+    row["argv"] = argv[1:]
+    return row
+
+
+def run_breakdown(case: str, tree: Path, python: str, scratch: Path, factorisations: int,
+                  solver: str) -> dict:
+    density = BREAKDOWN_DENSITIES[case.split("-", 1)[1]]
+    result = scratch / f"{case}-{tree.name}.json"
+    argv = [python, str(Path(__file__).resolve()), "--child-breakdown", str(density),
+            "--factorisations", str(factorisations), "--solver", solver, "--out", str(result)]
+    row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
+    if result.exists():
+        row["breakdown"] = json.loads(result.read_text())
+    return row
+
+
+# ------------------------------------------------------------------ the breakdown child
+
+class _Enough(BaseException):
+    """Raised past the factorisations asked for (not an Exception: nothing catches it)."""
+
+
+def child_breakdown(density: int, factorisations: int, solver_name: str, out: Path) -> None:
+    """In the tree on PYTHONPATH: GM1, the local model at ``density``, its solve stopped
+    after ``factorisations`` factorisations; seconds by part."""
+    import skwrinkle.assembly as assembly
+    import skwrinkle.shell as shell
+    from skwrinkle.globallocal import LocalOptions, local_model, solve_local
+    from skwrinkle.problems.corner import CornerMembrane, solve_global
+    from skwrinkle.solvers import LinearSolver
+
+    model = local_model(solve_global(CornerMembrane()), LocalOptions(density=density))
+    solver = LinearSolver(solver_name)
+    seconds = {"internal": 0.0, "assembly": 0.0}
+    counts = {"internal": 0, "factorisations": 0}
+    depth = [0]
+
+    def timing(function, key):
+        def wrapper(*args, **kwargs):
+            depth[0] += 1
+            t0 = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                depth[0] -= 1
+                if depth[0] == 0 or key == "assembly":
+                    seconds[key] += time.perf_counter() - t0
+                    counts[key] = counts.get(key, 0) + 1
+        return wrapper
+
+    shell.ShellModel.internal = timing(shell.ShellModel.internal, "internal")
+    assembly.Scatter.matrix = timing(assembly.Scatter.matrix, "assembly")
+    assembly.Scatter.vector = timing(assembly.Scatter.vector, "assembly")
+    name = "factorise" if hasattr(LinearSolver, "factorise") else "factorize"
+    original = getattr(LinearSolver, name)
+
+    def factorise(self, A):
+        if counts["factorisations"] >= factorisations:
+            raise _Enough
+        counts["factorisations"] += 1
+        return original(self, A)
+    setattr(LinearSolver, name, factorise)
+    t0 = time.perf_counter()
+    try:
+        solve_local(model, solver=solver)
+        finished = True
+    except _Enough:
+        finished = False
+    total = time.perf_counter() - t0
+    stats = solver.stats
+    factor = stats.factor_seconds + stats.analysis_seconds
+    # the scatter runs inside ShellModel.internal: its seconds are assembly, not kernel
+    parts = {"kernel": seconds["internal"] - seconds["assembly"],
+             "assembly": seconds["assembly"], "factorisation": factor,
+             "solve": stats.solve_seconds}
+    parts["glue"] = total - sum(parts.values())
+    n = max(counts["factorisations"], 1)
+    per = {k: v / n for k, v in parts.items()}
+    per["all_but_factorisation_and_solve_over_factorisation"] = (
+        (parts["kernel"] + parts["assembly"] + parts["glue"]) / factor if factor else None)
+    out.write_text(json.dumps({
+        "density": density, "unknowns": int(model.system.ndofs), "solver": solver.name,
+        "factorisations": counts["factorisations"], "finished": finished,
+        "internal_calls": counts["internal"], "seconds": parts, "total_s": total,
+        "per_factorisation_s": per}, indent=1))
+
+
+# ------------------------------------------------------------------ main
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cases", nargs="*", choices=list(CASES), default=["LM5-10um", "LM5-2um"])
-    parser.add_argument("--solver", default="auto")
-    parser.add_argument("--cache", type=Path, default=ROOT / "figures" / "_cache")
-    parser.add_argument("--checkpoint", type=Path, default=None,
-                        help="folder for checkpoints of the load stepping")
-    parser.add_argument("--out", type=Path, default=HERE / "results" / "scale.json")
-    parser.add_argument("--damping-factor", type=float, default=None,
-                        help="give the damping factor c instead of choosing it from the "
-                             "first increment (recorded with the result)")
-    parser.add_argument("--stabilisation", nargs="*", default=[], metavar="NAME=VALUE",
-                        help="Stabilisation options replacing the defaults (recorded), e.g. "
-                             "gradient_length=2 energy_extrapolation=linear")
-    parser.add_argument("--label", default=None,
-                        help="store the result under this name instead of the case's (one "
-                             "case; e.g. a second stabilisation of the same case)")
-    parser.add_argument("--note", action="append", default=[],
-                        help="CASE=text: why a case was not run (kept in the JSON)")
+    parser.add_argument("--cases", nargs="+", choices=ALL_CASES, default=SHORT_CASES)
+    parser.add_argument("--baseline", default=BASELINE, help="the commit to compare with")
+    parser.add_argument("--trees", type=Path, default=Path(tempfile.gettempdir()),
+                        help="where the baseline's worktree is made")
+    parser.add_argument("--python", default=sys.executable,
+                        help="interpreter of the runs (the one with the fast extra)")
+    parser.add_argument("--python-default", default=sys.executable,
+                        help="interpreter of the demo (the default install: no pypardiso)")
+    parser.add_argument("--repeat", type=int, default=1, help="rounds (alternating order)")
+    parser.add_argument("--factorisations", type=int, default=60,
+                        help="breakdown cases: stop after this many factorisations")
+    parser.add_argument("--solver", default="auto", help="breakdown cases: linear solver")
+    parser.add_argument("--out", type=Path,
+                        default=Path(tempfile.gettempdir()) / "skwrinkle-scale.json")
+    parser.add_argument("--child-breakdown", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.label and len(args.cases) != 1:
-        parser.error("--label needs exactly one case")
+    if args.child_breakdown is not None:
+        return child_breakdown(args.child_breakdown, args.factorisations, args.solver, args.out)
+
+    sys.path.insert(0, str(ROOT))
     from skwrinkle.io import provenance, save_json
 
+    trees = {"head": ROOT, "baseline": baseline_tree(args.baseline, args.trees)}
+    commits = {k: commit_of(t) for k, t in trees.items()}
     data = json.loads(args.out.read_text()) if args.out.exists() else {}
-    results = data.get("results", {})
-    notes = data.get("not_run", {})
-    for item in args.note:
-        case, _, text = item.partition("=")
-        notes[case] = text
-    options = list(args.stabilisation) + ([] if args.damping_factor is None
-                                           else [f"damping_factor={args.damping_factor!r}"])
-    ctx = mp.get_context("spawn")
-    for name in args.cases:
-        queue = ctx.Queue()
-        proc = ctx.Process(target=run_one, args=(name, args.solver, str(args.cache),
-                                                 str(args.checkpoint) if args.checkpoint else None,
-                                                 queue, options))
-        proc.start()
-        row = queue.get()
-        proc.join()
-        if "error" in row:
-            print(f"{name}: FAILED {row['error']}", flush=True)
-        else:
-            w = row["wall_time_s"]
-            target = TARGETS_S.get(name.split("-")[0])
-            row["target_s"] = target
-            row["meets_target"] = None if target is None else bool(w["total"] <= target)
-            notes.pop(name, None)
-            print(f"{name}: {row['unknowns']} unknowns, total {w['total']:.0f} s (global "
-                  f"{w['global']:.0f}, local solve {w['local_solve']:.0f}), "
-                  f"{row['newton']['increments']} increments, {row['newton']['iterations']} "
-                  f"iterations, {row['linear_solver']['factorizations']} factorisations, peak "
-                  f"{row['peak_memory_MB']:.0f} MB, max |w| {row['max_wrinkle_height_um']:.2f} µm",
-                  flush=True)
-        results[args.label or name] = row
-        data = {"provenance": provenance(), "cpus": os.cpu_count(), "results": results,
-                "not_run": notes, "predicted": predict(results)}
-        save_json(args.out, data)
-    if not args.cases:
+    rows = data.get("results", {})
+    scratch = Path(tempfile.mkdtemp(prefix="skwrinkle-scale-"))
+    print(f"head {commits['head']}, baseline {commits['baseline']}; logs in {scratch}", flush=True)
+    for case in args.cases:
+        python = args.python_default if COMMANDS.get(case, (None, False))[1] else args.python
+        runs = {"head": [], "baseline": []}
+        for round_ in range(args.repeat):
+            order = ("head", "baseline") if round_ % 2 == 0 else ("baseline", "head")
+            for which in order:
+                if case in COMMANDS:
+                    row = run_command(case, trees[which], python, scratch)
+                else:
+                    row = run_breakdown(case, trees[which], python, scratch,
+                                        args.factorisations, args.solver)
+                runs[which].append(row)
+                print(f"{case} at {which} ({commits[which]}): {row['wall_s']:.1f} s, "
+                      f"peak {row['peak_memory_MB']:.0f} MB, exit {row['exit_code']}, load "
+                      f"{row['load_average']['start'][0]:.2f}", flush=True)
+        ratios = [h["wall_s"] / b["wall_s"] for h, b in zip(runs["head"], runs["baseline"])]
+        rows[case] = {"python": python, "linear_solvers": solvers_of(python),
+                      "commits": commits, "head": runs["head"], "baseline": runs["baseline"],
+                      "wall_ratio_head_over_baseline": ratios}
+        print(f"{case}: head/baseline wall {', '.join(f'{r:.3f}' for r in ratios)}", flush=True)
         save_json(args.out, {"provenance": provenance(), "cpus": os.cpu_count(),
-                             "results": results, "not_run": notes, "predicted": predict(results)})
+                             "results": rows})
+    print(f"wrote {args.out}", flush=True)
 
 
 if __name__ == "__main__":

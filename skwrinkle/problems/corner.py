@@ -265,7 +265,9 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
         default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
     **stepping
         Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
-        0.25, ``rtol`` to 1e-8, ``max_iter`` to :data:`MAX_ITER` = 30).
+        1, the full load at once: the wrinkling law keeps no history, so the equilibrium
+        does not depend on the path, and the increment is cut back only when Newton
+        fails; ``rtol`` to 1e-8, ``max_iter`` to :data:`MAX_ITER` = 30).
 
     Returns
     -------
@@ -292,7 +294,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     model = global_model(problem, mesh)
     t1 = time.perf_counter()
     y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 0.25, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
+    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
     try:
         path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
     except NonConvergenceError as error:

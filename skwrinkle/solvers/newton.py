@@ -17,11 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from .._compat import renamed_keyword
 from .linear import as_linear_solver
-from .system import System, free_damping
+from .system import System, free_damping, plus_on_pattern
 
 #: iterations without the residual halving after which Newton accepts its floor
 STALL_ITERATIONS = 3
@@ -163,7 +162,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
             raise ValueError("viscosity needs the reference state x_n (reference=...)")
         damped = free_damping(viscosity, system, "viscosity")
         reference_free = np.asarray(reference, dtype=float)[free]
-    residuals, searches = [], 0
+    residuals, searches, damped_positions = [], 0, None
 
     def evaluate(x):
         f, K = system.internal(x)
@@ -203,10 +202,9 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
                                     f"last 3 cannot reach the tolerance within {max_iter} "
                                     "iterations",
                                     line_searches=searches)
-        K = sp.csr_matrix(K)
-        A = K[free][:, free]
+        A = system.free_matrix(K)
         if viscosity is not None:
-            A = A + damped
+            A, damped_positions = plus_on_pattern(A, damped, damped_positions)
         try:
             dx = solver(A, -r_free)
         except np.linalg.LinAlgError as err:

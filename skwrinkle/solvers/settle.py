@@ -20,7 +20,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .linear import LinearSolver, as_linear_solver
@@ -168,9 +167,8 @@ def _undamped(run, lam) -> tuple[int | None, float]:
     residual = norm / scale if scale > 0 else (0.0 if norm == 0 else np.inf)
     if not isinstance(run.solver, LinearSolver):
         return None, residual
-    free = system.free
     try:
-        return run.solver.factorise(sp.csr_matrix(K)[free][:, free]).negative_pivots, residual
+        return run.solver.factorise(system.free_matrix(K)).negative_pivots, residual
     except np.linalg.LinAlgError:
         return None, residual
 

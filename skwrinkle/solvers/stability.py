@@ -44,10 +44,14 @@ class Stability:
     method: str
 
     def __str__(self):
-        low = ", ".join(f"{v:.4g}" for v in self.eigenvalues[:3])
         count = "?" if self.negative_eigenvalues is None else self.negative_eigenvalues
-        return (f"{'stable' if self.stable else 'UNSTABLE'}: tangent eigenvalues "
-                f"[{low}, ...], {count} negative ({self.method})")
+        verdict = "stable" if self.stable else "UNSTABLE"
+        if len(self.eigenvalues) == 0:
+            return (f"{verdict}: {count} tangent eigenvalues negative, "
+                    f"{'none' if self.stable else 'some'} below {self.tolerance * self.scale:.3g}"
+                    f" ({self.method})")
+        low = ", ".join(f"{v:.4g}" for v in self.eigenvalues[:3])
+        return f"{verdict}: tangent eigenvalues [{low}, ...], {count} negative ({self.method})"
 
 
 class UnstableEquilibriumWarning(UserWarning):
@@ -55,7 +59,7 @@ class UnstableEquilibriumWarning(UserWarning):
 
 
 def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float = 1e-12,
-              solver=None, solve=None) -> Stability:
+              solver=None, eigenvalues: bool = True, solve=None) -> Stability:
     r"""The lowest eigenvalues of the tangent at ``x`` on the free dofs (its symmetric
     part :math:`\tfrac12(K + K^T)`, the Hessian of the energy).
 
@@ -64,7 +68,10 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
     ``count`` eigenvalues nearest to the shift :math:`\sigma = -` ``tolerance``
     :math:`\mathrm{median}|K_{ii}|` by ARPACK in shift-invert mode, with
     :math:`K - \sigma I` factorised once, whose negative pivots count the eigenvalues
-    below :math:`\sigma` even when they are far from it.
+    below :math:`\sigma` even when they are far from it. With ``eigenvalues=False`` a
+    large problem gets the verdict from the inertia alone: the negative pivots of
+    :math:`K - \sigma I` and, if there are none, of :math:`K + \sigma I` (none: every
+    eigenvalue exceeds the threshold), and no eigenvalues (ARPACK is not run).
 
     Parameters
     ----------
@@ -81,6 +88,9 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
         The solver of the shift-invert factorisation (large problems only): a
         :class:`~skwrinkle.solvers.linear.LinearSolver` or a name; None, or a plain
         function, ``LinearSolver("auto")``.
+    eigenvalues : bool
+        False: for a large problem, the verdict by inertia only (see above), when the
+        solver reports it; ``Stability.eigenvalues`` is then empty.
     solve
         The old name of ``solver``.
 
@@ -108,12 +118,24 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
     else:
         solver = as_linear_solver(solver, functions="replace")
         sigma = -threshold if threshold > 0 else -1e-12 * scale
-        shifted = solver.factorise(K - sigma * sp.identity(n, format="csr"))
+        identity = sp.identity(n, format="csr")
+        shifted = solver.factorise(K - sigma * identity)
+        negative, method = shifted.negative_pivots, f"shift-invert ({solver.name})"
+        if not eigenvalues and negative is not None:
+            # no eigenvalue below sigma; then none in [sigma, -sigma) either: stable
+            if negative == 0:
+                near_zero = solver.factorise(K + sigma * identity).negative_pivots
+                if near_zero is not None:
+                    return Stability(np.zeros(0), 0, near_zero == 0, scale, tolerance,
+                                     f"inertia ({solver.name})")
+            else:
+                return Stability(np.zeros(0), negative, False, scale, tolerance,
+                                 f"inertia ({solver.name})")
+            shifted = solver.factorise(K - sigma * identity)
         inverse = spla.LinearOperator((n, n), matvec=shifted.solve, dtype=float)
         start = np.random.default_rng(0).standard_normal(n)
         eigenvalues = np.sort(spla.eigsh(K, k=min(count, n - 1), sigma=sigma, which="LM",
                                          OPinv=inverse, v0=start, return_eigenvectors=False))
-        negative, method = shifted.negative_pivots, f"shift-invert ({solver.name})"
     stable = bool(eigenvalues[0] > threshold and (negative is None or negative == 0))
     return Stability(np.asarray(eigenvalues), negative, stable, scale, tolerance, method)
 
@@ -121,7 +143,7 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
 def free_hessian(system: System, x) -> sp.csr_matrix:
     """The symmetric part of the tangent at x on the free dofs."""
     _, K = system.internal(np.asarray(x, dtype=float))
-    K = sp.csr_matrix(K)[system.free][:, system.free]
+    K = system.free_matrix(K)
     return ((K + K.T) * 0.5).tocsr()
 
 

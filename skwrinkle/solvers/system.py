@@ -42,6 +42,7 @@ class System:
     mass: np.ndarray | None = None
     energy: Callable[[np.ndarray], float] | None = None
     gradient: sp.spmatrix | None = None
+    _free_block: "FreeBlock | None" = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         self.external = np.asarray(self.external, dtype=float)
@@ -80,6 +81,18 @@ class System:
                             f"{type(self.energy).__name__}")
         self.free = np.setdiff1d(np.arange(self.ndofs), self.fixed)
 
+    def free_matrix(self, K) -> sp.csr_matrix:
+        """K on the free dofs, ``K[free][:, free]``, by an index into K's data found once
+        per sparsity pattern (:class:`FreeBlock`)."""
+        K = sp.csr_matrix(K, dtype=float)
+        if not K.has_canonical_format:
+            K = K.copy()
+            K.sum_duplicates()
+        block = self._free_block
+        if block is None or not block.matches(K):
+            block = self._free_block = FreeBlock(K, self.free)
+        return block.of(K)
+
     def reactions(self, x: np.ndarray, lam: float = 1.0) -> np.ndarray:
         """Support reactions f_int - lam f_ext at the fixed dofs."""
         f, _ = self.internal(x)
@@ -89,6 +102,56 @@ class System:
         """Norm of the out-of-balance force f_int - lam f_ext on the free dofs."""
         f, _ = self.internal(x)
         return float(np.linalg.norm((f - lam * self.external)[self.free]))
+
+
+class FreeBlock:
+    """The rows and columns ``free`` of CSR matrices of one sparsity pattern (sorted
+    indices): the positions of the kept entries in the data array and the block's own
+    indptr and indices, found once; each later block is one gather of the data."""
+
+    def __init__(self, K: sp.csr_matrix, free: np.ndarray):
+        n = K.shape[0]
+        self.shape, self.indptr, self.indices = K.shape, K.indptr.copy(), K.indices.copy()
+        number = np.full(n, -1, dtype=np.int64)
+        number[free] = np.arange(free.size)
+        rows = np.repeat(np.arange(n), np.diff(K.indptr))
+        keep = (number[rows] >= 0) & (number[K.indices] >= 0)
+        self.positions = np.flatnonzero(keep)
+        index_type = np.int32 if free.size < 2**31 and self.positions.size < 2**31 else np.int64
+        self.block_indices = number[K.indices[keep]].astype(index_type)
+        self.block_indptr = np.zeros(free.size + 1, dtype=index_type)
+        np.cumsum(np.bincount(number[rows[keep]], minlength=free.size), out=self.block_indptr[1:])
+
+    def matches(self, K: sp.csr_matrix) -> bool:
+        return (K.shape == self.shape and K.nnz == self.indices.size
+                and (K.indices is self.indices or np.array_equal(K.indices, self.indices))
+                and np.array_equal(K.indptr, self.indptr))
+
+    def of(self, K: sp.csr_matrix) -> sp.csr_matrix:
+        n = self.block_indptr.size - 1
+        return sp.csr_matrix((K.data[self.positions], self.block_indices, self.block_indptr),
+                             shape=(n, n))
+
+
+def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
+    """A + D (both CSR with sorted indices and no duplicates) where D's entries lie in
+    A's sparsity pattern (the damping in a tangent):
+    a copy of A's data with D's added at their positions, which are returned for the
+    next call on the same patterns (pass them back; None: find them). Where D has an
+    entry outside A's pattern, the sparse sum, and positions None."""
+    if positions is None or positions[0] is not A.indices or positions[1] is not D.indices:
+        n = A.shape[1]
+        a_rows = np.repeat(np.arange(A.shape[0], dtype=np.int64), np.diff(A.indptr))
+        d_rows = np.repeat(np.arange(D.shape[0], dtype=np.int64), np.diff(D.indptr))
+        a_keys = a_rows * n + A.indices
+        d_keys = d_rows * n + D.indices
+        where = np.minimum(np.searchsorted(a_keys, d_keys), a_keys.size - 1)
+        if a_keys.size == 0 or not np.array_equal(a_keys[where], d_keys):
+            return (A + D).tocsr(), None
+        positions = (A.indices, D.indices, where)
+    data = A.data.copy()
+    data[positions[2]] += D.data            # canonical D: its keys, so its positions, differ
+    return sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape), positions
 
 
 def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:
@@ -101,7 +164,9 @@ def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matri
         raise ValueError(f"{name} must be a vector of {n} values or a ({n}, {n}) matrix, "
                          f"got shape {D.shape}")
     # a vector is sliced before it becomes a matrix: no (n, n) matrix to slice per call
-    return D[free][:, free] if sparse else sp.diags(D[free]).tocsr()
+    D = D[free][:, free] if sparse else sp.diags(D[free]).tocsr()
+    D.sum_duplicates()
+    return D
 
 def quadratic_form(D, v) -> float:
     """:math:`v^T D v` for a damping D given as a diagonal (a vector) or a sparse matrix."""
