@@ -211,8 +211,11 @@ def child_breakdown(density: int, factorisations: int, solver_name: str, out: Pa
         return original(self, A)
     setattr(LinearSolver, name, factorise)
     t0 = time.perf_counter()
+    import inspect
+    shell_solve = sys.modules[solve_local.__module__].solve_shell      # the baseline's: solve=
+    keyword = "solver" if "solver" in inspect.signature(shell_solve).parameters else "solve"
     try:
-        solve_local(model, solver=solver)
+        solve_local(model, **{keyword: solver})
         finished = True
     except _Enough:
         finished = False

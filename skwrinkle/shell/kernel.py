@@ -22,6 +22,7 @@ from skfem import Basis
 from ..assembly import Scatter
 from ..elements import ElementTriDKT, vertex_dofs
 from ..materials import Elastic, voigt_to_tensor
+from . import fused
 from .dofs import composite_parts
 from .forms import IN_PLANE
 
@@ -129,7 +130,16 @@ class ShellKernel:
         is :meth:`bending_stiffness`): returns the global force (if ``force``) and the
         element matrices (nelems, nloc, nloc). ``stiffness`` adds the material part;
         ``stress=None`` uses the stress of x in the geometric part, ``False`` drops it,
-        a Voigt array (3, nelems, nqp) replaces it."""
+        a Voigt array (3, nelems, nqp) replaces it. With numba installed the compiled
+        loop of :mod:`~skwrinkle.shell.fused` computes the same arrays."""
+        if fused.available():
+            x = np.asarray(x, dtype=float)
+            if x.shape != (self.scatter.ndofs,):
+                raise ValueError(f"x must have shape ({self.scatter.ndofs},), got {x.shape}")
+            fe, Ke = fused.membrane_arrays(x, self.element_dofs, self.grad_phi,
+                                           self.beta_basis, beta0, self.dx,
+                                           material.t * material.D, force, stiffness, stress)
+            return (self.scatter.vector(fe) if force else None), Ke
         nel, ns = self.element_dofs.shape[1], self.nscalar
         nm, nloc = 2 * ns, 2 * ns + 9
         fe = np.zeros((nel, nloc)) if force else None

@@ -1,0 +1,192 @@
+"""The fast paths against the reference ones (issue 22): the compiled shell kernel against
+the numpy kernel, the per-pattern indices of the linear solver and of Newton's free block
+against scipy's own operations, the stability verdict by inertia against eigenvalues, and
+the fixed-pattern assembly against scikit-fem's."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, ElementTriP1, MeshTri, asm
+from skfem.helpers import dot, grad
+
+from skwrinkle.assembly import Scatter
+from skwrinkle.materials import Elastic
+from skwrinkle.shell import fused, shell_model
+from skwrinkle.solvers import LinearSolver, System, stability
+from skwrinkle.solvers.linear import _Pattern
+from skwrinkle.solvers.system import plus_on_pattern
+
+
+def _random_symmetric(n, density, rng, shift=0.0):
+    A = sp.random(n, n, density=density, random_state=np.random.RandomState(rng.integers(1 << 30)))
+    A = (A + A.T + sp.diags(rng.uniform(1.0, 2.0, n) + shift)).tocsr()
+    A.sort_indices()
+    return A
+
+
+# ---------------------------------------------------------------------------- the kernel
+
+@pytest.mark.parametrize("in_plane", ["P1", "P2"])
+def test_compiled_kernel_equals_the_numpy_kernel(in_plane, monkeypatch):
+    """Where numba is installed (the fast and test extras) the compiled loop runs by
+    default and gives the numpy kernel's element arrays to round-off, for the stress of
+    the state, no stress and a given stress; without numba the numpy kernel runs."""
+    model = shell_model(MeshTri.init_sqsymmetric().refined(2), Elastic(3500.0, 0.3, 0.01),
+                        in_plane=in_plane)
+    rng = np.random.default_rng(0)
+    x = 1e-2 * rng.standard_normal(model.ndofs)
+    given = rng.standard_normal((3,) + model.dx.shape)
+    kernel = model.kernel
+
+    def arrays(on, stress, force, stiffness):
+        monkeypatch.setenv("SKWRINKLE_FUSED", "1" if on else "0")
+        return kernel.element_arrays(model.material, model._beta0, x, force, stiffness, stress)
+
+    monkeypatch.delenv("SKWRINKLE_FUSED", raising=False)
+    try:
+        import numba  # noqa: F401
+        has_numba = True
+    except ImportError:
+        has_numba = False
+    assert fused.available() == has_numba
+    if not has_numba:
+        f, K = model.internal(x)                   # the numpy kernel, the default here
+        assert np.all(np.isfinite(K.data)) and f.shape == (model.ndofs,)
+        return
+    for stress, force, stiffness in ((None, True, True), (False, False, True),
+                                     (given, False, False), (None, True, False)):
+        (f1, K1), (f0, K0) = arrays(True, stress, force, stiffness), arrays(False, stress,
+                                                                            force, stiffness)
+        assert np.abs(K1 - K0).max() <= 1e-13 * np.abs(K0).max()
+        assert np.array_equal(K1, K1.transpose(0, 2, 1))          # mirrored: exactly symmetric
+        if force:
+            assert np.abs(f1 - f0).max() <= 1e-13 * np.abs(f0).max()
+        else:
+            assert f1 is None and f0 is None
+
+
+# ---------------------------------------------------------------------------- linear solver
+
+def test_pattern_indices_equal_scipy():
+    """The upper triangle, the transpose permutation and the full-diagonal flag of a
+    pattern, found once, equal scipy's triu, transpose and diagonal."""
+    rng = np.random.default_rng(1)
+    A = _random_symmetric(300, 0.02, rng)
+    pattern = _Pattern(A.indptr, A.indices, A.shape[0])
+    assert pattern.full_diagonal and pattern.transpose is not None
+    upper = pattern.upper_triangle(A)
+    assert (upper != sp.triu(A).tocsr()).nnz == 0 and upper.has_sorted_indices
+    assert np.array_equal(A.data[pattern.transpose], A.T.tocsr().data)
+    B = A.tolil()
+    B[3, 3], B[0, 7] = 0.0, 1.0                       # a structurally unsymmetric pattern
+    B = B.tocsr()
+    B.eliminate_zeros()
+    other = _Pattern(B.indptr, B.indices, B.shape[0])
+    assert not other.full_diagonal and other.transpose is None
+
+
+@pytest.mark.parametrize("asymmetry, symmetric", [(0.0, True), (1e-13, True), (1e-6, False)])
+def test_symmetry_check_by_the_transpose_permutation(asymmetry, symmetric):
+    """symmetric='auto' detects symmetry within the tolerance on a fixed pattern, as the
+    check by A - A^T does, and the solution is right either way."""
+    rng = np.random.default_rng(2)
+    A = _random_symmetric(200, 0.03, rng)
+    A.data = A.data * (1 + asymmetry * rng.standard_normal(A.nnz))
+    solver = LinearSolver("scipy")
+    assert solver.is_symmetric(A) == symmetric
+    assert (abs(A - A.T).max() <= 1e-10 * abs(A).max()) == symmetric
+    b = rng.standard_normal(200)
+    x = solver.solve(A, b)
+    assert np.linalg.norm(A @ x - b) <= 1e-9 * np.linalg.norm(b)
+    assert solver.stats.symmetric_factorisations == int(symmetric)
+
+
+def test_a_missing_diagonal_entry_is_stored_and_the_pattern_kept_apart():
+    """A pattern without a diagonal entry gets one (an explicit zero) before it is
+    factorised, and a later matrix of another pattern is not mistaken for it."""
+    A = sp.csr_matrix(np.array([[0.0, 1.0], [1.0, 0.0]]))
+    solver = LinearSolver("scipy")
+    assert np.allclose(solver.solve(A, np.array([1.0, 2.0])), [2.0, 1.0])
+    B = sp.csr_matrix(np.array([[2.0, 0.0], [0.0, 4.0]]))
+    assert np.allclose(solver.solve(B, np.array([1.0, 2.0])), [0.5, 0.5])
+    assert solver.factorise(B).negative_pivots == 0
+    assert solver.factorise(A).negative_pivots == 1
+
+
+def test_free_block_and_sums_on_a_fixed_pattern_equal_scipy():
+    """System.free_matrix equals K[free][:, free] for every matrix of a pattern (and
+    after the pattern changes); plus_on_pattern equals A + D and falls back to the
+    sparse sum where D leaves A's pattern."""
+    rng = np.random.default_rng(3)
+    n = 120
+    K = _random_symmetric(n, 0.05, rng)
+    system = System(n, lambda x: (x, K), np.zeros(n), fixed=[0, 5, 17, 119])
+    free = system.free
+    for scale in (1.0, -3.0):
+        K2 = K.copy()
+        K2.data *= scale
+        block = system.free_matrix(K2)
+        assert (block != K2[free][:, free]).nnz == 0 and block.has_canonical_format
+    other = _random_symmetric(n, 0.05, rng)
+    assert (system.free_matrix(other) != other[free][:, free]).nnz == 0
+    A = system.free_matrix(K)
+    D = sp.diags(rng.uniform(1, 2, A.shape[0])).tocsr()
+    total, positions = plus_on_pattern(A, D)
+    assert positions is not None and (total != A + D).nnz == 0
+    again, same = plus_on_pattern(A, D, positions)
+    assert same is positions and (again != A + D).nnz == 0
+    assert np.array_equal(A.data, system.free_matrix(K).data)          # A itself unchanged
+    outside = sp.csr_matrix(([1.0], ([0], [A.shape[0] - 1])), shape=A.shape)
+    if A[0, A.shape[0] - 1] == 0:
+        summed, none = plus_on_pattern(A, outside)
+        assert none is None and (summed != A + outside).nnz == 0
+
+
+# ---------------------------------------------------------------------------- inertia
+
+@pytest.mark.parametrize("shift", [-0.01, 0.0, 0.01])
+def test_stability_verdict_by_inertia_equals_the_eigenvalues(shift):
+    """A chain of 800 springs with eigenvalues 2 - 2 cos(k pi/(n+1)) + shift: the verdict
+    and the count of negative eigenvalues by the inertia of two factorisations equal
+    those of the eigenvalues (and of ARPACK's)."""
+    n = 800
+    K = sp.diags([-np.ones(n - 1), np.full(n, 2.0 + shift), -np.ones(n - 1)], [-1, 0, 1],
+                 format="csr")
+    system = System(n, lambda x: (K @ x, K), np.zeros(n))
+    exact = 2 - 2 * np.cos(np.arange(1, n + 1) * np.pi / (n + 1)) + shift
+    fast = stability(system, np.zeros(n), eigenvalues=False, solver="scipy")
+    full = stability(system, np.zeros(n), solver="scipy")
+    threshold = fast.tolerance * fast.scale
+    assert fast.method.startswith("inertia") and fast.eigenvalues.size == 0
+    assert fast.stable == full.stable == bool(exact.min() > threshold)
+    assert fast.negative_eigenvalues == np.count_nonzero(exact < -threshold)
+    assert str(fast).startswith("stable" if fast.stable else "UNSTABLE")
+
+
+def test_negative_pivots_count_the_negative_eigenvalues():
+    """The negative pivots of SuperLU's symmetric factorisation equal the number of
+    negative eigenvalues of an indefinite matrix."""
+    rng = np.random.default_rng(4)
+    A = _random_symmetric(400, 0.01, rng, shift=-2.5)
+    negative = np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0)
+    assert 0 < negative < 400
+    assert LinearSolver("scipy").factorise(A).negative_pivots == negative
+
+
+# ---------------------------------------------------------------------------- assembly
+
+def test_fixed_pattern_assembly_equals_scikit_fem():
+    """Scatter.matrix of the element matrices of the Laplacian equals scikit-fem's asm,
+    and adding a matrix of the same pattern adds the data arrays."""
+    basis = Basis(MeshTri.init_sqsymmetric().refined(3), ElementTriP1())
+
+    @BilinearForm
+    def laplace(u, v, _):
+        return dot(grad(u), grad(v))
+    reference = asm(laplace, basis).tocsr()
+    G = np.array([basis.basis[i][0].grad for i in range(basis.Nbfun)])   # (3, 2, nel, nqp)
+    Ke = np.einsum("ijeq,kjeq,eq->eik", G, G, basis.dx)
+    scatter = Scatter(basis.element_dofs, basis.N)
+    K = scatter.matrix(Ke)
+    assert abs(K - reference).max() <= 1e-12 * abs(reference).max()
+    twice = scatter.matrix(Ke, plus=K)
+    assert np.array_equal(twice.indices, K.indices) and np.allclose(twice.data, 2 * K.data)
