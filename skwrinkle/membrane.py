@@ -26,7 +26,7 @@ from skfem import (Basis, BilinearForm, ElementQuad1, ElementTriP1, ElementTriP2
                    ElementVector, LinearForm, MeshQuad1)
 from skfem.helpers import ddot, grad, mul, transpose
 
-from . import materials
+from . import fused, materials
 from .assembly import Scatter, basis_gradients
 from .materials import (SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkling,
                         voigt_to_tensor)
@@ -214,9 +214,13 @@ class MembraneModel:
         return self.kernel(q)
 
     def kernel(self, q: dict):
-        """Assemble f_int and K from the quadrature-point fields ``q`` (vectorised)."""
+        """Assemble f_int and K from the quadrature-point fields ``q`` (vectorised; with
+        numba installed, the compiled loop of :func:`skwrinkle.fused.membrane_arrays`)."""
         G, F, S, D = self._G, q["F"], q["S"], q["D"]
         dx = self.basis.dx * q["t"]
+        if fused.available():
+            fe, Ke = fused.membrane_arrays(G, F, S, D, dx)
+            return self._scatter.vector(fe), self._scatter.matrix(Ke)
         A = np.einsum("kjeq,ikleq->ijleq", F, G)                    # F^T G_i
         B = np.stack([A[:, 0, 0], A[:, 1, 1], A[:, 0, 1] + A[:, 1, 0]], axis=1)
         FS = np.einsum("ikeq,kjeq->ijeq", F, S)

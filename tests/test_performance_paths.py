@@ -10,7 +10,8 @@ from skfem.helpers import dot, grad
 
 from skwrinkle.assembly import Scatter
 from skwrinkle.materials import Elastic
-from skwrinkle.shell import fused, shell_model
+from skwrinkle import fused
+from skwrinkle.shell import shell_model
 from skwrinkle.solvers import LinearSolver, System, stability
 from skwrinkle.solvers.linear import _Pattern
 from skwrinkle.solvers.system import plus_on_pattern
@@ -62,6 +63,34 @@ def test_compiled_kernel_equals_the_numpy_kernel(in_plane, monkeypatch):
             assert np.abs(f1 - f0).max() <= 1e-13 * np.abs(f0).max()
         else:
             assert f1 is None and f0 is None
+
+
+@pytest.mark.parametrize("element", ["quad", "tri"])
+def test_compiled_membrane_kernel_equals_the_numpy_kernel(element, monkeypatch):
+    """The wrinkling membrane's compiled kernel (numba installed) gives the numpy
+    kernel's force and tangent to round-off at a state with taut, wrinkled and slack
+    points; without numba the numpy kernel runs."""
+    from skwrinkle.membrane import membrane_fields, membrane_model
+    from skwrinkle.problems.corner import CornerMembrane
+    problem = CornerMembrane.small(element=element)
+    model = membrane_model(problem.mesh(), problem.material, "Q1" if element == "quad" else "P1")
+    x = 1e-2 * np.random.default_rng(5).standard_normal(model.ndofs)
+    q = membrane_fields(model.basis, model.material, x)
+    assert len(np.unique(q["response"].state)) == 3               # taut, wrinkled, slack
+
+    def kernel(on):
+        monkeypatch.setenv("SKWRINKLE_FUSED", "1" if on else "0")
+        return model.kernel(q)
+    f0, K0 = kernel(False)
+    monkeypatch.delenv("SKWRINKLE_FUSED")
+    if not fused.available():
+        f, K = model.kernel(q)
+        assert np.array_equal(f, f0) and np.array_equal(K.data, K0.data)
+        return
+    f1, K1 = kernel(True)
+    assert np.abs(f1 - f0).max() <= 1e-13 * np.abs(f0).max()
+    assert np.array_equal(K1.indices, K0.indices)
+    assert np.abs(K1.data - K0.data).max() <= 1e-13 * np.abs(K0.data).max()
 
 
 # ---------------------------------------------------------------------------- linear solver

@@ -22,7 +22,7 @@ from skfem import Basis
 from ..assembly import Scatter
 from ..elements import ElementTriDKT, vertex_dofs
 from ..materials import Elastic, voigt_to_tensor
-from . import fused
+from .. import fused
 from .dofs import composite_parts
 from .forms import IN_PLANE
 
@@ -131,12 +131,12 @@ class ShellKernel:
         element matrices (nelems, nloc, nloc). ``stiffness`` adds the material part;
         ``stress=None`` uses the stress of x in the geometric part, ``False`` drops it,
         a Voigt array (3, nelems, nqp) replaces it. With numba installed the compiled
-        loop of :mod:`~skwrinkle.shell.fused` computes the same arrays."""
+        loop of :mod:`skwrinkle.fused` computes the same arrays."""
         if fused.available():
             x = np.asarray(x, dtype=float)
             if x.shape != (self.scatter.ndofs,):
                 raise ValueError(f"x must have shape ({self.scatter.ndofs},), got {x.shape}")
-            fe, Ke = fused.membrane_arrays(x, self.element_dofs, self.grad_phi,
+            fe, Ke = fused.shell_membrane_arrays(x, self.element_dofs, self.grad_phi,
                                            self.beta_basis, beta0, self.dx,
                                            material.t * material.D, force, stiffness, stress)
             return (self.scatter.vector(fe) if force else None), Ke

@@ -1,8 +1,8 @@
-r"""The membrane part of the shell kernel as one compiled loop over elements (numba, the
-``fast`` extra): the same element force vectors and matrices as
-:meth:`skwrinkle.shell.kernel.ShellKernel.element_arrays`, without its temporaries.
+r"""The element kernels as compiled loops over elements (numba, the ``fast`` extra): the
+same element force vectors and matrices as the numpy kernels, without their temporaries.
 
-Per element and quadrature point: :math:`\nabla u`, :math:`\beta = \beta_0 + \sum_i w_i
+:func:`shell_membrane_arrays`: the membrane part of the shell,
+:meth:`skwrinkle.shell.kernel.ShellKernel.element_arrays`. Per element and quadrature point: :math:`\nabla u`, :math:`\beta = \beta_0 + \sum_i w_i
 \beta_i`, the membrane strain and :math:`N = t\mathbb{C}E_m`, the B rows of every local
 function, then :math:`f_e \mathrel{+}= B^TN\,dx`,
 :math:`K_e \mathrel{+}= B^T t\mathbb{C} B\,dx` and the geometric part
@@ -11,6 +11,12 @@ function, then :math:`f_e \mathrel{+}= B^TN\,dx`,
 exactly symmetric. Used when numba is installed (``available()``);
 ``SKWRINKLE_FUSED=0`` turns it off. ``tests/test_performance_paths.py`` checks it
 against the numpy kernel.
+
+:func:`membrane_arrays`: the wrinkling membrane of the global model,
+:meth:`skwrinkle.membrane.MembraneModel.kernel`, from its quadrature-point fields
+(:math:`F`, :math:`S`, the tangent :math:`\mathbb{D}`): :math:`f_e = \int t\,FS :
+\nabla\phi_i`, :math:`K_e = \int t\,(\delta E_i : \mathbb{D} : \delta E_j
++ \nabla\phi_i S : \nabla\phi_j)`.
 """
 from __future__ import annotations
 
@@ -19,7 +25,7 @@ import os
 
 import numpy as np
 
-__all__ = ["available", "membrane_arrays"]
+__all__ = ["available", "shell_membrane_arrays", "membrane_arrays"]
 
 
 def available() -> bool:
@@ -28,18 +34,59 @@ def available() -> bool:
             and importlib.util.find_spec("numba") is not None)
 
 
-_compiled = None
+_compiled = {}
 
 
-def _kernel():
-    global _compiled
-    if _compiled is None:
+def _kernel(loop):
+    if loop.__name__ not in _compiled:
         import numba
-        _compiled = numba.njit(cache=True, fastmath=False)(_membrane_loop)
-    return _compiled
+        _compiled[loop.__name__] = numba.njit(cache=True)(loop)
+    return _compiled[loop.__name__]
 
 
-def membrane_arrays(x, element_dofs, grad_phi, beta_basis, beta0, dx, tD, force: bool,
+def membrane_arrays(G, F, S, D, dx):
+    """(fe (nel, nloc), Ke (nel, nloc, nloc)) of the membrane: G the vector basis'
+    gradients (nloc, 2, 2, nel, nqp), F and S (2, 2, nel, nqp), D (3, 3, nel, nqp), dx
+    the weights times t (nel, nqp)."""
+    nloc, nel = G.shape[0], G.shape[3]
+    fe, Ke = np.zeros((nel, nloc)), np.zeros((nel, nloc, nloc))
+    _kernel(_plane_loop)(*(np.asarray(a, dtype=float) for a in (G, F, S, D, dx)), fe, Ke)
+    return fe, Ke
+
+
+def _plane_loop(G, F, S, D, dx, fe, Ke):
+    nloc, nel, nq = G.shape[0], G.shape[3], G.shape[4]
+    B = np.empty((nloc, 3))
+    DB = np.empty((nloc, 3))
+    P = np.empty((nloc, 2, 2))                              # grad(phi_i) S
+    for e in range(nel):
+        for q in range(nq):
+            w = dx[e, q]
+            f00, f01, f10, f11 = F[0, 0, e, q], F[0, 1, e, q], F[1, 0, e, q], F[1, 1, e, q]
+            s00, s01, s10, s11 = S[0, 0, e, q], S[0, 1, e, q], S[1, 0, e, q], S[1, 1, e, q]
+            fs00, fs01 = f00 * s00 + f01 * s10, f00 * s01 + f01 * s11
+            fs10, fs11 = f10 * s00 + f11 * s10, f10 * s01 + f11 * s11
+            for i in range(nloc):
+                g00, g01, g10, g11 = G[i, 0, 0, e, q], G[i, 0, 1, e, q], G[i, 1, 0, e, q], G[i, 1, 1, e, q]
+                fe[e, i] += w * (g00 * fs00 + g01 * fs01 + g10 * fs10 + g11 * fs11)
+                a00, a01 = f00 * g00 + f10 * g10, f00 * g01 + f10 * g11     # F^T grad(phi_i)
+                a10, a11 = f01 * g00 + f11 * g10, f01 * g01 + f11 * g11
+                B[i, 0], B[i, 1], B[i, 2] = a00, a11, a01 + a10
+                P[i, 0, 0], P[i, 0, 1] = g00 * s00 + g01 * s10, g00 * s01 + g01 * s11
+                P[i, 1, 0], P[i, 1, 1] = g10 * s00 + g11 * s10, g10 * s01 + g11 * s11
+            for j in range(nloc):
+                for a in range(3):
+                    DB[j, a] = w * (D[a, 0, e, q] * B[j, 0] + D[a, 1, e, q] * B[j, 1]
+                                    + D[a, 2, e, q] * B[j, 2])
+            for i in range(nloc):
+                for j in range(nloc):
+                    Ke[e, i, j] += (B[i, 0] * DB[j, 0] + B[i, 1] * DB[j, 1] + B[i, 2] * DB[j, 2]
+                                    + w * (P[i, 0, 0] * G[j, 0, 0, e, q] + P[i, 0, 1] * G[j, 0, 1, e, q]
+                                           + P[i, 1, 0] * G[j, 1, 0, e, q]
+                                           + P[i, 1, 1] * G[j, 1, 1, e, q]))
+
+
+def shell_membrane_arrays(x, element_dofs, grad_phi, beta_basis, beta0, dx, tD, force: bool,
                     stiffness: bool, stress):
     """(fe (nel, nloc) or None, Ke (nel, nloc, nloc)) of the state x; ``stress`` as in
     ``element_arrays``: None (that of x), False (no geometric part) or Voigt
@@ -50,7 +97,7 @@ def membrane_arrays(x, element_dofs, grad_phi, beta_basis, beta0, dx, tD, force:
     Ke = np.zeros((nel, nloc, nloc))
     given = stress is not None and stress is not False
     S = np.ascontiguousarray(stress, dtype=float) if given else np.zeros((3, 1, 1))
-    _kernel()(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(element_dofs),
+    _kernel(_membrane_loop)(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(element_dofs),
               grad_phi, beta_basis, beta0, dx, np.ascontiguousarray(tD, dtype=float),
               bool(stiffness), stress is not False, given, S, fe, Ke)
     return (fe if force else None), Ke
