@@ -55,6 +55,8 @@ COMMANDS = {
     "LM9-2um": (["local", "--thin", "--density", "12"], False),
     "CM5-10um": (["conventional", "--density", "5"], False),
 }
+#: the CLI as ``python -c`` (the baseline has no skwrinkle/__main__.py)
+CLI = "import sys; from skwrinkle.cli import main; sys.exit(main())"
 BREAKDOWN_DENSITIES = {"LM2": 2, "LM3": 3, "LM5": 5, "LM9": 12}
 SHORT_CASES = ["demo", "GM3", "breakdown-LM2"]
 ALL_CASES = list(COMMANDS) + [f"breakdown-{k}" for k in BREAKDOWN_DENSITIES]
@@ -113,7 +115,7 @@ def timed(argv: list[str], env: dict, cwd: Path, log: Path, timeout: float | Non
 
 def needs_force(python: str, tree: Path, command: str) -> bool:
     """Whether this tree's CLI has ``--force`` (the size check came after the baseline)."""
-    help_text = subprocess.run([python, "-m", "skwrinkle", command, "--help"],
+    help_text = subprocess.run([python, "-c", CLI, command, "--help"],
                                env=_env(tree), capture_output=True, text=True).stdout
     return "--force" in help_text
 
@@ -142,13 +144,13 @@ def answers(summary: dict) -> dict:
 def run_command(case: str, tree: Path, python: str, scratch: Path) -> dict:
     args, _ = COMMANDS[case]
     out = scratch / f"{case}-{tree.name}"
-    argv = [python, "-m", "skwrinkle", *args, "--out", str(out), "--quiet"]
+    argv = [python, "-c", CLI, *args, "--out", str(out), "--quiet"]
     if case != "demo" and needs_force(python, tree, args[0]):
         argv.append("--force")
     row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
     summary = out / "summary.json"
     row["answers"] = answers(json.loads(summary.read_text())) if summary.exists() else None
-    row["argv"] = argv[1:]
+    row["argv"] = ["skwrinkle", *argv[3:]]
     return row
 
 

@@ -36,7 +36,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                   progress: Callable[[Increment], None] | None = None,
                   stabilisation: Stabilisation | None = None,
                   check_stability: bool | None = None, stability_count: int = 6,
-                  stability_tolerance: float = 1e-12, stability_eigenvalues: bool = False,
+                  stability_tolerance: float = 1e-12, stability_eigenvalues: bool = True,
                   checkpoint: str | os.PathLike | None = None, checkpoint_every: int = 10,
                   resume: str | os.PathLike | None = None,
                   metadata: dict | None = None, solve=None) -> LoadPath:
@@ -84,9 +84,10 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     stability_count, stability_tolerance : int, float
         See ``check_stability``.
     stability_eigenvalues : bool
-        Also the lowest eigenvalues of a large tangent (ARPACK); without, the verdict of
-        a large problem comes from the inertia of two factorisations
-        (:func:`~skwrinkle.solvers.stability.stability` with ``eigenvalues=False``).
+        Also the lowest eigenvalues of a large tangent (ARPACK); False: the verdict of a
+        large problem from the inertia of two factorisations alone, several times
+        cheaper (:func:`~skwrinkle.solvers.stability.stability` with
+        ``eigenvalues=False``; ``LoadPath.stability.eigenvalues`` is then empty).
     checkpoint : path, optional
         A .npz file written atomically every ``checkpoint_every`` accepted increments,
         when the loading reaches the target (before settling), at the end, and before a
