@@ -29,9 +29,13 @@ __all__ = ["available", "shell_membrane_arrays", "membrane_arrays"]
 
 
 def available() -> bool:
-    """Whether the compiled kernel can run here (numba installed, not turned off)."""
-    return (os.environ.get("SKWRINKLE_FUSED", "1") != "0"
-            and importlib.util.find_spec("numba") is not None)
+    """Whether the compiled kernels run here: numba installed and the environment
+    variable ``SKWRINKLE_FUSED`` unset, empty or "1" ("0": the numpy kernels)."""
+    switch = os.environ.get("SKWRINKLE_FUSED", "1")
+    if switch not in ("", "0", "1"):
+        raise ValueError(f"SKWRINKLE_FUSED must be 0 (the numpy kernels) or 1 (the compiled "
+                         f"ones when numba is installed), got {switch!r}")
+    return switch != "0" and importlib.util.find_spec("numba") is not None
 
 
 _compiled = {}

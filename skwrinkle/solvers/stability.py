@@ -104,6 +104,8 @@ def stability(system: System, x: np.ndarray, *, count: int = 6, tolerance: float
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
     if not tolerance >= 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
+    if not isinstance(eigenvalues, (bool, np.bool_)):
+        raise ValueError(f"eigenvalues must be True or False, got {eigenvalues!r}")
     K = free_hessian(system, x)
     n = K.shape[0]
     if n == 0:

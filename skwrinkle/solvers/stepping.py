@@ -128,6 +128,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
     if not stability_tolerance >= 0:
         raise ValueError(f"stability_tolerance must be >= 0, got {stability_tolerance}")
+    if not isinstance(stability_eigenvalues, (bool, np.bool_)):
+        raise ValueError(f"stability_eigenvalues must be True or False, got "
+                         f"{stability_eigenvalues!r}")
     if stabilisation is not None and not isinstance(stabilisation, Stabilisation):
         raise TypeError(f"stabilisation must be a Stabilisation or None, "
                         f"got {type(stabilisation).__name__}")
