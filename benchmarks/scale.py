@@ -113,9 +113,10 @@ def timed(argv: list[str], env: dict, cwd: Path, log: Path, timeout: float | Non
             "load_average": {"start": list(load0), "end": list(os.getloadavg())}}
 
 
-def needs_force(python: str, tree: Path, command: str) -> bool:
-    """Whether this tree's CLI has ``--force`` (the size check came after the baseline)."""
-    help_text = subprocess.run([python, "-c", CLI, command, "--help"],
+def needs_force(python: str, tree: Path, command: str, cwd: Path) -> bool:
+    """Whether this tree's CLI has ``--force`` (the size check came after the baseline).
+    ``cwd`` must not hold a skwrinkle package (``python -c`` imports from it first)."""
+    help_text = subprocess.run([python, "-c", CLI, command, "--help"], cwd=cwd,
                                env=_env(tree), capture_output=True, text=True).stdout
     return "--force" in help_text
 
@@ -145,7 +146,7 @@ def run_command(case: str, tree: Path, python: str, scratch: Path) -> dict:
     args, _ = COMMANDS[case]
     out = scratch / f"{case}-{tree.name}"
     argv = [python, "-c", CLI, *args, "--out", str(out), "--quiet"]
-    if case != "demo" and needs_force(python, tree, args[0]):
+    if case != "demo" and needs_force(python, tree, args[0], scratch):
         argv.append("--force")
     row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
     summary = out / "summary.json"
