@@ -22,7 +22,9 @@ breakdown-LMk             one process per commit: the global analysis on GM1, th
                           factorisation, the solve and everything else (glue)
 ========================  ==================================================================
 
-The processes other than ``demo`` run with ``--python`` (default: this interpreter; give
+With ``--stabilisation NAME=VALUE ...`` the local cases run through the API instead
+(the CLI has no such option), with that :class:`~skwrinkle.solvers.Stabilisation` at both
+commits. The processes other than ``demo`` run with ``--python`` (default: this interpreter; give
 the one with the ``fast`` extra for PARDISO). Each row records the wall, user and system
 seconds and the peak memory of the process (``os.wait4``), the load average before and
 after, the linear solvers the interpreter has, and the answers (interior and largest
@@ -57,6 +59,8 @@ COMMANDS = {
 }
 #: the CLI as ``python -c`` (the baseline has no skwrinkle/__main__.py)
 CLI = "import sys; from skwrinkle.cli import main; sys.exit(main())"
+#: local cases -> (density, thin)
+LOCAL_CASES = {"LM5-10um": (5, False), "LM5-2um": (5, True), "LM9-2um": (12, True)}
 BREAKDOWN_DENSITIES = {"LM2": 2, "LM3": 3, "LM5": 5, "LM9": 12}
 SHORT_CASES = ["demo", "GM3", "breakdown-LM2"]
 ALL_CASES = list(COMMANDS) + [f"breakdown-{k}" for k in BREAKDOWN_DENSITIES]
@@ -167,6 +171,42 @@ def run_breakdown(case: str, tree: Path, python: str, scratch: Path, factorisati
     return row
 
 
+def run_local_api(case: str, tree: Path, python: str, scratch: Path, stabilisation,
+                  solver: str) -> dict:
+    density, thin = LOCAL_CASES[case]
+    result = scratch / f"{case}-{tree.name}.json"
+    argv = [python, str(Path(__file__).resolve()), "--child-local", str(density),
+            "thin" if thin else "paper", "--stabilisation", *stabilisation, "--solver", solver,
+            "--out", str(result)]
+    row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
+    row["answers"] = answers(json.loads(result.read_text())) if result.exists() else None
+    row["stabilisation"] = list(stabilisation)
+    return row
+
+
+def child_local(density: int, thin: bool, options, solver_name: str, out: Path) -> None:
+    """In the tree on PYTHONPATH: GM1 and the local model at ``density`` solved with a
+    Stabilisation of ``options``; writes the pipeline's summary."""
+    import inspect
+
+    from skwrinkle.globallocal import GlobalLocalResult, LocalOptions, local_model, solve_local
+    from skwrinkle.problems.corner import CornerMembrane, solve_global
+    from skwrinkle.solvers import LinearSolver, Stabilisation
+
+    t0 = time.perf_counter()
+    problem = CornerMembrane.thin() if thin else CornerMembrane()
+    global_result = solve_global(problem)
+    model = local_model(global_result, LocalOptions(density=density))
+    t1 = time.perf_counter()
+    shell_solve = sys.modules[solve_local.__module__].solve_shell
+    keyword = "solver" if "solver" in inspect.signature(shell_solve).parameters else "solve"
+    result = solve_local(model, stabilisation=Stabilisation.from_strings(options),
+                         **{keyword: LinearSolver(solver_name)})
+    summary = GlobalLocalResult(global_result, model, result).summary()
+    summary["wall_time_s"] = {"global_and_setup": t1 - t0, "local_solve": time.perf_counter() - t1}
+    out.write_text(json.dumps(summary, default=float))
+
+
 # ------------------------------------------------------------------ the breakdown child
 
 class _Enough(BaseException):
@@ -259,10 +299,18 @@ def main(argv=None):
     parser.add_argument("--solver", default="auto", help="breakdown cases: linear solver")
     parser.add_argument("--out", type=Path,
                         default=Path(tempfile.gettempdir()) / "skwrinkle-scale.json")
+    parser.add_argument("--stabilisation", nargs="+", default=None, metavar="NAME=VALUE",
+                        help="local cases: run through the API (not the CLI) with these "
+                             "Stabilisation options, at both commits, e.g. gradient_length=2 "
+                             "energy_extrapolation=linear max_damping_increases=0")
     parser.add_argument("--child-breakdown", type=int, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--child-local", nargs=2, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child_breakdown is not None:
         return child_breakdown(args.child_breakdown, args.factorisations, args.solver, args.out)
+    if args.child_local is not None:
+        return child_local(int(args.child_local[0]), args.child_local[1] == "thin",
+                           args.stabilisation, args.solver, args.out)
 
     sys.path.insert(0, str(ROOT))
     from skwrinkle.io import provenance, save_json
@@ -279,7 +327,10 @@ def main(argv=None):
         for round_ in range(args.repeat):
             order = ("head", "baseline") if round_ % 2 == 0 else ("baseline", "head")
             for which in order:
-                if case in COMMANDS:
+                if case in LOCAL_CASES and args.stabilisation:
+                    row = run_local_api(case, trees[which], python, scratch,
+                                        args.stabilisation, args.solver)
+                elif case in COMMANDS:
                     row = run_command(case, trees[which], python, scratch)
                 else:
                     row = run_breakdown(case, trees[which], python, scratch,
