@@ -36,7 +36,7 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                   progress: Callable[[Increment], None] | None = None,
                   stabilisation: Stabilisation | None = None,
                   check_stability: bool | None = None, stability_count: int = 6,
-                  stability_tolerance: float = 1e-12,
+                  stability_tolerance: float = 1e-12, stability_eigenvalues: bool = True,
                   checkpoint: str | os.PathLike | None = None, checkpoint_every: int = 10,
                   resume: str | os.PathLike | None = None,
                   metadata: dict | None = None, solve=None) -> LoadPath:
@@ -83,6 +83,11 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
         unstable; default: when stabilised.
     stability_count, stability_tolerance : int, float
         See ``check_stability``.
+    stability_eigenvalues : bool
+        Also the lowest eigenvalues of a large tangent (ARPACK); False: the verdict of a
+        large problem from the inertia of two factorisations alone, several times
+        cheaper (:func:`~skwrinkle.solvers.stability.stability` with
+        ``eigenvalues=False``; ``LoadPath.stability.eigenvalues`` is then empty).
     checkpoint : path, optional
         A .npz file written atomically every ``checkpoint_every`` accepted increments,
         when the loading reaches the target (before settling), at the end, and before a
@@ -123,6 +128,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
     if not stability_tolerance >= 0:
         raise ValueError(f"stability_tolerance must be >= 0, got {stability_tolerance}")
+    if not isinstance(stability_eigenvalues, (bool, np.bool_)):
+        raise ValueError(f"stability_eigenvalues must be True or False, got "
+                         f"{stability_eigenvalues!r}")
     if stabilisation is not None and not isinstance(stabilisation, Stabilisation):
         raise TypeError(f"stabilisation must be a Stabilisation or None, "
                         f"got {type(stabilisation).__name__}")
@@ -163,7 +171,8 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
             release(run)
         if check_stability:
             run.state.stability = stability(system, run.state.x, count=stability_count,
-                                            tolerance=stability_tolerance, solver=run.solver)
+                                            tolerance=stability_tolerance, solver=run.solver,
+                                            eigenvalues=stability_eigenvalues)
         run.state.stage = "done"
         run.save()
     return run.result()
