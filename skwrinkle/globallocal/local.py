@@ -316,7 +316,8 @@ def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabi
     """Stabilised load stepping of a shell model from ``x0`` (default: the unloaded
     state with taut cables); the deflection along ``line``. ``solver`` is the linear
     solver (a ``LinearSolver``, a name or None); the other options go to
-    :func:`skwrinkle.solvers.load_stepping`."""
+    :func:`skwrinkle.solvers.load_stepping`. The final stability verdict is by the
+    inertia of the tangent (its lowest eigenvalues are not computed)."""
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="solve_shell")
     t0 = time.perf_counter()
     stabilisation = Stabilisation() if stabilisation is None else stabilisation
@@ -326,7 +327,8 @@ def solve_shell(parts: ShellParts, system: System, line: Line, *, x0=None, stabi
         x0 = None
     path = load_stepping(system, x0, increment=increment, max_iter=max_iter,
                          stabilisation=stabilisation, progress=progress, solver=solver,
-                         checkpoint=checkpoint, resume=resume, metadata=metadata)
+                         checkpoint=checkpoint, resume=resume, metadata=metadata,
+                         stability_eigenvalues=False)
     x = path.x
     w_line = parts.shell.deflection_at(x[:parts.shell.ndofs], line.points)
     return ShellResult(parts, x, path, line, w_line, time.perf_counter() - t0)
