@@ -35,7 +35,7 @@ import skwrinkle  # noqa: E402
 
 sys.path.insert(0, str(DOCS))
 import pages  # noqa: E402  (docs/pages.py: the generated pages)
-from references import mend_docstring, resolve_where_defined  # noqa: E402
+from references import resolve_where_defined  # noqa: E402
 
 project = "skwrinkle"
 author = "the skwrinkle authors"
@@ -61,7 +61,7 @@ html_css_files = ["wide.css"]
 # no intersphinx (no network at build time), so references to the types of numpy, scipy,
 # scikit-fem, matplotlib and the standard library cannot resolve and are ignored by name
 nitpicky = True
-THIRD_PARTY = ("numpy", "np", "scipy", "skfem", "matplotlib", "meshio", "concurrent",
+THIRD_PARTY = ("numpy", "np", "scipy", "sp", "skfem", "matplotlib", "meshio", "concurrent",
                "pathlib", "os", "typing", "collections", "dataclasses", "argparse",
                "enum", "types", "dask", "pypardiso", "threading", "json", "io")
 nitpick_ignore_regex = [
@@ -80,11 +80,6 @@ nitpick_ignore_regex = [
     # private objects (and the private base classes show-inheritance names) are not documented
     (r"py:.*", r"(.*\.)?_[A-Za-z].*"),
 ]
-# references to objects autodoc does not document (scikit-fem form objects, a constant
-# imported from elsewhere), in docstrings of modules other helpers own; the fix (make
-# them ``literal``, or document the objects) goes to their owners
-nitpick_ignore = [("py:data", "membrane_residual"), ("py:data", "membrane_tangent"),
-                  ("py:data", "CHECKPOINT_FORMAT")]
 
 # ------------------------------------------------------------------ API (autodoc)
 # a package documents what it defines, its re-exports are documented where they are defined
@@ -119,4 +114,3 @@ nb_render_markdown_format = "myst"        # Markdown outputs (the verification t
 def setup(app):
     app.connect("builder-inited", lambda app: pages.generate(ROOT, GENERATED, SIZE, EXECUTE))
     app.connect("missing-reference", resolve_where_defined)
-    app.connect("autodoc-process-docstring", mend_docstring)

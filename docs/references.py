@@ -1,6 +1,5 @@
-"""How the documentation resolves its Python cross-references, and the docstrings it
-mends at build time: a reference by a public alias or by a name the module imports
-resolves to where the object is defined; any other miss stays a miss (and fails a -W
+"""How the documentation resolves its Python cross-references: a reference by a public
+alias or by a name the module imports resolves to where the object is defined; any other miss stays a miss (and fails a -W
 build, ``nitpicky`` in conf.py)."""
 from __future__ import annotations
 
@@ -41,33 +40,6 @@ def _canonical(path: str) -> str | None:
             continue
         return ".".join([where, *parts[cut:]])
     return None
-
-
-#: docstrings of modules other helpers own that reStructuredText misreads, mended at build
-#: time (object, text, mended text) until the fix lands in the module; a fix whose text is
-#: no longer there is reported, so that it is removed
-DOCSTRING_FIXES = [
-    # the usage lines are a literal block: they need "::" before them
-    ("skwrinkle.cli", "from the shell.\n\n    skwrinkle demo",
-     "from the shell.\n\n::\n\n    skwrinkle demo"),
-    # the wrinkled row's condition is wider than its column
-    ("skwrinkle.materials",
-     "wrinkled   :math:`\\sigma_2 \\le 0,\\ \\varepsilon_1 > 0`   compliance",
-     "wrinkled   :math:`\\sigma_2\\le 0<\\varepsilon_1`    compliance"),
-]
-
-
-def mend_docstring(app, what, name, obj, options, lines):
-    for target, text, mended in DOCSTRING_FIXES:
-        if name == target:
-            joined = "\n".join(lines)
-            if text not in joined:
-                from sphinx.util import logging
-                logging.getLogger(__name__).warning(
-                    f"docs/conf.py: DOCSTRING_FIXES entry for {name} no longer applies: "
-                    "remove it")
-                continue
-            lines[:] = joined.replace(text, mended).split("\n")
 
 
 def _documented(env, name: str) -> str | None:

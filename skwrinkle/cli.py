@@ -1,5 +1,7 @@
 """The ``skwrinkle`` command: the paper's corner-loaded membrane from the shell.
 
+::
+
     skwrinkle demo                   global (GM1) then local (LM2) analysis, coarse default
     skwrinkle global [options]       global wrinkling-membrane analysis (GMk)
     skwrinkle local [options]        global analysis, then the local shell of one corner

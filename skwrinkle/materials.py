@@ -13,7 +13,7 @@ classifies each point with the mixed criterion on the trial (taut) stress
 state      condition                              stiffness
 =========  =====================================  ==========================
 taut       :math:`\sigma_2 > 0`                   :math:`D`
-wrinkled   :math:`\sigma_2 \le 0,\ \varepsilon_1 > 0`   compliance of the compressed
+wrinkled   :math:`\sigma_2\le 0<\varepsilon_1`    compliance of the compressed
                                                   direction divided by P
 slack      :math:`\varepsilon_1 \le 0`            :math:`P_s D`
 =========  =====================================  ==========================

@@ -13,8 +13,8 @@ and the virtual work and its linearisation are
 
 The material is evaluated once per Newton iteration at the quadrature points
 (:func:`membrane_fields`) and handed to the forms. Two implementations of the same
-forms exist: the readable scikit-fem forms :data:`membrane_residual` and
-:data:`membrane_tangent`, and the vectorised kernel used by :class:`MembraneModel`,
+forms exist: the readable scikit-fem forms ``membrane_residual`` and
+``membrane_tangent``, and the vectorised kernel used by :class:`MembraneModel`,
 which assembles several times faster; the tests check that they agree.
 """
 from __future__ import annotations

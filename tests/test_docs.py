@@ -122,7 +122,6 @@ def test_a_missing_reference_fails_the_build(tmp_path):
         f"settings = runpy.run_path({str(DOCS / 'conf.py')!r})\n"
         "extensions = ['myst_parser', 'sphinx.ext.autodoc']\n"
         "nitpicky = settings['nitpicky']\n"
-        "nitpick_ignore = settings['nitpick_ignore']\n"
         "nitpick_ignore_regex = settings['nitpick_ignore_regex']\n"
         "def setup(app):\n"
         "    app.connect('missing-reference', settings['resolve_where_defined'])\n")

@@ -287,7 +287,9 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
         The linear solver of :func:`skwrinkle.solvers.load_stepping`.
     **stepping
         Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
-        0.25, ``rtol`` to 1e-8, ``max_iter`` to 30).
+        1, the full load at once, cut back only when Newton fails, as
+        :func:`~skwrinkle.problems.corner.solve_global`; ``rtol`` to 1e-8, ``max_iter``
+        to 30).
 
     Returns
     -------
@@ -305,7 +307,7 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
     model = described_model(problem)
     t1 = time.perf_counter()
     y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 0.25, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
+    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
     try:
         path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
     except NonConvergenceError as error:

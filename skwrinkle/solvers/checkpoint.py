@@ -26,6 +26,7 @@ from .. import __version__
 from .loadpath import Increment
 from .stability import Stability
 
+#: the layout of the checkpoint files this code writes and reads
 CHECKPOINT_FORMAT = 1
 #: the per-accepted-row histories of a run (the arrays of its LoadPath)
 HISTORY = ("load_factors", "strain_energy", "external_work", "stabilisation_energy", "damping")
