@@ -18,7 +18,8 @@ one module per step, in the order they run:
    the same solver and imperfection statistics.
 """
 from ..postprocess import EDGE_BAND
-from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
+from .boundary import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary,
+                       transfer_matrix, w_supports)
 from .conventional import ConventionalModel, conventional_model, solve_conventional
 from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
                     global_local, imperfect_shell, local_model, shell_with_lines, solve_local,
@@ -28,7 +29,7 @@ from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_norm
 from .region import LocalRegion, corner_patch, region_from_polygon, region_from_wrinkles
 
 __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displacements",
-           "local_boundary", "w_supports", "ConventionalModel", "conventional_model",
+           "local_boundary", "transfer_matrix", "w_supports", "ConventionalModel", "conventional_model",
            "solve_conventional", "GlobalLocalResult", "LocalModel", "LocalOptions", "ShellParts",
            "ShellResult", "global_local", "imperfect_shell", "local_model", "shell_with_lines",
            "solve_local", "solve_shell", "with_gamma_displacements", "Corner", "PinAndCable",

@@ -8,7 +8,10 @@ r"""Step 3 of the procedure: the local boundary conditions (paper §II, Fig. 1b;
 2. :func:`boundary_displacements` transfers u, v to the local boundary nodes: a cubic
    spline over arc length through the global nodal values, segment by segment between
    the corners of :math:`\Gamma` (the paper's choice), or the FE trace of the global
-   field (piecewise linear for P1/Q1).
+   field (piecewise linear for P1/Q1). Both are linear in the nodal data:
+   :func:`transfer_matrix` is the map as a sparse matrix, :math:`u_L = T u_G` on
+   :math:`\Gamma`, whose transpose brings forces back (the two-way coupling,
+   :mod:`~skwrinkle.globallocal.mixed`, :mod:`~skwrinkle.globallocal.coupling`).
 3. :func:`w_supports` says where w = 0 for LBC1 (on :math:`\Gamma_T`), LBC2 (on
    :math:`\Gamma_1` only) and LBC3 (on all of :math:`\Gamma`); rotations are free in all.
 """
@@ -17,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.interpolate import CubicSpline
 from skfem import MeshQuad1, MeshTri1
 
@@ -136,6 +140,45 @@ def _corners_of_chain(points: np.ndarray, tol: float = 1e-6) -> np.ndarray:
     d = d / np.linalg.norm(d, axis=0)
     turn = np.abs(d[0, :-1] * d[1, 1:] - d[1, :-1] * d[0, 1:]) > tol
     return np.concatenate([[0], np.flatnonzero(turn) + 1, [points.shape[1] - 1]])
+
+
+def gamma_global_nodes(boundary: LocalBoundary) -> tuple[np.ndarray, np.ndarray]:
+    """The global nodes on Gamma in chain order and their arc length s [mm]."""
+    chain = boundary.chain
+    is_global = chain < len(boundary.base_nodes)
+    if is_global.sum() < 2:
+        raise ValueError("fewer than two global nodes lie on Gamma")
+    return boundary.base_nodes[chain[is_global]], boundary.s[is_global]
+
+
+def transfer_matrix(boundary: LocalBoundary, method: str = "spline",
+                    nglobal: int | None = None) -> sp.csr_matrix:
+    r"""The transfer of :func:`boundary_displacements` as a sparse matrix T, shape
+    (Gamma chain nodes, ``nglobal`` global vertices; default the region's base mesh):
+    :math:`u_L = T u_G` for each component, so that ``T @ displacement.T`` equals
+    ``boundary_displacements(boundary, displacement, method).T``. The cubic spline
+    (not-a-knot, over arc length, one per straight segment of Gamma) is linear in its
+    nodal data: T's columns are the splines through the unit vectors. Forces on the
+    local Gamma nodes go back to the global nodes as :math:`T^T r` (the same work)."""
+    if method not in TRANSFERS:
+        raise ValueError(f"method = {method!r} is not known: choose one of {TRANSFERS}")
+    nglobal = boundary.region.base.nvertices if nglobal is None else int(nglobal)
+    g_nodes, g_s = gamma_global_nodes(boundary)
+    s = boundary.s
+    eye = np.eye(g_nodes.size)
+    if method == "fe":
+        dense = np.array([np.interp(s, g_s, column) for column in eye]).T
+    else:
+        points = boundary.mesh.p[:, boundary.chain[boundary.chain < len(boundary.base_nodes)]]
+        corners = _corners_of_chain(points)
+        dense = np.zeros((s.size, g_nodes.size))
+        for a, b in zip(corners[:-1], corners[1:]):
+            inside = (s >= g_s[a] - 1e-9) & (s <= g_s[b] + 1e-9)
+            spline = CubicSpline(g_s[a:b + 1], eye[a:b + 1, a:b + 1], axis=0)
+            dense[inside] = 0.0
+            dense[np.ix_(inside, np.arange(a, b + 1))] = spline(s[inside])
+    rows, cols = np.nonzero(dense)
+    return sp.csr_matrix((dense[rows, cols], (rows, g_nodes[cols])), shape=(s.size, nglobal))
 
 
 def boundary_displacements(boundary: LocalBoundary, displacement: np.ndarray,
