@@ -13,17 +13,24 @@ one module per step, in the order they run:
 4. :mod:`~skwrinkle.globallocal.local`: the local shell with the pin, cable and tip load
    of its corner, seeded with a random imperfection and solved with the stabilised
    solver; the wrinkles along AA' and over the region.
-5. Post-processing (:mod:`skwrinkle.postprocess`) and the reference,
+5. Two-way (beyond the paper): :mod:`~skwrinkle.globallocal.mixed`, the shell inside the
+   region and the membrane outside on one system, the exact reference, and
+   :mod:`~skwrinkle.globallocal.coupling`, the non-intrusive iteration that converges to
+   it, the local model's Gamma forces fed back to the global membrane.
+6. Post-processing (:mod:`skwrinkle.postprocess`) and the reference,
    :mod:`~skwrinkle.globallocal.conventional`: CMk, the whole membrane as a shell, with
    the same solver and imperfection statistics.
 """
 from ..postprocess import EDGE_BAND
 from .boundary import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary,
                        transfer_matrix, w_supports)
+from .coupling import (CouplingError, CouplingOptions, CouplingResult, CouplingStep,
+                       MembraneLocal, ShellLocal, iterative_coupling, print_coupling_progress)
 from .conventional import ConventionalModel, conventional_model, solve_conventional
 from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
                     global_local, imperfect_shell, local_model, shell_with_lines, solve_local,
                     solve_shell, with_gamma_displacements)
+from .mixed import MixedModel, MixedResult, mixed_model, solve_mixed
 from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables,
                      slightly_taut)
 from .region import LocalRegion, corner_patch, region_from_polygon, region_from_wrinkles
@@ -34,4 +41,7 @@ __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displace
            "ShellResult", "global_local", "imperfect_shell", "local_model", "shell_with_lines",
            "solve_local", "solve_shell", "with_gamma_displacements", "Corner", "PinAndCable",
            "PinnedField", "line_counts", "outward_normal", "pins_and_cables", "slightly_taut",
-           "LocalRegion", "corner_patch", "region_from_polygon", "region_from_wrinkles"]
+           "LocalRegion", "corner_patch", "region_from_polygon", "region_from_wrinkles",
+           "CouplingError", "CouplingOptions", "CouplingResult", "CouplingStep", "MembraneLocal",
+           "ShellLocal", "iterative_coupling", "print_coupling_progress", "MixedModel",
+           "MixedResult", "mixed_model", "solve_mixed"]

@@ -30,6 +30,10 @@ from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_
 from .region import region_from_wrinkles
 
 
+#: how the local model talks to the global one: the paper's one-way transfer, the mixed
+#: model (:mod:`~skwrinkle.globallocal.mixed`) or the two-way iteration
+#: (:mod:`~skwrinkle.globallocal.coupling`)
+COUPLINGS = ("one-way", "mixed", "iterative")
 #: how far from 1 the final load factor of a global result may be for a local model
 FULL_LOAD_TOLERANCE = 1e-9
 
@@ -37,7 +41,8 @@ FULL_LOAD_TOLERANCE = 1e-9
 @dataclass(frozen=True)
 class LocalOptions:
     """How the local analysis is set up: the local mesh density (subdivisions of the
-    global mesh), the boundary conditions, the imperfection and the region."""
+    global mesh), the boundary conditions, the imperfection, the region and the
+    coupling with the global model (:data:`COUPLINGS`)."""
 
     density: int = 2
     lbc: str = "LBC1"
@@ -48,6 +53,7 @@ class LocalOptions:
     corner: int = 3
     margin: float | None = None         # mm around the corner's wrinkled elements (side/10)
     size: float | None = None           # patch side [mm], overrides the margin
+    coupling: str = "one-way"
 
     def __post_init__(self):
         if isinstance(self.density, bool) or not isinstance(self.density, (int, np.integer)) \
@@ -57,6 +63,8 @@ class LocalOptions:
             raise ValueError(f"lbc = {self.lbc!r} is not known: choose one of {LBCS}")
         if self.transfer not in TRANSFERS:
             raise ValueError(f"transfer = {self.transfer!r} is not known: choose one of {TRANSFERS}")
+        if self.coupling not in COUPLINGS:
+            raise ValueError(f"coupling = {self.coupling!r} is not known: choose one of {COUPLINGS}")
         if self.distribution not in DISTRIBUTIONS:
             raise ValueError(f"distribution = {self.distribution!r} is not known: "
                              f"choose one of {DISTRIBUTIONS}")
@@ -350,6 +358,7 @@ class GlobalLocalResult:
     global_result: object
     local: LocalModel
     result: ShellResult
+    two_way: object = None              # MixedResult or CouplingResult (coupling != one-way)
 
     def summary(self) -> dict:
         g = self.global_result.summary()
@@ -365,7 +374,8 @@ class GlobalLocalResult:
                 "local": local,
                 "max_wrinkle_height_um": local["max_wrinkle_height_um"],
                 "max_wrinkle_height_interior_um": local["max_wrinkle_height_interior_um"],
-                "wrinkle_count_AA": local["wrinkle_count_AA"]}
+                "wrinkle_count_AA": local["wrinkle_count_AA"],
+                **({} if self.two_way is None else {"coupling": self.two_way.summary()})}
 
 
 def global_local(global_result, options: LocalOptions = LocalOptions(), *, solver=None,
@@ -378,7 +388,9 @@ def global_local(global_result, options: LocalOptions = LocalOptions(), *, solve
     global_result : GlobalResult
         The global analysis (:func:`skwrinkle.problems.corner.solve_global`).
     options : LocalOptions
-        Density, LBC, transfer, imperfection and region of the local analysis.
+        Density, LBC, transfer, imperfection and region of the local analysis; its
+        ``coupling`` picks the one-way analysis, the mixed model or the iteration
+        (:func:`skwrinkle.globallocal.coupling.two_way`).
     solver : LinearSolver, str or None
         The linear solver (see :func:`solve_local`); ``solve=`` is its old name.
     **stepping
@@ -391,5 +403,8 @@ def global_local(global_result, options: LocalOptions = LocalOptions(), *, solve
         numbers of the run.
     """
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="global_local")
+    if isinstance(options, LocalOptions) and options.coupling != "one-way":
+        from .coupling import two_way
+        return two_way(global_result, options, solver=solver, **stepping)
     model = local_model(global_result, options)
     return GlobalLocalResult(global_result, model, solve_local(model, solver=solver, **stepping))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -249,7 +249,7 @@ def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
 
 
 def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=None, solve=None,
-                 **stepping) -> GlobalResult:
+                 gamma_load=None, **stepping) -> GlobalResult:
     """Global analysis: build the model, step the loads with Newton, collect the result.
 
     Parameters
@@ -263,6 +263,10 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     solver : LinearSolver, str or None
         The linear solver ("auto", "pardiso", "scipy" or a ``LinearSolver``; None: the
         default of :func:`skwrinkle.solvers.load_stepping`). ``solve=`` is its old name.
+    gamma_load : ndarray, optional
+        An extra dead nodal load (ndofs,) [N] in x-y axes on the model's dofs, scaled
+        with the tip loads: the correction load of the two-way coupling
+        (:mod:`skwrinkle.globallocal.coupling`).
     **stepping
         Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
         0.25, ``rtol`` to 1e-8, ``max_iter`` to :data:`MAX_ITER` = 30).
@@ -289,7 +293,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     if not isinstance(problem, CornerMembrane):
         raise TypeError(f"problem must be a CornerMembrane, got {type(problem).__name__}")
     t0 = time.perf_counter()
-    model = global_model(problem, mesh)
+    model = with_extra_load(global_model(problem, mesh), gamma_load)
     t1 = time.perf_counter()
     y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
     options = {"increment": 0.25, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
@@ -308,6 +312,19 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1, "postprocess": t3 - t2})
     warn_large_strain(result)
     return result
+
+
+def with_extra_load(model: GlobalModel, load) -> GlobalModel:
+    """``model`` with the dead nodal load ``load`` (ndofs,) [N, x-y axes] added to its
+    tip loads (None: ``model`` itself)."""
+    if load is None:
+        return model
+    load = np.asarray(load, dtype=float)
+    if load.shape != (model.ndofs,) or not np.all(np.isfinite(load)):
+        raise ValueError(f"gamma_load must be {model.ndofs} finite nodal forces in N (one per "
+                         f"dof of the global model), got shape {load.shape}")
+    system = replace(model.system, external=model.system.external + model.T.T @ load)
+    return replace(model, system=system)
 
 
 def nominal_strain(problem: CornerMembrane) -> float:
