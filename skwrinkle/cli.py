@@ -239,13 +239,22 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
           f"{options.lbc}, imperfection {options.imperfection:g} t (seed {options.seed})",
           flush=True)
     t2 = time.perf_counter()
-    result = solve_local(model, progress=progress, solver=solver, checkpoint=checkpoint,
-                         resume=checkpoint if resume else None,
-                         metadata=local_metadata(problem, options))
+    two_way = None
+    if options.coupling == "one-way":
+        result = solve_local(model, progress=progress, solver=solver, checkpoint=checkpoint,
+                             resume=checkpoint if resume else None,
+                             metadata=local_metadata(problem, options))
+    else:
+        from .globallocal.coupling import two_way as solve_two_way
+        pair = solve_two_way(global_result, options, model=model, progress=progress,
+                             solver=solver, checkpoint=checkpoint,
+                             resume=checkpoint if resume else None,
+                             metadata=local_metadata(problem, options))
+        result, two_way = pair.result, pair.two_way
     t3 = time.perf_counter()
     written += write_shell_figures(result, out, "local_",
                                    f"local model LM density {options.density}")
-    summary = GlobalLocalResult(global_result, model, result).summary()
+    summary = GlobalLocalResult(global_result, model, result, two_way).summary()
     summary["wall_time_s"] = {"global": t1 - t0, "local_setup": t2 - t1, "local_solve": t3 - t2,
                               "output": time.perf_counter() - t3}
     m = summary["local"]
@@ -254,6 +263,12 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
           f"the membrane's edges; AA': {m['max_wrinkle_height_AA_um']:.2f} µm, "
           f"{m['wrinkle_count_AA']} wrinkles along AA', "
           f"stable: {m['stable']}", flush=True)
+    if two_way is not None:
+        c = summary["coupling"]
+        print(f"{c['kind']} two-way coupling: Gamma moved {c['gamma_shift_um']:.3g} µm from "
+              f"the one-way transfer" + (f", {c['iterations']} iterations, mismatch "
+                                         f"{c['mismatch']:.2e}" if "iterations" in c else ""),
+              flush=True)
     _finish(out, summary, written, t0)
     return summary
 
@@ -327,6 +342,10 @@ def _parser() -> argparse.ArgumentParser:
     local.add_argument("--transfer", choices=("spline", "fe"), default="spline",
                        help="u, v on Gamma from the global displacements: a cubic spline of "
                             "the nodal values, or the global finite element field")
+    local.add_argument("--coupling", choices=("one-way", "mixed", "iterative"), default="one-way",
+                       help="one-way: the paper's transfer of u, v to Gamma; mixed: the shell "
+                            "inside and the membrane outside as one model; iterative: the "
+                            "two-way iteration that converges to it (DESIGN.md 4.5b)")
     local.add_argument("--corner", type=int, default=3, help="the corner analysed (1..4)")
     local.add_argument("--margin", type=float, default=None,
                        help="region margin [mm] (default: a tenth of the side, 50 mm)")
@@ -420,7 +439,7 @@ def plan(args):
         options = LocalOptions(density=args.density, lbc=args.lbc, transfer=args.transfer,
                                imperfection=args.imperfection, distribution=args.distribution,
                                seed=args.seed, corner=args.corner, margin=args.margin,
-                               size=args.size)
+                               size=args.size, coupling=args.coupling)
         check_size(problem, "local", args.density, local_area_fraction(problem, options),
                    args.force)
         checkpoint, resume = checkpoint_plan(args.checkpoint, args.resume,

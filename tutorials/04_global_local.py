@@ -405,3 +405,96 @@ assert spline_error_at_nodes < 1e-10
 assert np.abs(w_on_taut).max() == 0.0
 assert path.load_factors[-1] == 1.0
 assert np.abs(result.w).max() > 100 * amplitude
+
+# %% [markdown]
+# ## 10. Two-way: letting the local shell correct the global membrane
+#
+# The transfer above is **one-way**: the membrane's $u, v$ drive the shell, and nothing
+# comes back. But the two models are not the same material on the region: the
+# membrane has no bending stiffness and its wrinkling law is a smeared, tension-field
+# picture of what the shell resolves as waves. The shell, held on $\Gamma$, pushes and
+# pulls there with forces the membrane's own elements inside the region never exert,
+# and the membrane outside never feels them. Near the free edges this leaves the
+# paper's membrane a micrometre or so off the shell on $\Gamma$, and the wrinkle
+# height, which goes with the square root of the shortening $\Gamma$ leaves to the
+# wrinkles, feels a micrometre (figures/README.md, *Global/local against
+# conventional*).
+#
+# Two ways to close the gap, both built on the transfer written as a matrix,
+# $u_L = T\,u_G$ on $\Gamma$ (so that forces go back as $T^T r$ with the same work):
+#
+# * the **mixed model**: the shell inside the region, the membrane outside, the
+#   shell's $\Gamma$ nodes tied to the membrane's by $T$, one nonlinear system;
+# * the **iteration** of Gendre et al. (2009), which leaves both models as they are:
+#   solve the membrane with a correction load $\lambda$ on $\Gamma$, drive the shell
+#   with the new $u, v$, and correct $\lambda$ by the mismatch of forces on $\Gamma$,
+#
+# $$ R = r_C(u_G) - \lambda - T^T r_L, \qquad \lambda \leftarrow \lambda + \omega R, $$
+#
+# $r_L$ the forces that hold the shell on $\Gamma$, $r_C$ those of the membrane's own
+# elements inside the region, $\omega$ Aitken's relaxation. $R$ is the out-of-balance
+# of the mixed model, so the iteration converges to it. Its first iterate is the
+# one-way analysis of the steps above.
+
+# %%
+from skwrinkle.globallocal import (CouplingOptions, ShellLocal, iterative_coupling,  # noqa: E402
+                                   mixed_model, print_coupling_progress)
+from skwrinkle.solvers import newton  # noqa: E402
+
+TOLERANCE = 1e-8 if PAPER else 1e-6      # of the force on Gamma
+two_way = iterative_coupling(global_result, ShellLocal(model, solved=result),
+                             CouplingOptions(tolerance=TOLERANCE), transfer=options.transfer,
+                             progress=print_coupling_progress)
+one_way_height, two_way_height = np.abs(result.w).max(), np.abs(two_way.local.w).max()
+gamma_shift = np.abs(two_way.gamma_displacement - model.gamma_displacement).max()
+print(f"{two_way.iterations} iterations; Gamma moved {gamma_shift * 1e3:.3f} µm from one-way")
+print(f"max |w|: one-way {one_way_height * 1e3:.2f} µm, two-way {two_way_height * 1e3:.2f} µm")
+
+# %% [markdown]
+# The mismatch falls by about the same factor every iteration (a straight line on a
+# log scale: linear convergence, the ratio set by how differently the shell and the
+# membrane's own elements answer a change on $\Gamma$); the wrinkles along AA' move
+# from the one-way shape to the two-way one.
+
+# %%
+mismatch = np.array([step.mismatch for step in two_way.history])
+ratio = np.exp(np.polyfit(np.arange(mismatch.size), np.log(mismatch), 1)[0])
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), constrained_layout=True)
+axes[0].semilogy(np.arange(1, mismatch.size + 1), mismatch, "o-")
+axes[0].axhline(TOLERANCE, color="k", ls=":", lw=1, label="tolerance")
+axes[0].set_xlabel("coupling iteration")
+axes[0].set_ylabel("mismatch |R| / force on $\\Gamma$")
+axes[0].set_title(f"two-way iteration: about {ratio:.2f} per iteration")
+axes[0].legend()
+axes[0].grid(alpha=0.3, which="both")
+plotting.profile(result.line.s, result.w_line, axes[1], label="one-way")
+plotting.profile(two_way.local.line.s, two_way.local.w_line, axes[1], label="two-way", ls="--")
+axes[1].set_title("w along AA'")
+plotting.save_figure(fig, OUT / "04_two_way.png")
+
+# %% [markdown]
+# The fixed point is the mixed model: put the converged membrane (outside the region)
+# and shell (inside) into the mixed model's unknowns and its out-of-balance force is
+# already at the iteration's tolerance; Newton on the mixed model from there hardly
+# moves $\Gamma$. (Solving the mixed model from scratch, `solve_mixed`, takes as long
+# as the local model; tests/test_coupling.py does it.)
+#
+# One caution. A post-buckled shell can rest in more than one stable state for the
+# same $\Gamma$ (more or fewer, taller or flatter waves), and which one it reaches
+# depends on the path: the iteration walks from the one-way state, the mixed model
+# from the flat sheet. On a coarse local mesh the two can agree on $\Gamma$ and still
+# differ in height (Assignment 8 asks why); the first relaxation is kept small for the
+# same reason, so that the shell is not driven far past its state and onto another
+# branch.
+
+# %%
+mixed = mixed_model(global_result, options, model)
+y = mixed.state_of(global_result.model, two_way.global_x, two_way.local_x)
+force_scale = np.linalg.norm(mixed.system.external)
+residual = mixed.system.residual_norm(y) / force_scale
+polished = newton(mixed.system, y, 1.0, rtol=1e-10)
+moved = np.abs(mixed.gamma_displacement(polished.x) - two_way.gamma_displacement).max()
+print(f"mixed model at the iterate: residual {residual:.1e} of its load; Newton moves Gamma "
+      f"by {moved * 1e3:.1e} µm more")
+assert mismatch[-1] <= TOLERANCE and ratio < 1 and polished.converged
+assert moved < 1e-3 * gamma_shift

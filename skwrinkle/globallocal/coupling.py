@@ -31,12 +31,13 @@ Iteration 1 is the one-way analysis.
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from ..solvers import NonConvergenceError, newton, trust_region_newton
+from ..solvers import NonConvergenceError, newton
 from .boundary import gamma_global_nodes, transfer_matrix
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
@@ -50,12 +51,15 @@ __all__ = ["two_way", "CouplingOptions", "CouplingStep", "CouplingResult", "Coup
 class CouplingOptions:
     """Settings of the iteration: the mismatch ``tolerance`` (relative to the force on
     Gamma), at most ``max_iterations`` global/local solves, the first relaxation
-    ``relaxation`` (then Aitken's if ``aitken``), the Newton tolerance ``rtol`` of the
-    re-solves."""
+    ``relaxation`` (then Aitken's if ``aitken``, in :data:`RELAXATION_RANGE`), the
+    Newton tolerance ``rtol`` of the re-solves. A first relaxation well below 1: the
+    membrane's wrinkled elements in the region are softer than the shell, so a full
+    first correction overshoots, and a shell driven far past its state may not come
+    back on the same branch."""
 
     tolerance: float = 1e-8
-    max_iterations: int = 30
-    relaxation: float = 1.0
+    max_iterations: int = 40
+    relaxation: float = 0.25
     aitken: bool = True
     rtol: float = 1e-11
 
@@ -97,29 +101,60 @@ def print_coupling_progress(step: CouplingStep) -> None:
           f"{step.local_newton}, {step.seconds:.1f} s", flush=True)
 
 
+#: the relative fall of the wrinkles (max |w - w0|) in one Newton solve of the local shell
+#: above which it counts as a jump towards the flat branch (and is cut back)
+BRANCH_CHANGE = 0.25
+
+
+#: Aitken's relaxation is kept in this range
+RELAXATION_RANGE = (0.01, 1.5)
+
+
 class ShellLocal:
     """The local shell model as the iteration sees it: solved once by the stabilised
     load stepping (the one-way analysis), then from its previous state by Newton at
     full load with other u, v on Gamma (the trust region if Newton fails)."""
 
-    def __init__(self, model: LocalModel, solver=None, **stepping):
+    def __init__(self, model: LocalModel, solver=None, solved: ShellResult | None = None,
+                 **stepping):
         self.model, self.solver, self.stepping = model, solver, stepping
         self.boundary = model.boundary
-        self.first_result: ShellResult | None = None
+        self.first_result: ShellResult | None = solved
 
     def first(self) -> np.ndarray:
-        """The one-way solution (``stepping`` as for :func:`solve_local`: a checkpoint,
-        a resume, a progress table)."""
-        self.first_result = solve_local(self.model, solver=self.solver, **self.stepping)
+        """The one-way solution: ``solved`` if given, else :func:`solve_local` with
+        ``stepping`` (a checkpoint, a resume, a progress table)."""
+        if self.first_result is None:
+            self.first_result = solve_local(self.model, solver=self.solver, **self.stepping)
         return self.first_result.x
 
-    def resolve(self, uv, x, rtol: float):
-        system = with_gamma_displacements(self.model, uv).system
-        res = newton(system, x, 1.0, rtol=rtol, max_iter=30, solver=self.solver)
-        if not res.converged:
-            res = trust_region_newton(system, x, 1.0, damping=system.mass, rtol=rtol,
-                                      solver=self.solver)
-        return res, len(res.residuals) - 1
+    def resolve(self, uv, x, rtol: float, cutbacks: int = 10):
+        """Newton at full load from ``x`` to u, v = ``uv`` on Gamma. A post-buckled shell
+        has soft modes, and Newton's first update along them can carry it to another
+        branch, the flat one: a step whose wrinkles (max |w - w0|) fall by more than
+        :data:`BRANCH_CHANGE` counts as failed, and the change of u, v is then applied
+        in parts (halved up to ``cutbacks`` times), so that the shell follows its branch
+        or the re-solve fails. Returns (NewtonResult, updates)."""
+        d, gamma = self.model.shell.dofs, self.boundary.chain
+        start = np.array([x[d.u[gamma]], x[d.v[gamma]]])
+        done, step, updates, res = 0.0, 1.0, 0, None
+        while done < 1.0:
+            target = min(1.0, done + step)
+            system = with_gamma_displacements(self.model, start + target * (uv - start)).system
+            res = newton(system, x, 1.0, rtol=rtol, max_iter=30, solver=self.solver)
+            updates += len(res.residuals) - 1
+            before, after = np.abs(x[d.w]).max(), np.abs(res.x[d.w]).max()
+            if res.converged and after < (1 - BRANCH_CHANGE) * before:
+                res = replace(res, converged=False, reason=f"the wrinkles fell from "
+                              f"{before:.3g} to {after:.3g} mm in one step: a jump towards "
+                              "the flat branch")
+            if res.converged:
+                x, done, step = res.x, target, min(2 * step, 1.0)
+            elif step < 0.5**cutbacks:
+                return res, updates
+            else:
+                step *= 0.5
+        return res, updates
 
     def reactions(self, x) -> np.ndarray:
         f, _ = self.model.parts.coupled.internal(x)
@@ -294,11 +329,11 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
 
     if resume is not None:
         it = _load(resume, metadata)
-        if getattr(local, "first_result", True) is None:
-            local.first()                    # the one-way local result (its path)
+        local.first()                        # the one-way local result (its path)
     else:
         x_local = local.first()
-        it = _Iterate(0, global_result.path.x.copy(), x_local, np.zeros((2, g_nodes.size)))
+        it = _Iterate(0, global_result.path.x.copy(), x_local, np.zeros((2, g_nodes.size)),
+                      omega=options.relaxation)
         if checkpoint is not None:
             _save(checkpoint, it, metadata)
     while True:
@@ -313,7 +348,8 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
         if it.residual is not None and options.aitken:
             dR = (R - it.residual).ravel()
             if dR @ dR > 0:
-                it.omega = float(-it.omega * (it.residual.ravel() @ dR) / (dR @ dR))
+                omega = -it.omega * (it.residual.ravel() @ dR) / (dR @ dR)
+                it.omega = float(np.clip(omega, *RELAXATION_RANGE))
         change = 0.0 if it.uv is None else float(np.abs(uv - it.uv).max() * 1e3)
         step = CouplingStep(it.k + 1, mismatch, it.omega, change,
                             float(np.abs(uv - it.uv0).max() * 1e3), *it.newton,
@@ -391,18 +427,21 @@ def _load(path, metadata: dict) -> _Iterate:
                     arrays.get("uv"), tuple(meta["newton"]), [tuple(row) for row in meta["history"]])
 
 
-def two_way(global_result, options, *, solver=None, coupling: CouplingOptions | None = None,
-            progress=None, checkpoint=None, resume=None, **stepping):
+def two_way(global_result, options, *, model: LocalModel | None = None, solver=None,
+            coupling: CouplingOptions | None = None, progress=None, checkpoint=None,
+            resume=None, **stepping):
     """The two-way analysis ``options.coupling`` ('mixed' or 'iterative') of a global
     result, as :func:`~skwrinkle.globallocal.local.global_local` returns it: a
     GlobalLocalResult whose ``result`` is the local shell's part and ``two_way`` the
     :class:`~skwrinkle.globallocal.mixed.MixedResult` or :class:`CouplingResult`.
-    ``checkpoint``/``resume``: the mixed model's load stepping, or the iteration's
-    (its one-way local solve writes ``<checkpoint>.local.npz`` beside it);
-    ``progress``: the table of the load stepping, and a line per coupling iteration."""
+    ``model``: the local model if built already. ``checkpoint``/``resume``: the mixed
+    model's load stepping, or the iteration's one-way local solve, whose iterations go
+    to ``<checkpoint>.coupling.npz`` (resumed from ``<resume>.coupling.npz`` if that
+    exists); ``progress``: the load-stepping table, and a line per coupling iteration;
+    ``stepping``: the other options of the load stepping."""
     from .local import GlobalLocalResult, local_model
     from .mixed import mixed_model, solve_mixed
-    model = local_model(global_result, options)
+    model = local_model(global_result, options) if model is None else model
     if options.coupling == "mixed":
         mixed = solve_mixed(mixed_model(global_result, options, model), solver=solver,
                             progress=progress, checkpoint=checkpoint, resume=resume, **stepping)
@@ -410,13 +449,14 @@ def two_way(global_result, options, *, solver=None, coupling: CouplingOptions | 
     if options.coupling != "iterative":
         raise ValueError(f"coupling = {options.coupling!r} is not a two-way coupling: "
                          "choose 'mixed' or 'iterative'")
-    local_file = None if checkpoint is None else f"{checkpoint}.local.npz"
-    local_resume = None if resume is None else f"{resume}.local.npz"
-    local = ShellLocal(model, solver, progress=progress, checkpoint=local_file,
-                       resume=local_resume, **stepping)
+    local = ShellLocal(model, solver, progress=progress, checkpoint=checkpoint, resume=resume,
+                       **stepping)
+    iterations = None if checkpoint is None else f"{checkpoint}.coupling.npz"
+    again = None if resume is None else f"{resume}.coupling.npz"
     result = iterative_coupling(global_result, local, coupling or CouplingOptions(),
                                 transfer=options.transfer, solver=solver,
                                 progress=None if progress is None else print_coupling_progress,
-                                checkpoint=checkpoint, resume=resume,
+                                checkpoint=iterations,
+                                resume=again if again and os.path.exists(again) else None,
                                 metadata={"local": asdict(options)})
     return GlobalLocalResult(global_result, model, result.local, result)

@@ -82,6 +82,7 @@ class MixedModel:
     reduction: Reduced
     system: System
     supports: dict                   # name -> reduced dof
+    frame: sp.csr_matrix             # the skew support's rotation of the reduced unknowns
 
     @property
     def offset(self) -> int:
@@ -93,6 +94,19 @@ class MixedModel:
         cables; zero at the nodes inside the region) and the local shell's."""
         x = self.reduction.full(y)
         return x[:self.offset], x[self.offset:]
+
+    def state_of(self, global_model, x_global, x_local) -> np.ndarray:
+        """The reduced state y of a global model's state ``x_global`` (x-y axes, its own
+        dof layout: all four corners) outside the region and a local state ``x_local``
+        inside it (e.g. an iterate of the two-way coupling)."""
+        n = self.outside.field.ndofs
+        blocks, end = {}, n
+        for c in global_model.corners:
+            blocks[c.corner] = np.arange(end, c.tip[-1] + 1)
+            end = c.tip[-1] + 1
+        X = np.concatenate([x_global[:n], *[x_global[blocks[c.corner]]
+                                            for c in self.outside.corners], x_local])
+        return self.frame.T @ X[self.reduction.slots]
 
     def gamma_displacement(self, y) -> np.ndarray:
         """u, v at the Gamma chain's nodes (2, n), from the membrane's nodes by T."""
@@ -185,7 +199,7 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
 
     system = System(slots.size, reduction.internal, external, fixed, mass=mass,
                     energy=lambda y: joined.strain_energy(reduction.full(y)), gradient=gradient)
-    return MixedModel(local, outside, T, reduction, system, supports)
+    return MixedModel(local, outside, T, reduction, system, supports, R)
 
 
 def _w_supports(local: LocalModel) -> np.ndarray:

@@ -157,6 +157,15 @@ def load_level_study(loads, problem: CornerMembrane | None = None, density: int 
             for T1, T2 in loads]
 
 
+def coupling_study(problem: CornerMembrane | None = None, density: int = 5, options=None,
+                   couplings=("one-way", "mixed", "iterative")) -> list:
+    """The same local model coupled one-way (the paper), as the mixed model and by the
+    two-way iteration (DESIGN.md §4.5b)."""
+    problem = problem or CornerMembrane()
+    options = replace(options or LocalOptions(), density=density)
+    return [Case(problem, replace(options, coupling=c), label=c) for c in couplings]
+
+
 def plot_profiles(results, ax=None, unit=1e-3):
     """w along AA' of several results on one axes (convergence and LBC figures)."""
     import matplotlib.pyplot as plt

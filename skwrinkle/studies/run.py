@@ -61,20 +61,12 @@ def _kept_stabilised(model, err, seconds: float):
                     "load_norm_N": float(np.linalg.norm(system.external)), "reason": str(err)}
 
 
-def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
-    """The summary and arrays of ``case``, solved (see :func:`run_case`)."""
-    from ..globallocal import GlobalLocalResult, local_model, solve_local
-    from ..problems.corner import solve_global
-    from ..solvers import NonConvergenceError, read_checkpoint
+def _one_way(case: Case, global_result, model, stepping, resume, fallbacks: bool, t2: float):
+    """The one-way local solve of ``case``, with the fallbacks of :func:`run_case`:
+    (result, summary, fallback)."""
+    from ..globallocal import GlobalLocalResult, solve_local
+    from ..solvers import NonConvergenceError
 
-    # read now: the resumed run writes its own checkpoints over the same file
-    seconds_before = None if resume is None else read_checkpoint(resume)[0]["seconds"]
-    t0 = time.perf_counter()
-    global_result = solve_global(case.problem, max_iter=30)
-    t1 = time.perf_counter()
-    model = local_model(global_result, case.options)
-    t2 = time.perf_counter()
-    stepping = dict(solver=solver, progress=progress, checkpoint=checkpoint)
     fallback = None
     try:
         try:
@@ -101,6 +93,32 @@ def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
         warnings.warn(f"{case.label or case.key()}: damping not released ({err}); kept the "
                       f"stabilised state, c = {stabilised['damping']:.3e}, undamped residual "
                       f"{stabilised['undamped_residual_N']:.2e} N", RuntimeWarning, stacklevel=3)
+    return result, summary, fallback
+
+
+def _solve(case: Case, solver, progress, checkpoint, resume, fallbacks: bool):
+    """The summary and arrays of ``case``, solved (see :func:`run_case`)."""
+    from ..globallocal import local_model
+    from ..problems.corner import solve_global
+    from ..solvers import read_checkpoint
+
+    # read now: the resumed run writes its own checkpoints over the same file
+    seconds_before = None if resume is None else read_checkpoint(resume)[0]["seconds"]
+    t0 = time.perf_counter()
+    global_result = solve_global(case.problem, max_iter=30)
+    t1 = time.perf_counter()
+    model = local_model(global_result, case.options)
+    t2 = time.perf_counter()
+    stepping = dict(solver=solver, progress=progress, checkpoint=checkpoint)
+    if case.options.coupling == "one-way":
+        result, summary, fallback = _one_way(case, global_result, model, stepping, resume,
+                                             fallbacks, t2)
+    else:                                           # two-way: no fallbacks
+        from ..globallocal.coupling import two_way
+        pair = two_way(global_result, case.options, model=model,
+                       stabilisation=case.stabilisation, resume=resume, **stepping)
+        result, summary, fallback = pair.result, pair.summary(), None
+        summary["local"]["static_equilibrium"] = True
     local = summary["local"]
     local["damping_fallback"] = fallback
     if resume is not None:

@@ -44,6 +44,11 @@ COMPARISON_SIZE = 25.0
 REFERENCE_CLASSROOM_HEIGHT_UM = {1: 28.06, 2: 26.11, 3: 21.80}
 #: ... and max |w| along AA' [µm] of the comparison problem by density (assignment 6).
 REFERENCE_COMPARISON_AA_UM = {1: {"local": 15.63, "conventional": 25.41}}
+#: Assignment 8 (two-way coupling) runs the comparison problem's local model at this
+#: density (LM1's shell leaves its post-buckled branch during the iteration) ...
+TWO_WAY_DENSITY = 2
+#: ... and its reference run (skwrinkle 0.2, seed 0, LBC1): how far Gamma moves [µm]
+REFERENCE_TWO_WAY = {"gamma_shift_um": 2.39}
 #: relative band around a reference run that a correct answer stays in
 REFERENCE_BAND = 0.25
 
@@ -581,7 +586,65 @@ def check_6(answer: dict, counts=None) -> Report:
     return report
 
 
-CHECKS = {1: check_1, 2: check_2, 3: check_3, 4: check_4, 5: check_5, 6: check_6}
+def check_8(answer: dict) -> Report:
+    """Two-way global/local coupling (see a8_two_way_coupling.py): the iteration's record
+    is consistent (count, tolerance, fitted ratio), it did something (the one-way state
+    was not converged, Gamma moved) and converged to the mixed model; Gamma's move in a
+    band around the reference run. The messages never give the expected numbers."""
+    report = Report(8)
+    try:
+        density = _get(answer, "density", report, kind=int)
+        tolerance = _get(answer, "tolerance", report)
+        iterations = _get(answer, "iterations", report, kind=int)
+        history = _get(answer, "mismatch_history", report, minimum_length=2)
+        ratio = _get(answer, "ratio_per_iteration", report)
+        shift = _get(answer, "gamma_shift_um", report)
+        residual = _get(answer, "mixed_residual", report)
+        heights = [_get(answer, key, report) for key in ("one_way_max_abs_w_AA_um",
+                                                         "two_way_max_abs_w_AA_um")]
+    except _Invalid:
+        return report
+    if iterations != len(history):
+        report.fail("'iterations' must be the number of entries of 'mismatch_history' (one "
+                    "per global and local solve, the one-way one first)")
+    if not 0 < tolerance <= 1e-6:
+        report.fail("'tolerance' must be at most 1e-6 of the force on Gamma: a looser one "
+                    "leaves the iteration short of the mixed model")
+    if min(history) <= 0:
+        report.fail("a mismatch is a norm: every entry of 'mismatch_history' must be > 0")
+        return report
+    if history[-1] > tolerance:
+        report.fail("the last mismatch is above your tolerance: the iteration did not converge")
+    if history[0] <= tolerance:
+        report.fail("the first mismatch (the one-way state) is already below the tolerance: "
+                    "did you start from the one-way solution, with no correction load?")
+    k = list(range(len(history)))
+    fitted = math.exp(_polyfit_slope(k, [math.log(m) for m in history]))
+    if not _close(ratio, fitted, 1e-3):
+        report.fail("'ratio_per_iteration' is not the ratio fitted to your own "
+                    "'mismatch_history' (exp of the slope of log(mismatch) against the iteration)")
+    if not ratio < 1:
+        report.fail("a converging iteration has a ratio per iteration below 1")
+    if not 0 <= residual < 1e-4:
+        report.fail("'mixed_residual': at the converged iterate the mixed model's out-of-balance "
+                    "force over its load should be small; is the state put together right "
+                    "(MixedModel.state_of)?")
+    if min(heights) <= 0:
+        report.fail("the wrinkle heights must be positive µm")
+    if shift <= 0:
+        report.fail("'gamma_shift_um' must be > 0: the two-way Gamma differs from the one-way one")
+    elif density == TWO_WAY_DENSITY:
+        reference = REFERENCE_TWO_WAY["gamma_shift_um"]
+        if abs(shift / reference - 1) > REFERENCE_BAND:
+            report.fail(f"'gamma_shift_um' is more than {100 * REFERENCE_BAND:.0f} % from the "
+                        "instructor's reference run: same problem, patch, density, LBC1, seed 0, "
+                        "and in µm?")
+    else:
+        report.note(f"density {density}: no reference run, only consistency was checked")
+    return report
+
+
+CHECKS = {1: check_1, 2: check_2, 3: check_3, 4: check_4, 5: check_5, 6: check_6, 8: check_8}
 
 
 def check(number: int, answer) -> Report:
