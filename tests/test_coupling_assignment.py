@@ -1,27 +1,9 @@
 """Assignment 8 (two-way coupling): the model solution passes its checker, wrong answers
 fail with a reason, and no message gives the reference numbers away."""
 import copy
-import importlib.util
-import sys
-from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).parents[1] / "tutorials"
-ASSIGNMENTS, SOLUTIONS = ROOT / "assignments", ROOT / "solutions"
-
-
-def _load(path: Path, name: str):
-    if str(ASSIGNMENTS) not in sys.path:          # the solution imports the checker as `check`
-        sys.path.insert(0, str(ASSIGNMENTS))
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-check = _load(ASSIGNMENTS / "check.py", "check")
+from test_assignments import SOLUTIONS, _load, check
 
 
 @pytest.fixture(scope="module")
