@@ -112,6 +112,20 @@ def test_the_iteration_converges_to_the_mixed_model(coupled, mixed, local_small)
     assert result.summary()["iterations"] == result.iterations == len(steps) < 20
 
 
+def test_the_converged_iterate_is_an_equilibrium_of_the_mixed_model(coupled, mixed,
+                                                                     global_small):
+    """MixedModel.state_of puts the iterate into the mixed unknowns: its out-of-balance
+    is at the iteration's tolerance, and the mixed solution's own state maps back."""
+    result, _ = coupled
+    model = mixed.model
+    y = model.state_of(global_small.model, result.global_x, result.local_x)
+    load = np.linalg.norm(model.system.external)
+    assert model.system.residual_norm(y) < 1e-8 * load
+    assert model.system.residual_norm(y * 0) > 1e-3 * load             # not trivially
+    assert np.allclose(model.gamma_displacement(y), result.gamma_displacement, rtol=0,
+                       atol=1e-15)
+
+
 def test_the_mismatch_falls_geometrically(coupled):
     """log(mismatch) against the iteration is a straight line of slope log q, q < 1:
     a fitted ratio and every step within a factor of its fit."""

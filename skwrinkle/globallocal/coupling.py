@@ -106,6 +106,8 @@ def print_coupling_progress(step: CouplingStep) -> None:
 BRANCH_CHANGE = 0.25
 
 
+#: Newton updates of one attempt of a local re-solve (a failed one is then cut back)
+RESOLVE_ITERATIONS = 15
 #: Aitken's relaxation is kept in this range
 RELAXATION_RANGE = (0.01, 1.5)
 
@@ -120,6 +122,7 @@ class ShellLocal:
         self.model, self.solver, self.stepping = model, solver, stepping
         self.boundary = model.boundary
         self.first_result: ShellResult | None = solved
+        self.step = 1.0                  # the part of a Gamma change that last converged
 
     def first(self) -> np.ndarray:
         """The one-way solution: ``solved`` if given, else :func:`solve_local` with
@@ -133,15 +136,17 @@ class ShellLocal:
         has soft modes, and Newton's first update along them can carry it to another
         branch, the flat one: a step whose wrinkles (max |w - w0|) fall by more than
         :data:`BRANCH_CHANGE` counts as failed, and the change of u, v is then applied
-        in parts (halved up to ``cutbacks`` times), so that the shell follows its branch
-        or the re-solve fails. Returns (NewtonResult, updates)."""
+        in parts (halved up to ``cutbacks`` times; the next re-solve starts with the part
+        that last converged), so that the shell follows its branch or the re-solve
+        fails. Returns (NewtonResult, updates)."""
         d, gamma = self.model.shell.dofs, self.boundary.chain
         start = np.array([x[d.u[gamma]], x[d.v[gamma]]])
-        done, step, updates, res = 0.0, 1.0, 0, None
+        done, step, updates, res = 0.0, self.step, 0, None
         while done < 1.0:
             target = min(1.0, done + step)
             system = with_gamma_displacements(self.model, start + target * (uv - start)).system
-            res = newton(system, x, 1.0, rtol=rtol, max_iter=30, solver=self.solver)
+            res = newton(system, x, 1.0, rtol=rtol, max_iter=RESOLVE_ITERATIONS,
+                         solver=self.solver)
             updates += len(res.residuals) - 1
             before, after = np.abs(x[d.w]).max(), np.abs(res.x[d.w]).max()
             if res.converged and after < (1 - BRANCH_CHANGE) * before:
@@ -149,7 +154,8 @@ class ShellLocal:
                               f"{before:.3g} to {after:.3g} mm in one step: a jump towards "
                               "the flat branch")
             if res.converged:
-                x, done, step = res.x, target, min(2 * step, 1.0)
+                x, done = res.x, target
+                self.step, step = step, min(2 * step, 1.0)
             elif step < 0.5**cutbacks:
                 return res, updates
             else:
