@@ -198,7 +198,9 @@ def main(argv=None):
                          label=f"{row['model']}: interior {row['heights_um']['interior']:.1f} µm")
     axes[0].set_title(f"w along AA', LM{args.density} on GM1" + (
         f" (CM{args.density} interior {cm['heights_um']['interior']:.1f} µm)" if cm else ""))
-    if coupling is not None:
+    if coupling is None:
+        axes[1].set_axis_off()                   # --skip iterative: no convergence to draw
+    else:
         mismatch = coupling["mismatch_history"]
         axes[1].semilogy(np.arange(1, len(mismatch) + 1), mismatch, "o-")
         axes[1].set_xlabel("coupling iteration")

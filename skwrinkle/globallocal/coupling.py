@@ -107,7 +107,7 @@ BRANCH_CHANGE = 0.25
 
 
 #: Newton updates of one attempt of a local re-solve (a failed one is then cut back)
-RESOLVE_ITERATIONS = 15
+RESOLVE_ITERATIONS = 30
 #: Aitken's relaxation is kept in this range
 RELAXATION_RANGE = (0.01, 1.5)
 
