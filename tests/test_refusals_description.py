@@ -225,7 +225,7 @@ REFUSALS += [
             CaseFileError, r"\[global\] increment: 0 is not allowed: a number > 0"),
     Refusal(CASES, "a misspelt local option", case(CORNER + "[local]\ndesnity = 2\n"),
             CaseFileError, r"\[local\]: key 'desnity' is not known: allowed are \['corner', "
-            r"'density'"),
+            r"'coupling', 'density'"),
     Refusal(CASES, "an unknown LBC", case(CORNER + '[local]\nlbc = "LBC4"\n'), CaseFileError,
             r"\[local\]: lbc = 'LBC4' is not known: choose one of \('LBC1', 'LBC2', 'LBC3'\)"),
     Refusal(CASES, "an unknown linear solver", case(CORNER + '[solver]\nlinear = "mumps"\n'),

@@ -79,7 +79,7 @@ class CouplingOptions:
 
 @dataclass(frozen=True)
 class CouplingStep:
-    """One iteration: the mismatch |R| over the force scale, the relaxation applied
+    """One iteration: the mismatch ‖R‖ over the force scale, the relaxation applied
     after it, how far Gamma moved [um] since the last and since the one-way state, the
     Newton iterations of the two re-solves that led to it, the wall time so far [s]."""
 
@@ -101,7 +101,7 @@ def print_coupling_progress(step: CouplingStep) -> None:
           f"{step.local_newton}, {step.seconds:.1f} s", flush=True)
 
 
-#: the relative fall of the wrinkles (max |w - w0|) in one Newton solve of the local shell
+#: the relative fall of the wrinkles, ``max abs(w - w0)``, in one Newton solve of the local shell
 #: above which it counts as a jump towards the flat branch (and is cut back)
 BRANCH_CHANGE = 0.25
 
@@ -134,7 +134,7 @@ class ShellLocal:
     def resolve(self, uv, x, rtol: float, cutbacks: int = 10):
         """Newton at full load from ``x`` to u, v = ``uv`` on Gamma. A post-buckled shell
         has soft modes, and Newton's first update along them can carry it to another
-        branch, the flat one: a step whose wrinkles (max |w - w0|) fall by more than
+        branch, the flat one: a step whose wrinkles (``max abs(w - w0)``) fall by more than
         :data:`BRANCH_CHANGE` counts as failed, and the change of u, v is then applied
         in parts (halved up to ``cutbacks`` times; the next re-solve starts with the part
         that last converged), so that the shell follows its branch or the re-solve

@@ -17,7 +17,7 @@ executor and cached on disk. Read the modules in this order:
 """
 from .cache import Cache, CacheEntry, cache_entries, clear_cache, code_hash
 from .cases import (DEFAULT_CACHE, Case, CaseResult, boundary_condition_study, cache_file,
-                    cache_name, load_cached, load_level_study, mesh_convergence, plot_convergence,
+                    cache_name, coupling_study, load_cached, load_level_study, mesh_convergence, plot_convergence,
                     plot_profiles, thickness_study)
 from .run import (FALLBACK_DAMPING, CaseFailure, InlineExecutor, StudyError, StudyResults,
                   run_case, run_study, stabilisation_for)
@@ -26,6 +26,6 @@ from .sweep import SweepCase, SweepResult, run_sweep, sweep_of
 __all__ = ["Cache", "CacheEntry", "CaseFailure", "DEFAULT_CACHE", "FALLBACK_DAMPING", "Case",
            "CaseResult", "InlineExecutor", "StudyError", "StudyResults",
            "boundary_condition_study", "cache_entries", "cache_file", "cache_name",
-           "clear_cache", "code_hash", "load_cached", "load_level_study", "mesh_convergence",
+           "clear_cache", "code_hash", "coupling_study", "load_cached", "load_level_study", "mesh_convergence",
            "plot_convergence", "plot_profiles", "run_case", "run_study", "stabilisation_for",
            "thickness_study", "SweepCase", "SweepResult", "run_sweep", "sweep_of"]

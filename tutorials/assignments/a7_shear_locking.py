@@ -71,3 +71,20 @@ with open("answer_7.json", "w") as f:
 import check  # noqa: E402  (check.py, next to this file)
 
 print(check.check(7, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# Both elements' centre deflections against the slenderness: the one that locks falls away.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.loglog(answer["a_over_t"], answer["w_full"], "s-", label="full integration")
+ax.loglog(answer["a_over_t"], answer["w_mitc4"], "o-", label="MITC4")
+ax.set_xlabel("a / t")
+ax.set_ylabel(r"$w D / (q a^4)$")
+ax.legend()
+fig.savefig("answer_7.png", dpi=100, bbox_inches="tight")
+plt.show()

@@ -80,3 +80,20 @@ with open("answer_8.json", "w") as f:
 
 # %%
 print(check.check(8, answer))
+
+# %% [markdown]
+# ## Look at your answer
+#
+# The mismatch of the iteration, one point per global and local solve.
+
+# %%
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, ax = plt.subplots(figsize=(5, 3.2))
+ax.semilogy(range(len(answer["mismatch_history"])), answer["mismatch_history"], "o-")
+ax.axhline(answer["tolerance"], color="k", ls="--", label="tolerance")
+ax.set_xlabel("iteration")
+ax.set_ylabel("mismatch / force scale")
+ax.legend()
+fig.savefig("answer_8.png", dpi=100, bbox_inches="tight")
+plt.show()

@@ -321,13 +321,21 @@ DKT_RATE_SHA256 = "104519a8f304f1f1f398bd832353a60f62b13f991c79a5791ec4f76eb6ca3
 DKT_RATE_TOLERANCE = 0.4
 
 
+def _is_stored_answer(label: str, value: float, digest: str) -> bool:
+    """Whether the integer ``value`` is the answer stored as the sha256 ``digest`` of
+    "skwrinkle <label> <value>" (so that the checker does not print what a task asks)."""
+    import hashlib
+    if not float(value).is_integer():
+        return False
+    return hashlib.sha256(f"skwrinkle {label} {int(value)}".encode()).hexdigest() == digest
+
+
 def _element_rate(fitted: float) -> bool:
     """Whether ``fitted`` lies within DKT_RATE_TOLERANCE of the element's order (the nearest
     integer is the only candidate, as the tolerance is below 1/2)."""
-    import hashlib
     order = round(fitted)
-    digest = hashlib.sha256(f"skwrinkle assignment 3 rate {order}".encode()).hexdigest()
-    return abs(fitted - order) <= DKT_RATE_TOLERANCE and digest == DKT_RATE_SHA256
+    return (abs(fitted - order) <= DKT_RATE_TOLERANCE
+            and _is_stored_answer("assignment 3 rate", order, DKT_RATE_SHA256))
 
 
 def check_3(answer: dict) -> Report:
@@ -608,6 +616,10 @@ def check_6(answer: dict, counts=None) -> Report:
 
 #: the plate of assignment 7: the hard simply supported unit square, E = 1e4 MPa, nu = 0.3
 LOCKING_PLATE = {"E": 1.0e4, "nu": 0.3}
+#: the shear constraints per element of the two elements, stored as the sha256 of
+#: "skwrinkle assignment 7 constraints <full|mitc4> N" (assignment 7 asks for them)
+CONSTRAINTS_SHA256 = {"full": "16317858fbdad991e7588ffd8c5f347589450c0b4ee5e491cb15e004dc9322fc",
+                      "mitc4": "9bf94620b79765b5c48f147c1da3fa40450ae1f4b2c8472f5091ce6595d8498b"}
 
 
 def _locking_reference(a_over_t: float) -> float:
@@ -689,10 +701,10 @@ def check_7(answer: dict) -> Report:
     if not _close(exponent, fitted, 0.0, atol=0.05):
         report.fail(f"locking_exponent = {exponent:.3g}, but the least-squares slope of log w_full "
                     f"against log(a/t) of your own numbers for a/t >= 1000 is {fitted:.3g}")
-    if n_full != 8:
+    if not _is_stored_answer("assignment 7 constraints full", n_full, CONSTRAINTS_SHA256["full"]):
         report.fail("constraints_per_element_full: count the shear strain components at each "
                     "Gauss point of the 2 x 2 rule")
-    if n_mitc != 2:
+    if not _is_stored_answer("assignment 7 constraints mitc4", n_mitc, CONSTRAINTS_SHA256["mitc4"]):
         report.fail("constraints_per_element_mitc4: MITC4 constrains the shear at its tying points "
                     "only, and each is shared with a neighbour")
     report.note(f"fitted locking exponent {fitted:.2f} for a/t >= 1000")
