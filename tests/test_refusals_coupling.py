@@ -27,6 +27,9 @@ def _local():
 
 
 REFUSALS = [
+    Refusal(CATEGORY, "two-way coupling with the MITC4 shell",
+            lambda: LocalOptions(shell="mitc4", coupling="mixed"), ValueError,
+            r"coupling = 'mixed' is not available with shell = 'mitc4': the two-way models"),
     Refusal(CATEGORY, "CouplingOptions(tolerance=0)", lambda: CouplingOptions(tolerance=0),
             ValueError, r"tolerance = 0 is not allowed: a number > 0"),
     Refusal(CATEGORY, "CouplingOptions(tolerance=nan)",
