@@ -291,6 +291,38 @@ def _on_executor(executor, indices, submit, finish):
         finish(running[future], future)
 
 
+def solve_all(executor, cases, todo, submit, results: StudyResults, note, solved) -> None:
+    """Solve the cases ``todo`` (indices into ``cases``) on ``executor`` into ``results``:
+    ``submit(pool, i)`` starts case i, ``solved(i)`` follows each that finished. A case
+    whose worker process died is solved once more, alone, in a fresh process and is a
+    failure (lost) if that dies too; any other error is a failure (``results.failures``).
+    ``note(i, text)`` reports what happened to case i."""
+    lost = []
+
+    def finish(i, future, again=False):
+        try:
+            results[i] = future.result()
+        except BrokenProcessPool as err:
+            if not again:
+                lost.append(i)
+                note(i, "lost: its worker process died; it is solved again alone")
+                return
+            results.failures[i] = CaseFailure(cases[i], "lost: its worker process died, "
+                                              "twice (killed, or out of memory?)", err, True)
+            note(i, f"LOST: {results.failures[i].message}")
+        except Exception as err:
+            results.failures[i] = CaseFailure(cases[i], f"{type(err).__name__}: {err}", err)
+            note(i, f"FAILED: {results.failures[i].message}")
+        else:
+            solved(i)
+
+    _on_executor(executor, todo, submit, finish)
+    for i in lost:
+        with fresh_process_pool() as pool:
+            _on_executor(pool, [i], submit, lambda i, future: finish(i, future, again=True))
+    results.failures = dict(sorted(results.failures.items()))
+
+
 def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | None = None,
               progress=print, *, stepping_progress=None, fallbacks: bool = True,
               cached_only: bool = False, skip_failed: bool = False) -> StudyResults:
@@ -341,7 +373,6 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
     _check_study_arguments(executor, progress, stepping_progress)
     folder = cache_folder(cache)
     results = StudyResults([None] * len(cases))
-    lost = []
 
     def note(i, text):
         if progress:
@@ -351,23 +382,6 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
         note(i, "solving")
         return pool.submit(run_case, cases[i], folder, progress=stepping_progress,
                            fallbacks=fallbacks)
-
-    def finish(i, future, again=False):
-        try:
-            results[i] = future.result()
-        except BrokenProcessPool as err:
-            if not again:
-                lost.append(i)
-                note(i, "lost: its worker process died; it is solved again alone")
-                return
-            results.failures[i] = CaseFailure(cases[i], "lost: its worker process died, "
-                                              "twice (killed, or out of memory?)", err, True)
-            note(i, f"LOST: {results.failures[i].message}")
-        except Exception as err:
-            results.failures[i] = CaseFailure(cases[i], f"{type(err).__name__}: {err}", err)
-            note(i, f"FAILED: {results.failures[i].message}")
-        else:
-            note(i, _solved_note(results[i]))
 
     todo = []
     for i, case in enumerate(cases):
@@ -384,14 +398,11 @@ def run_study(cases, cache: Path | str = DEFAULT_CACHE, executor: cf.Executor | 
     own = executor is None
     executor = executor or cf.ProcessPoolExecutor(max_workers=min(len(todo), os.cpu_count() or 1))
     try:
-        _on_executor(executor, todo, submit, finish)
+        solve_all(executor, cases, todo, submit, results, note,
+                  lambda i: note(i, _solved_note(results[i])))
     finally:
         if own:
             executor.shutdown()
-    for i in lost:
-        with fresh_process_pool() as pool:
-            _on_executor(pool, [i], submit, lambda i, future: finish(i, future, again=True))
-    results.failures = dict(sorted(results.failures.items()))
     if results.failures and not skip_failed:
         first = next(iter(results.failures.values())).exception
         raise StudyError(results) from first

@@ -23,7 +23,6 @@ import io
 import json
 import re
 import tempfile
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,7 +30,7 @@ import numpy as np
 
 from .cache import Cache, cache_folder, with_code
 from .cases import DEFAULT_CACHE
-from .run import CaseFailure, InlineExecutor, StudyResults, _on_executor, fresh_process_pool
+from .run import InlineExecutor, StudyResults, solve_all
 
 __all__ = ["SWEEP_FILES", "DASK_TIMEOUT", "SweepCase", "SweepResult", "sweep_of", "cached_result", "solve_sweep_case",
            "sweep_cache_name", "key_results", "sweep_table", "markdown_table", "run_sweep", "sweep_executor",
@@ -218,12 +217,6 @@ def _write_case(folder: Path, result: SweepResult) -> None:
                 Path(tmp).write_bytes(result.files[name])
 
 
-def _done(result) -> cf.Future:
-    future = cf.Future()
-    future.set_result(result)
-    return future
-
-
 def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = None,
               progress=print) -> StudyResults:
     """Run every :class:`SweepCase` (cached ones read back) on ``executor`` and write
@@ -241,7 +234,7 @@ def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = No
     executor : concurrent.futures.Executor, optional
         Where the cases are solved (default: :class:`InlineExecutor`, one at a time in
         this process); a case lost to a dead worker process is solved again alone in a
-        fresh one (:func:`fresh_process_pool`) and reported lost if it dies again.
+        fresh one (:func:`~skwrinkle.studies.run.fresh_process_pool`) and reported lost if it dies again.
     progress : callable or None
         Called with a line of text as each case is read back, solved, fails or is lost.
 
@@ -255,7 +248,6 @@ def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = No
     cases = list(cases)
     folder = cache_folder(cache)
     results = StudyResults([None] * len(cases))
-    lost = []
 
     def note(i, text):
         if progress:
@@ -264,25 +256,11 @@ def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = No
     def submit(pool, i):
         return pool.submit(solve_sweep_case, cases[i], folder)
 
-    def finish(i, future, again=False):
-        try:
-            results[i] = future.result()
-        except BrokenProcessPool as err:
-            if not again:
-                lost.append(i)
-                note(i, "lost: its worker process died; it is solved again alone")
-                return
-            results.failures[i] = CaseFailure(cases[i], "lost: its worker process died, "
-                                              "twice (killed, or out of memory?)", err, True)
-            note(i, f"LOST: {results.failures[i].message}")
-        except Exception as err:
-            results.failures[i] = CaseFailure(cases[i], f"{type(err).__name__}: {err}", err)
-            note(i, f"FAILED: {results.failures[i].message}")
-        else:
-            _write_case(out / "cases" / cases[i].label, results[i])
-            row = key_results(results[i].summary, cases[i].stage)
-            note(i, ("cached; " if results[i].cached else "solved; ") +
-                 ", ".join(f"{k} {_cell(v)}" for k, v in row.items()))
+    def solved(i):
+        _write_case(out / "cases" / cases[i].label, results[i])
+        row = key_results(results[i].summary, cases[i].stage)
+        note(i, ("cached; " if results[i].cached else "solved; ") +
+             ", ".join(f"{k} {_cell(v)}" for k, v in row.items()))
 
     todo = []
     for i, case in enumerate(cases):
@@ -290,12 +268,9 @@ def run_sweep(cases, out, cache=DEFAULT_CACHE, executor: cf.Executor | None = No
         if found is None:
             todo.append(i)
         else:
-            finish(i, _done(found))
-    _on_executor(executor or InlineExecutor(), todo, submit, finish)
-    for i in lost:
-        with fresh_process_pool() as pool:
-            _on_executor(pool, [i], submit, lambda i, future: finish(i, future, again=True))
-    results.failures = dict(sorted(results.failures.items()))
+            results[i] = found
+            solved(i)
+    solve_all(executor or InlineExecutor(), cases, todo, submit, results, note, solved)
     rows = sweep_table(results, results.failures)
     skio.save_json(out / "sweep.json", {"cases": rows,
                                         "provenance": skio.provenance(),
