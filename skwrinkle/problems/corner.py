@@ -32,7 +32,7 @@ from ..supports import in_rotated_frame, rotation_matrix
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
            "global_model", "GlobalResult", "quadrant_of", "wrinkled_area_by_corner",
-           "solve_global"]
+           "solve_global", "membrane_load_path"]
 
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
@@ -297,15 +297,9 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     t0 = time.perf_counter()
     model = with_extra_load(global_model(problem, mesh), gamma_load)
     t1 = time.perf_counter()
-    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
-    try:
-        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
-    except NonConvergenceError as error:
-        raise NonConvergenceError(f"{error}; {likely_causes(problem)}",
-                                  model.T @ error.x, error.load_factor, error.table) from error
+    path, x = membrane_load_path(model, lambda: likely_causes(problem), progress, solver,
+                                 **stepping)
     t2 = time.perf_counter()
-    x = model.T @ path.x
     reactions = model.system.reactions(path.x)
     names = sorted(model.supports, key=model.supports.get)
     result = GlobalResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
@@ -327,6 +321,22 @@ def with_extra_load(model: GlobalModel, load) -> GlobalModel:
                          f"dof of the global model), got shape {load.shape}")
     system = replace(model.system, external=model.system.external + model.T.T @ load)
     return replace(model, system=system)
+
+
+def membrane_load_path(model, causes, progress=None, solver=None, **stepping):
+    """The load stepping of a global membrane model from its slightly taut state: the full
+    load first (the wrinkling law keeps no history, so the equilibrium does not depend on
+    the path), cut back only when Newton fails. Returns the load path and its final state
+    in x-y axes; a :class:`~skwrinkle.solvers.NonConvergenceError` carries the last
+    converged state in x-y axes and the text ``causes()``."""
+    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
+    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
+    try:
+        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
+    except NonConvergenceError as error:
+        raise NonConvergenceError(f"{error}; {causes()}", model.T @ error.x, error.load_factor,
+                                  error.table) from error
+    return path, model.T @ path.x
 
 
 def nominal_strain(problem: CornerMembrane) -> float:

@@ -27,13 +27,13 @@ from skfem import LinearForm
 
 from .. import lines
 from .._compat import renamed_keyword
-from ..globallocal.pinned import PinAndCable, outward_normal, pins_and_cables, slightly_taut
+from ..globallocal.pinned import PinAndCable, outward_normal, pins_and_cables
 from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning
 from ..meshes import boundary_chain, nearest_vertex
 from ..membrane import boundary_dofs, membrane_model
-from ..solvers import NonConvergenceError, System, load_stepping
+from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
-from .corner import LARGE_STRAIN_AREA, MAX_ITER, GlobalModel, GlobalResult
+from .corner import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
 from .description import (EdgeTraction, MembraneProblem, PointLoad,
                           SkewSupport)
 
@@ -306,15 +306,9 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
     t0 = time.perf_counter()
     model = described_model(problem)
     t1 = time.perf_counter()
-    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
-    try:
-        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
-    except NonConvergenceError as error:
-        raise NonConvergenceError(f"{error}; {likely_causes(problem)}",
-                                  model.T @ error.x, error.load_factor, error.table) from error
+    path, x = membrane_load_path(model, lambda: likely_causes(problem), progress, solver,
+                                 **stepping)
     t2 = time.perf_counter()
-    x = model.T @ path.x
     forces = model.system.reactions(path.x)
     fixed = model.system.fixed
     reactions, counted = {}, set()
