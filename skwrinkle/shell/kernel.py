@@ -141,44 +141,20 @@ class ShellKernel:
                                            material.t * material.D, force, stiffness, stress)
             return (self.scatter.vector(fe) if force else None), Ke
         nel, ns = self.element_dofs.shape[1], self.nscalar
-        nm, nloc = 2 * ns, 2 * ns + 9
+        nloc = 2 * ns + 9
         fe = np.zeros((nel, nloc)) if force else None
         Ke = np.zeros((nel, nloc, nloc))
-        D, t = material.D, material.t
         for start in range(0, nel, CHUNK):
             sl = slice(start, min(start + CHUNK, nel))
             grad_u, beta, _ = self.interpolate(x, beta0, sl, curvature=False)   # bending: K_b
             q = constitutive(material, grad_u, beta, beta0[:, sl], None)
-            F, dx = q.F, self.dx[sl]
+            dx = self.dx[sl]
             gp, bv = self.grad_phi[..., sl, :], self.beta_basis[..., sl, :]
-            e, nq = dx.shape
-            # membrane B of each local function: sym(F^T grad du) and sym(beta (x) dbeta)
-            Bm = np.empty((nloc, 3, e, nq))
-            Bmm = Bm[:nm].reshape(ns, 2, 3, e, nq)
-            for c in range(2):
-                Bmm[:, c, 0] = F[c, 0] * gp[:, 0]
-                Bmm[:, c, 1] = F[c, 1] * gp[:, 1]
-                Bmm[:, c, 2] = F[c, 0] * gp[:, 1] + F[c, 1] * gp[:, 0]
-            Bm[nm:, 0] = beta[0] * bv[:, 0]
-            Bm[nm:, 1] = beta[1] * bv[:, 1]
-            Bm[nm:, 2] = beta[0] * bv[:, 1] + beta[1] * bv[:, 0]
+            chunk_stress = stress if stress is None or stress is False else stress[:, sl]
+            f_chunk, Ke[sl] = membrane_chunk(material, q.F, q.N, beta, gp, bv, dx, force,
+                                             stiffness, chunk_stress)
             if force:
-                fe[sl] = np.einsum("iveq,veq,eq->ei", Bm, q.N, dx)
-            k = Ke[sl]
-            if stiffness:
-                L = _rows(Bm)                                             # (e, nloc, 3 nq)
-                R = _rows(np.einsum("vw,iweq,eq->iveq", t * D, Bm, dx))
-                k += L @ R.transpose(0, 2, 1)
-            if stress is not False:
-                S = voigt_to_tensor(q.N if stress is None else stress[:, sl])
-                Lg = _rows(gp)                                            # (e, ns, 2 nq)
-                Rg = _rows(np.einsum("jkeq,skeq,eq->sjeq", S, gp, dx))
-                kg = Lg @ Rg.transpose(0, 2, 1)
-                k[:, 0:nm:2, 0:nm:2] += kg
-                k[:, 1:nm:2, 1:nm:2] += kg
-                Lw = _rows(bv)
-                Rw = _rows(np.einsum("jkeq,ikeq,eq->ijeq", S, bv, dx))
-                k[:, nm:, nm:] += Lw @ Rw.transpose(0, 2, 1)
+                fe[sl] = f_chunk
         f = self.scatter.vector(fe) if force else None
         return f, Ke
 
@@ -196,6 +172,45 @@ class ShellKernel:
             Rb = _rows(np.einsum("vw,iweq,eq->iveq", Db, bk, self.dx[sl]))
             Ke[sl, nm:, nm:] = Lb @ Rb.transpose(0, 2, 1)
         return self.scatter.matrix(Ke)
+
+
+def membrane_chunk(material: Elastic, F, N, slope, grad_phi, slope_basis, dx, force: bool,
+                   stiffness: bool, stress):
+    r"""The membrane element arrays of a chunk of e elements of a shell whose membrane
+    strain is :math:`\operatorname{sym}(F^T\nabla\delta u) + \operatorname{sym}(s\otimes
+    \delta s)`, s the slope field (the DKT's :math:`\beta`, MITC4's :math:`\theta`):
+    the force vectors (e, nloc) (if ``force``, else None) and the matrices (e, nloc,
+    nloc), nloc = 2 ns + the slope functions. ``stiffness`` adds the material part;
+    ``stress`` None uses N in the geometric part, False drops it, a Voigt array (3, e, nq)
+    replaces it."""
+    ns, nslope = grad_phi.shape[0], slope_basis.shape[0]
+    nm, nloc = 2 * ns, 2 * ns + nslope
+    e, nq = dx.shape
+    # membrane B of each local function: sym(F^T grad du) and sym(s (x) ds)
+    Bm = np.empty((nloc, 3, e, nq))
+    Bmm = Bm[:nm].reshape(ns, 2, 3, e, nq)
+    for c in range(2):
+        Bmm[:, c, 0] = F[c, 0] * grad_phi[:, 0]
+        Bmm[:, c, 1] = F[c, 1] * grad_phi[:, 1]
+        Bmm[:, c, 2] = F[c, 0] * grad_phi[:, 1] + F[c, 1] * grad_phi[:, 0]
+    Bm[nm:, 0] = slope[0] * slope_basis[:, 0]
+    Bm[nm:, 1] = slope[1] * slope_basis[:, 1]
+    Bm[nm:, 2] = slope[0] * slope_basis[:, 1] + slope[1] * slope_basis[:, 0]
+    fe = np.einsum("iveq,veq,eq->ei", Bm, N, dx) if force else None
+    k = np.zeros((e, nloc, nloc))
+    if stiffness:
+        L = _rows(Bm)                                                     # (e, nloc, 3 nq)
+        R = _rows(np.einsum("vw,iweq,eq->iveq", material.t * material.D, Bm, dx))
+        k += L @ R.transpose(0, 2, 1)
+    if stress is not False:
+        S = voigt_to_tensor(N if stress is None else stress)
+        Rg = _rows(np.einsum("jkeq,skeq,eq->sjeq", S, grad_phi, dx))
+        kg = _rows(grad_phi) @ Rg.transpose(0, 2, 1)                      # (e, ns, ns)
+        k[:, 0:nm:2, 0:nm:2] += kg
+        k[:, 1:nm:2, 1:nm:2] += kg
+        Rw = _rows(np.einsum("jkeq,ikeq,eq->ijeq", S, slope_basis, dx))
+        k[:, nm:, nm:] += _rows(slope_basis) @ Rw.transpose(0, 2, 1)
+    return fe, k
 
 
 def shell_kernel(mesh, in_plane: str, intorder: int, element, dofs) -> ShellKernel:

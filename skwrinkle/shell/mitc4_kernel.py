@@ -18,9 +18,9 @@ import scipy.sparse as sp
 from skfem import Basis, ElementQuad1
 
 from ..assembly import Scatter
-from ..materials import Elastic, voigt_to_tensor
+from ..materials import Elastic
 from .dofs import composite_parts
-from .kernel import ShellFields, _rows
+from .kernel import ShellFields, _rows, membrane_chunk
 from .mitc4_forms import SHEAR, SHEAR_CORRECTION
 
 __all__ = ["MITC4_CHUNK", "MITC4Fields", "MITC4Kernel", "mitc4_kernel", "constitutive",
@@ -129,42 +129,20 @@ class MITC4Kernel:
         shear are :meth:`bending_stiffness`); arguments as
         :meth:`skwrinkle.shell.ShellKernel.element_arrays`."""
         nel, ns = self.element_dofs.shape[1], self.nscalar
-        nm, nloc = 2 * ns, 2 * ns + NBEND
+        nloc = 2 * ns + NBEND
         fe = np.zeros((nel, nloc)) if force else None
         Ke = np.zeros((nel, nloc, nloc))
-        D, t = material.D, material.t
         for start in range(0, nel, MITC4_CHUNK):
             sl = slice(start, min(start + MITC4_CHUNK, nel))
             grad_u, theta, _, _ = self.interpolate(x, theta0, sl, curvature=False)
             q = constitutive(material, grad_u, theta, theta0[:, sl], None, None)
-            F, dx = q.F, self.dx[sl]
+            dx = self.dx[sl]
             gp, bv = self.grad_phi[..., sl, :], self.beta_basis[..., sl, :]
-            e, nq = dx.shape
-            # membrane B: sym(F^T grad du) and sym(theta (x) dtheta)
-            Bm = np.empty((nloc, 3, e, nq))
-            Bmm = Bm[:nm].reshape(ns, 2, 3, e, nq)
-            for c in range(2):
-                Bmm[:, c, 0] = F[c, 0] * gp[:, 0]
-                Bmm[:, c, 1] = F[c, 1] * gp[:, 1]
-                Bmm[:, c, 2] = F[c, 0] * gp[:, 1] + F[c, 1] * gp[:, 0]
-            Bm[nm:, 0] = theta[0] * bv[:, 0]
-            Bm[nm:, 1] = theta[1] * bv[:, 1]
-            Bm[nm:, 2] = theta[0] * bv[:, 1] + theta[1] * bv[:, 0]
+            chunk_stress = stress if stress is None or stress is False else stress[:, sl]
+            f_chunk, Ke[sl] = membrane_chunk(material, q.F, q.N, theta, gp, bv, dx, force,
+                                             stiffness, chunk_stress)
             if force:
-                fe[sl] = np.einsum("iveq,veq,eq->ei", Bm, q.N, dx)
-            k = Ke[sl]
-            if stiffness:
-                L = _rows(Bm)
-                R = _rows(np.einsum("vw,iweq,eq->iveq", t * D, Bm, dx))
-                k += L @ R.transpose(0, 2, 1)
-            if stress is not False:
-                S = voigt_to_tensor(q.N if stress is None else stress[:, sl])
-                Rg = _rows(np.einsum("jkeq,skeq,eq->sjeq", S, gp, dx))
-                kg = _rows(gp) @ Rg.transpose(0, 2, 1)
-                k[:, 0:nm:2, 0:nm:2] += kg
-                k[:, 1:nm:2, 1:nm:2] += kg
-                Rw = _rows(np.einsum("jkeq,ikeq,eq->ijeq", S, bv, dx))
-                k[:, nm:, nm:] += _rows(bv) @ Rw.transpose(0, 2, 1)
+                fe[sl] = f_chunk
         f = self.scatter.vector(fe) if force else None
         return f, Ke
 
