@@ -24,33 +24,10 @@ import os
 import time
 from pathlib import Path
 
-import numpy as np
-from skfem import MeshQuad
 
 from skwrinkle.io import provenance, save_json
-from skwrinkle.materials import Elastic
-from skwrinkle.problems.plate import SHEARED_SIDE, sheared_cells_for, sheared_sheet
-from skwrinkle.shell import shell_model
+from skwrinkle.problems.plate import sheared_sheet
 from skwrinkle.solvers import linear_solver
-
-
-def sheared_quads(target: int):
-    """:func:`sheared_sheet` on n x n quadrilaterals (the same nodes and imperfection)."""
-    n = sheared_cells_for(target, "P1")
-    grid = np.linspace(0.0, SHEARED_SIDE, n + 1)
-    mesh = MeshQuad.init_tensor(grid, grid).with_defaults()
-    material = Elastic(3500.0, 0.3, 0.01)
-    rng = np.random.default_rng(2006)
-    w0 = np.zeros((3, mesh.nvertices))
-    w0[0, mesh.interior_nodes()] = 1e-4 * material.t * rng.uniform(-1, 1, mesh.interior_nodes().size)
-    model = shell_model(mesh, material, w0=w0, shell="mitc4")
-    fixed, values = model.constraints({"bottom": {"u": 0.0, "v": 0.0, "w": 0.0},
-                                       "top": {"u": 1.0, "v": 0.2, "w": 0.0},
-                                       "left": {"w": 0.0}, "right": {"w": 0.0}})
-    free = np.setdiff1d(np.arange(model.ndofs), fixed)
-    x = model.zeros()
-    x[fixed] = 0.01 * values
-    return model, free, x
 
 
 def one_iteration(model, free, x, solver) -> dict:
@@ -75,7 +52,7 @@ def one_iteration(model, free, x, solver) -> dict:
 
 def measure(family: str, target: int, solver, repeat: int) -> dict:
     t0 = time.perf_counter()
-    model, free, x = sheared_sheet(target, "P1") if family == "dkt" else sheared_quads(target)
+    model, free, x = sheared_sheet(target, "P1", shell=family)
     model.bending_stiffness                         # assembled once, in the first iteration
     setup = time.perf_counter() - t0
     one_iteration(model, free, x, solver)           # the first iteration

@@ -14,9 +14,9 @@ from skfem import MeshQuad
 
 from skwrinkle.imperfections import eigenmode_imperfection, random_imperfection
 from skwrinkle.materials import Elastic
-from skwrinkle.problems.plate import (EPS_CR, FINAL_STRAIN_OVER_CRITICAL, IMPERFECTION,
-                                      MATERIAL, SEED, SIDE, SIGMA_CR, STEPPING, THICKNESS,
-                                      Plate, marguerre_deflection_squared, marguerre_stress)
+from skwrinkle.problems.plate import (FINAL_STRAIN_OVER_CRITICAL, IMPERFECTION, SEED, SIDE,
+                                      SIGMA_CR, STEPPING, THICKNESS, Plate,
+                                      marguerre_deflection_squared, marguerre_stress, plate_on)
 from skwrinkle.shell import linear_buckling, shell_model, tie, uniform_stress
 from skwrinkle.solvers import (LinearSolver, Stabilisation, System, load_stepping, newton,
                                trust_region_newton)
@@ -115,20 +115,7 @@ def test_levy_large_deflection_plate():
 
 def quad_plate(w0=None, n=16) -> Plate:
     """skwrinkle.problems.plate.square_plate on n x n quadrilaterals (MITC4)."""
-    mesh = quads(n, (SIDE, SIDE))
-    model = shell_model(mesh, MATERIAL, shell="mitc4", w0=w0)
-    shortening = FINAL_STRAIN_OVER_CRITICAL * EPS_CR * SIDE
-    fixed, prescribed = model.constraints({
-        "left": {"support": "simply_supported", "u": 0.0},
-        "right": {"support": "simply_supported", "u": -shortening},
-        "bottom": {"support": "simply_supported", "v": 0.0},
-        "top": "simply_supported"})
-    top = np.unique(mesh.facets[:, mesh.boundaries["top"]])
-    tied = tie(model, [model.dofs.v[top]])
-    system = System(tied.ndofs, tied.internal, np.zeros(tied.ndofs), tied.index(fixed), prescribed,
-                    mass=tied.reduce(model.lumped_mass()),
-                    energy=lambda y: model.strain_energy(tied.full(y)))
-    return Plate(model, tied, system, fixed)
+    return plate_on(quads(n, (SIDE, SIDE)), "mitc4", w0)
 
 
 @pytest.fixture(scope="module")

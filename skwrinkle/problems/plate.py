@@ -35,7 +35,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from skfem import MeshTri
+from skfem import MeshQuad, MeshTri
 
 from ..imperfections import random_imperfection
 from ..materials import Elastic
@@ -96,8 +96,13 @@ def plate_mesh(refinements=MESH_REFINEMENTS) -> MeshTri:
 def square_plate(w0=None, refinements=MESH_REFINEMENTS) -> Plate:
     """The plate of the module docstring with the initial deflection w0 (per-vertex
     (3, nvertices) values; None: perfectly flat)."""
-    mesh = plate_mesh(refinements)
-    model = shell_model(mesh, MATERIAL, w0=w0)
+    return plate_on(plate_mesh(refinements), w0=w0)
+
+
+def plate_on(mesh, shell: str = "dkt", w0=None) -> Plate:
+    """The plate of the module docstring on ``mesh`` (a SIDE x SIDE square with the
+    boundaries left, right, bottom, top) with the shell family ``shell``."""
+    model = shell_model(mesh, MATERIAL, w0=w0, shell=shell)
     shortening = FINAL_STRAIN_OVER_CRITICAL * EPS_CR * SIDE
     fixed, prescribed = model.constraints({
         "left": {"support": "simply_supported", "u": 0.0},
@@ -139,17 +144,19 @@ def sheared_cells_for(target: int, in_plane: str) -> int:
     return max(4, int(round(np.sqrt(target / per_cell))))
 
 
-def sheared_sheet(target: int, in_plane: str = "P1"):
+def sheared_sheet(target: int, in_plane: str = "P1", shell: str = "dkt"):
     """The sheared sheet with about ``target`` unknowns: (model, free dofs, x with the
-    boundary values at load factor 0.01, the wrinkling onset)."""
-    n = sheared_cells_for(target, in_plane)
+    boundary values at load factor 0.01, the wrinkling onset). ``shell="mitc4"``: on
+    n x n quadrilaterals with the same nodes and imperfection (``in_plane`` is then Q1)."""
+    n = sheared_cells_for(target, in_plane if shell == "dkt" else "P1")
     grid = np.linspace(0.0, SHEARED_SIDE, n + 1)
-    mesh = MeshTri.init_tensor(grid, grid).with_defaults()
+    mesh = (MeshTri if shell == "dkt" else MeshQuad).init_tensor(grid, grid).with_defaults()
     material = Elastic(3500.0, 0.3, 0.01)
     rng = np.random.default_rng(2006)
     w0 = np.zeros((3, mesh.nvertices))
     w0[0, mesh.interior_nodes()] = 1e-4 * material.t * rng.uniform(-1, 1, mesh.interior_nodes().size)
-    model = shell_model(mesh, material, in_plane, w0=w0)
+    model = (shell_model(mesh, material, in_plane, w0=w0) if shell == "dkt"
+             else shell_model(mesh, material, w0=w0, shell=shell))
     fixed, values = model.constraints({"bottom": {"u": 0.0, "v": 0.0, "w": 0.0},
                                        "top": {"u": 1.0, "v": 0.2, "w": 0.0},
                                        "left": {"w": 0.0}, "right": {"w": 0.0}})
