@@ -226,6 +226,12 @@ class GlobalResult:
     def cable_tensions(self) -> dict:
         return {f"corner{c.corner}": float(c.cable.tension(self.x)[0]) for c in self.model.corners}
 
+    def newton_summary(self) -> dict:
+        """The load stepping's increments (tried and converged) and Newton iterations."""
+        return {"increments": len(self.path.table),
+                "converged_increments": int(self.path.load_factors.size),
+                "iterations": self.path.newton_iterations}
+
     def summary(self) -> dict:
         """Numbers of the run for ``summary.json``."""
         return {"parameters": self.problem.as_dict(), "counts": self.model.counts(),
@@ -234,9 +240,7 @@ class GlobalResult:
                 "wrinkled_area_mm2": self.wrinkled_area_by_corner(),
                 "area_by_element_class_mm2": self.membrane.area_by_class(),
                 "cable_tension_N": self.cable_tensions(),
-                "newton": {"increments": len(self.path.table),
-                           "converged_increments": int(self.path.load_factors.size),
-                           "iterations": self.path.newton_iterations},
+                "newton": self.newton_summary(),
                 "wall_time_s": self.seconds}
 
 

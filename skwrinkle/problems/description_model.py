@@ -256,9 +256,7 @@ class DescribedResult(GlobalResult):
                 "wrinkled_area_by_subdomain_mm2": self.wrinkled_area_by_subdomain(),
                 "area_by_element_class_mm2": self.membrane.area_by_class(),
                 "cable_tension_N": self.cable_tensions(),
-                "newton": {"increments": len(self.path.table),
-                           "converged_increments": int(self.path.load_factors.size),
-                           "iterations": self.path.newton_iterations},
+                "newton": self.newton_summary(),
                 "wall_time_s": self.seconds}
 
 
