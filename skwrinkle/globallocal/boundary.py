@@ -50,10 +50,23 @@ class LocalBoundary:
     s: np.ndarray                    # (n,) arc length along Gamma [mm]
     kind: np.ndarray                 # (n - 1,) 'taut' / 'wrinkled' per chain facet
     segments: tuple                  # ((name, kind, s_start, s_end), ...)
+    pieces: tuple = ()               # ((start, stop, closed), ...) of chain; () for one open Gamma
+
+    @property
+    def parts(self) -> tuple:
+        """The pieces of Gamma as (start, stop, closed) ranges of ``chain``: one open
+        piece for the paper's Gamma, more (and closed loops) for an inland region or a
+        band across the membrane."""
+        return self.pieces or ((0, int(self.chain.size), False),)
 
     @property
     def length(self) -> float:
-        return float(self.s[-1])
+        """The length of Gamma [mm] (all its pieces)."""
+        a, b, closed = self.parts[-1]
+        if not closed:
+            return float(self.s[-1])
+        return float(self.s[-1] + np.linalg.norm(self.mesh.p[:, self.chain[-1]]
+                                                 - self.mesh.p[:, self.chain[a]]))
 
     def nodes(self, name: str) -> np.ndarray:
         """Vertices of the named facet set."""
@@ -81,9 +94,16 @@ def _local_parents(region: LocalRegion, density: int, element: str):
 
 
 def local_boundary(region: LocalRegion, element_class: np.ndarray, density: int,
-                   element: str = "tri", gamma1_fraction: float = 0.1) -> LocalBoundary:
+                   element: str = "tri", gamma1_fraction: float = 0.1,
+                   pieces: bool = False) -> LocalBoundary:
     """Refine the region ``density`` times and split Gamma by the global element classes
-    (taut elements give Gamma_T; partly wrinkled, wrinkled and slack give Gamma_W)."""
+    (taut elements give Gamma_T; partly wrinkled, wrinkled and slack give Gamma_W).
+
+    Gamma is one open chain across the membrane (the paper's), unless ``pieces``: then it
+    may be in several pieces and closed loops (an inland region, a band across the
+    membrane, a ring round a hub), each run in its own order
+    (:func:`skwrinkle.meshes.boundary_pieces`), their arc lengths end to end; Gamma_1 of
+    LBC2 lies at the middle of the whole length."""
     if not 0 < gamma1_fraction < 1:
         raise ValueError(f"gamma1_fraction = {gamma1_fraction} is not allowed: it must lie in (0, 1)")
     element_class = np.asarray(element_class)
@@ -96,31 +116,62 @@ def local_boundary(region: LocalRegion, element_class: np.ndarray, density: int,
     start = None
     if region.corner is not None:
         start = region.aa_line().start
-    chain = meshes.boundary_chain(mesh, "interface", start=start)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(chain.points, axis=1), axis=0))])
-    owner = mesh.f2t[0, chain.facets]
-    taut = element_class[parents[owner]] == ELEMENT_TAUT
-    kind = np.where(taut, "taut", "wrinkled")
+    if pieces:
+        chains = [_from_global_node(c, len(base_nodes))
+                  for c in meshes.boundary_pieces(mesh, "interface", start)]
+    else:
+        chains = [meshes.boundary_chain(mesh, "interface", start=start)]
+    vertices, s, facets, kinds, ranges, runs, mids = [], [], [], [], [], [], []
+    offset = 0.0
+    for chain in chains:
+        points = chain.points[:, np.r_[0:chain.vertices.size, 0]] if chain.closed else chain.points
+        arc = offset + np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=1),
+                                                                       axis=0))])
+        owner = mesh.f2t[0, chain.facets]
+        kind = np.where(element_class[parents[owner]] == ELEMENT_TAUT, "taut", "wrinkled")
+        first = sum(v.size for v in vertices)
+        ranges.append((first, first + chain.vertices.size, bool(chain.closed)))
+        start_facet = sum(f.size for f in facets)
+        for run in np.split(np.arange(kind.size), np.flatnonzero(kind[1:] != kind[:-1]) + 1):
+            runs.append((str(kind[run[0]]), start_facet + run, arc[run[0]], arc[run[-1] + 1]))
+        vertices.append(chain.vertices)
+        s.append(arc[:chain.vertices.size])
+        facets.append(chain.facets)
+        kinds.append(kind)
+        mids.append(0.5 * (arc[:-1] + arc[1:]))
+        offset = arc[-1]
+    chain_vertices, s = np.concatenate(vertices), np.concatenate(s)
+    gamma_facets, kind = np.concatenate(facets), np.concatenate(kinds)
+    length = offset
 
-    runs = np.split(np.arange(kind.size), np.flatnonzero(kind[1:] != kind[:-1]) + 1)
     tags = dict(mesh.boundaries)
     segments, count = [], {"taut": 0, "wrinkled": 0}
-    for run in runs:
-        k = str(kind[run[0]])
+    for k, run, s0, s1 in runs:
         count[k] += 1
         name = f"{k}_{count[k]}"
-        tags[name] = chain.facets[run].astype(np.int32)
-        segments.append((name, k, float(s[run[0]]), float(s[run[-1] + 1])))
+        tags[name] = gamma_facets[run].astype(np.int32)
+        segments.append((name, k, float(s0), float(s1)))
     for k in ("taut", "wrinkled"):
-        tags[k] = chain.facets[kind == k].astype(np.int32)
-    mid = 0.5 * (s[:-1] + s[1:])
-    near_middle = np.abs(mid - 0.5 * s[-1]) <= 0.5 * gamma1_fraction * s[-1]
+        tags[k] = gamma_facets[kind == k].astype(np.int32)
+    facet_s = np.concatenate(mids)
+    near_middle = np.abs(facet_s - 0.5 * length) <= 0.5 * gamma1_fraction * length
     if not near_middle.any():
-        near_middle[np.argmin(np.abs(mid - 0.5 * s[-1]))] = True
-    tags["gamma1"] = chain.facets[near_middle].astype(np.int32)
+        near_middle[np.argmin(np.abs(facet_s - 0.5 * length))] = True
+    tags["gamma1"] = gamma_facets[near_middle].astype(np.int32)
     mesh = type(mesh)(mesh.p, mesh.t, _boundaries=tags, _subdomains=mesh.subdomains)
-    return LocalBoundary(region, density, mesh, np.asarray(base_nodes), parents, chain.vertices,
-                         s, kind, tuple(segments))
+    return LocalBoundary(region, density, mesh, np.asarray(base_nodes), parents, chain_vertices,
+                         s, kind, tuple(segments), tuple(ranges) if pieces else ())
+
+
+def _from_global_node(chain, nbase: int):
+    """A closed chain turned to start at its first vertex that is a global node (the
+    transfer's splines run between global nodes); an open one as it is."""
+    if not chain.closed:
+        return chain
+    first = int(np.flatnonzero(chain.vertices < nbase)[0]) if (chain.vertices < nbase).any() else 0
+    order = np.roll(np.arange(chain.vertices.size), -first)
+    return meshes.BoundaryChain(chain.vertices[order], np.roll(chain.facets, -first),
+                                chain.points[:, order], closed=True)
 
 
 def w_supports(boundary: LocalBoundary, lbc: str) -> np.ndarray:
@@ -142,6 +193,18 @@ def _corners_of_chain(points: np.ndarray, tol: float = 1e-6) -> np.ndarray:
     return np.concatenate([[0], np.flatnonzero(turn) + 1, [points.shape[1] - 1]])
 
 
+def _pieces(boundary: LocalBoundary):
+    """(rows, chain, s) of each piece of Gamma: the rows of the chain it covers, its
+    vertices and arc lengths, a closed loop's first vertex repeated at its end."""
+    mesh = boundary.mesh
+    for a, b, closed in boundary.parts:
+        chain, s = boundary.chain[a:b], boundary.s[a:b]
+        if closed:
+            gap = float(np.linalg.norm(mesh.p[:, chain[-1]] - mesh.p[:, chain[0]]))
+            chain, s = np.append(chain, chain[0]), np.append(s, s[-1] + gap)
+        yield np.arange(a, b), chain, s
+
+
 def gamma_global_nodes(boundary: LocalBoundary) -> tuple[np.ndarray, np.ndarray]:
     """The global nodes on Gamma in chain order and their arc length s [mm]."""
     chain = boundary.chain
@@ -149,6 +212,27 @@ def gamma_global_nodes(boundary: LocalBoundary) -> tuple[np.ndarray, np.ndarray]
     if is_global.sum() < 2:
         raise ValueError("fewer than two global nodes lie on Gamma")
     return boundary.base_nodes[chain[is_global]], boundary.s[is_global]
+
+
+def _transfer_rows(boundary: LocalBoundary, chain, s, method: str) -> tuple:
+    """The transfer on one open piece (chain, s): the dense map (piece nodes, global
+    nodes on it) and those global nodes."""
+    is_global = chain < len(boundary.base_nodes)
+    if is_global.sum() < 2:
+        raise ValueError("fewer than two global nodes lie on Gamma")
+    g_nodes, g_s = boundary.base_nodes[chain[is_global]], s[is_global]
+    eye = np.eye(g_nodes.size)
+    if method == "fe":
+        return np.array([np.interp(s, g_s, column) for column in eye]).T, g_nodes
+    points = boundary.mesh.p[:, chain[is_global]]
+    corners = _corners_of_chain(points)
+    dense = np.zeros((s.size, g_nodes.size))
+    for a, b in zip(corners[:-1], corners[1:]):
+        inside = (s >= g_s[a] - 1e-9) & (s <= g_s[b] + 1e-9)
+        spline = CubicSpline(g_s[a:b + 1], eye[a:b + 1, a:b + 1], axis=0)
+        dense[inside] = 0.0
+        dense[np.ix_(inside, np.arange(a, b + 1))] = spline(s[inside])
+    return dense, g_nodes
 
 
 def transfer_matrix(boundary: LocalBoundary, method: str = "spline",
@@ -163,22 +247,16 @@ def transfer_matrix(boundary: LocalBoundary, method: str = "spline",
     if method not in TRANSFERS:
         raise ValueError(f"method = {method!r} is not known: choose one of {TRANSFERS}")
     nglobal = boundary.region.base.nvertices if nglobal is None else int(nglobal)
-    g_nodes, g_s = gamma_global_nodes(boundary)
-    s = boundary.s
-    eye = np.eye(g_nodes.size)
-    if method == "fe":
-        dense = np.array([np.interp(s, g_s, column) for column in eye]).T
-    else:
-        points = boundary.mesh.p[:, boundary.chain[boundary.chain < len(boundary.base_nodes)]]
-        corners = _corners_of_chain(points)
-        dense = np.zeros((s.size, g_nodes.size))
-        for a, b in zip(corners[:-1], corners[1:]):
-            inside = (s >= g_s[a] - 1e-9) & (s <= g_s[b] + 1e-9)
-            spline = CubicSpline(g_s[a:b + 1], eye[a:b + 1, a:b + 1], axis=0)
-            dense[inside] = 0.0
-            dense[np.ix_(inside, np.arange(a, b + 1))] = spline(s[inside])
-    rows, cols = np.nonzero(dense)
-    return sp.csr_matrix((dense[rows, cols], (rows, g_nodes[cols])), shape=(s.size, nglobal))
+    rows, cols, values = [], [], []
+    for piece, chain, s in _pieces(boundary):
+        dense, g_nodes = _transfer_rows(boundary, chain, s, method)
+        dense = dense[:piece.size]
+        r, c = np.nonzero(dense)
+        rows.append(piece[r])
+        cols.append(g_nodes[c])
+        values.append(dense[r, c])
+    return sp.csr_matrix((np.concatenate(values), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(boundary.chain.size, nglobal))
 
 
 def boundary_displacements(boundary: LocalBoundary, displacement: np.ndarray,
@@ -187,11 +265,17 @@ def boundary_displacements(boundary: LocalBoundary, displacement: np.ndarray,
     global nodal ``displacement`` (2, n_global_nodes).
 
     'spline': a cubic spline over arc length through the global nodes on Gamma, one per
-    straight segment between corners of Gamma; 'fe': the FE trace of the global field,
-    piecewise linear along the global edges (P1 and Q1)."""
+    straight segment between corners of Gamma (and per piece of Gamma); 'fe': the FE
+    trace of the global field, piecewise linear along the global edges (P1 and Q1)."""
     if method not in TRANSFERS:
         raise ValueError(f"method = {method!r} is not known: choose one of {TRANSFERS}")
-    chain, s = boundary.chain, boundary.s
+    out = np.zeros((2, boundary.chain.size))
+    for piece, chain, s in _pieces(boundary):
+        out[:, piece] = _piece_displacements(boundary, chain, s, displacement, method)[:, :piece.size]
+    return out
+
+
+def _piece_displacements(boundary, chain, s, displacement, method):
     is_global = chain < len(boundary.base_nodes)
     if is_global.sum() < 2:
         raise ValueError("fewer than two global nodes lie on Gamma")

@@ -1,7 +1,9 @@
 r"""Step 4 of the procedure: the local shell and its solution (paper §II, §IV; DESIGN.md §4.5-4.6).
 
-:func:`local_model` builds the shell of a region (:mod:`skwrinkle.shell`) with the pin,
-cable and tip load of its corner, seeded with a random imperfection
+:func:`local_model` builds the shell of a region (:mod:`skwrinkle.shell`) of any membrane
+(a :class:`~skwrinkle.problems.description.MembraneProblem` or the paper's square) with the
+pins, cables and tip loads whose edges lie in it and the supports and loads of the edges
+it holds, by name (:mod:`~skwrinkle.globallocal.named`), seeded with a random imperfection
 (:mod:`skwrinkle.imperfections`); u, v on :math:`\Gamma` come from the global membrane
 (:func:`~skwrinkle.globallocal.boundary.boundary_displacements`), w = 0 where the LBC says
 (:func:`~skwrinkle.globallocal.boundary.w_supports`) and at the cable tip.
@@ -26,8 +28,9 @@ from ..postprocess import EDGE_BAND, Line, interior_height, wrinkle_metrics
 from ..shell import MESH_ELEMENT, ShellModel, check_shell, shell_model
 from ..solvers import LoadPath, Stabilisation, System, load_stepping
 from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
+from .named import edge_and_point_loads, held_edges, pins_on
 from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
-from .region import region_from_wrinkles
+from .region import LocalRegion, wrinkle_section, wrinkled_regions
 
 
 #: how the local model talks to the global one: the paper's one-way transfer, the mixed
@@ -40,7 +43,7 @@ FULL_LOAD_TOLERANCE = 1e-9
 
 #: LocalOptions fields added after 0.2.0 and the values at which case keys leave them out,
 #: so that the cases that do not use them keep the keys they had before the fields existed
-LATER_OPTION_DEFAULTS = {"shell": "dkt", "coupling": "one-way"}
+LATER_OPTION_DEFAULTS = {"shell": "dkt", "coupling": "one-way", "region": None, "section": None}
 _NO_DEFAULT = object()
 
 
@@ -48,7 +51,15 @@ _NO_DEFAULT = object()
 class LocalOptions:
     """How the local analysis is set up: the local mesh density (subdivisions of the
     global mesh), the boundary conditions, the imperfection, the region and the
-    coupling with the global model (:data:`COUPLINGS`)."""
+    coupling with the global model (:data:`COUPLINGS`).
+
+    The region: ``region`` picks one of the wrinkled regions of the global map
+    (:func:`~skwrinkle.globallocal.region.wrinkled_regions`, largest first, from 0), or
+    ``"all"`` / a tuple of them for :func:`global_local_regions`; None is the
+    problem's own default (the corner patch of ``corner`` on the paper's square, grown
+    by ``margin`` or of side ``size``; the largest wrinkled region of a description).
+    ``section`` ((x0, y0), (x1, y1)) [mm] is the line AA' the wrinkles are measured
+    along (default: the region's, :func:`~skwrinkle.globallocal.region.wrinkle_section`)."""
 
     density: int = 2
     lbc: str = "LBC1"
@@ -61,6 +72,8 @@ class LocalOptions:
     size: float | None = None           # patch side [mm], overrides the margin
     shell: str = "dkt"                  # the shell family: 'dkt' (triangles), 'mitc4' (quads)
     coupling: str = "one-way"           # 'one-way' (the paper), 'mixed' or 'iterative'
+    region: int | str | tuple | None = None   # a wrinkled region's index, 'all' or a tuple
+    section: tuple | None = None        # AA' as ((x0, y0), (x1, y1)) [mm]
 
     def as_record(self) -> dict:
         """The options as a dict for case keys, without the fields of
@@ -100,6 +113,46 @@ class LocalOptions:
                 raise ValueError(f"size = {self.size!r} is not allowed: the patch side "
                                  f"{self.size:g} mm is outside the membrane's quadrant (a "
                                  "length in mm, > 0)")
+        object.__setattr__(self, "region", _checked_region(self.region))
+        object.__setattr__(self, "section", _checked_section(self.section))
+
+    @property
+    def regions(self) -> tuple | None:
+        """The indices of the wrinkled regions asked for (None for "all" or the default)."""
+        if self.region is None or self.region == "all":
+            return None
+        return self.region if isinstance(self.region, tuple) else (self.region,)
+
+
+def _is_index(value) -> bool:
+    return not isinstance(value, (bool, np.bool_)) and isinstance(value, (int, np.integer)) \
+        and value >= 0
+
+
+def _checked_region(region):
+    allowed = ("an integer >= 0 (a wrinkled region, largest first), 'all', a list of such "
+               "integers, or None (the problem's default region)")
+    if region is None or region == "all" or _is_index(region):
+        return region if not _is_index(region) else int(region)
+    if isinstance(region, (list, tuple)) and region and all(_is_index(r) for r in region):
+        if len(set(region)) != len(region):
+            raise ValueError(f"region = {list(region)!r} is not allowed: each region once")
+        return tuple(int(r) for r in region)
+    raise ValueError(f"region = {region!r} is not allowed: {allowed}")
+
+
+def _checked_section(section):
+    if section is None:
+        return None
+    try:
+        ends = np.asarray(section, dtype=float)
+    except (TypeError, ValueError):
+        ends = None
+    if ends is None or ends.shape != (2, 2) or not np.all(np.isfinite(ends)) \
+            or np.allclose(ends[0], ends[1]):
+        raise ValueError(f"section = {section!r} is not allowed: two different points "
+                         "((x0, y0), (x1, y1)) in mm, the line AA' across the region")
+    return tuple(tuple(float(c) for c in end) for end in ends)
 
 
 @dataclass(frozen=True)
@@ -129,34 +182,57 @@ class ShellParts(PinnedField):
         return sp.csr_matrix((G.data, (G.row, G.col)), shape=(self.ndofs,) * 2)
 
 
+def shell_with_pins(mesh, material: Elastic, pins, pin, cable, cable_length: float,
+                    w0: np.ndarray | None = None, shell: str = "dkt") -> ShellParts:
+    """The shell (family ``shell``) on ``mesh`` with a 3-D pin along the named edge of
+    each (number, :class:`~skwrinkle.problems.description.Pin`) of ``pins`` and a 3-D
+    cable from its midpoint (along the pin's direction, else the edge's outward normal),
+    loaded at the tip by the pin's load
+    (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`)."""
+    shell = shell_model(mesh, material, w0=w0, shell=shell)
+    hung = []
+    for number, p in pins:
+        chain = meshes.boundary_chain(mesh, p.boundary)
+        if p.direction is not None:
+            direction = np.asarray(p.direction, dtype=float)
+        else:
+            inside = mesh.p[:, mesh.t[:, mesh.f2t[0, chain.facets[0]]]].mean(axis=1)
+            direction = outward_normal(chain.points, inside)
+        hung.append(PinAndCable(number, shell_line_nodes(shell.dofs, chain), direction, p.load))
+    pinned = pins_and_cables(shell, hung, pin, cable, cable_length)
+    return ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
+
+
 def shell_with_lines(mesh, material: Elastic, corners, loads, pin, cable, cable_length: float,
                      w0: np.ndarray | None = None, shell: str = "dkt") -> ShellParts:
-    """The shell (family ``shell``) on ``mesh`` with a 3-D pin along ``cut<c>`` and a 3-D
-    cable from its midpoint for every corner c in ``corners``, loaded at the tips by
-    ``loads[c]`` N (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`)."""
-    shell = shell_model(mesh, material, w0=w0, shell=shell)
-    inside = mesh.p.mean(axis=1)
-    pins = []
-    for c in corners:
-        chain = meshes.boundary_chain(mesh, f"cut{c}")
-        pins.append(PinAndCable(c, shell_line_nodes(shell.dofs, chain),
-                                outward_normal(chain.points, inside), loads[c]))
-    pinned = pins_and_cables(shell, pins, pin, cable, cable_length)
-    return ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
+    """The shell (family ``shell``) on ``mesh`` of the paper's square with a 3-D pin and
+    cable at every corner c in ``corners`` (along its cut edge), loaded at the tips by
+    ``loads[c]`` N: :func:`shell_with_pins` with the corner square's pins
+    (:func:`skwrinkle.problems.corner.pin_edge`)."""
+    from ..problems.description import Pin
+    return shell_with_pins(mesh, material, [(c, Pin(_corner_edge(c), loads[c])) for c in corners],
+                           pin, cable, cable_length, w0, shell)
+
+
+def _corner_edge(c: int) -> str:
+    from ..problems.corner import pin_edge
+    return pin_edge(c)
 
 
 def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: int = 0,
                     distribution: str = "uniform", shell: str = "dkt") -> ShellParts:
-    """The shell of ``problem`` (its E, nu, t, pins, cables and corner loads) on ``mesh``
-    with the pin, cable and tip load of each of ``corners``, seeded with a random
-    imperfection of amplitude ``imperfection`` t (:func:`random_imperfection`)."""
+    """The shell of ``problem`` (its E, nu, t, pins and cables) on ``mesh`` with the pin,
+    cable and tip load of each of its pins numbered in ``corners`` (1, 2, ... in the
+    order of ``problem.pins``), seeded with a random imperfection of amplitude
+    ``imperfection`` t (:func:`random_imperfection`)."""
     check_imperfection(imperfection)
     check_seed(seed)
     material = Elastic(problem.E, problem.nu, problem.thickness)
     w0 = random_imperfection(mesh, imperfection * problem.thickness,
                              np.random.default_rng(seed), distribution)
-    return shell_with_lines(mesh, material, corners, {c: problem.load(c) for c in corners},
-                            problem.pin, problem.cable, problem.cable_length, w0, shell)
+    pins = problem.pins
+    return shell_with_pins(mesh, material, [(c, pins[c - 1]) for c in corners], problem.pin,
+                           problem.cable, problem.cable_length, w0, shell)
 
 
 def check_global_result(global_result, where: str) -> None:
@@ -169,7 +245,8 @@ def check_global_result(global_result, where: str) -> None:
         hint = (": solve it first, solve_global(problem)"
                 if hasattr(global_result, "material") and hasattr(global_result, "load") else "")
         raise TypeError(f"{where} needs a GlobalResult (from skwrinkle.problems.corner."
-                        f"solve_global), got {type(global_result).__name__}{hint}")
+                        f"solve_global, or skwrinkle.problems.description_model."
+                        f"solve_description), got {type(global_result).__name__}{hint}")
     factors = global_result.path.load_factors
     final = float(factors[-1]) if factors.size else 0.0
     if abs(final - 1.0) > FULL_LOAD_TOLERANCE:
@@ -194,29 +271,59 @@ class LocalModel:
         return self.parts.shell
 
 
+def local_region(global_result, options: LocalOptions = LocalOptions()) -> LocalRegion:
+    """The region of a local model when none is given: the problem's own default when
+    ``options.region`` is None and the problem has one (the paper's square: the corner
+    patch, :meth:`~skwrinkle.problems.corner.CornerMembrane.local_region`), else the
+    wrinkled region ``options.region`` (default 0, the largest) of
+    :func:`~skwrinkle.globallocal.region.wrinkled_regions`."""
+    problem = global_result.problem
+    if options.region is None and hasattr(problem, "local_region"):
+        return problem.local_region(global_result, options)
+    index = options.regions or (0,)
+    if len(index) != 1 or options.region == "all":
+        raise ValueError(f"region = {options.region!r} names several regions and a local model "
+                         "is of one: give one index, or use global_local_regions")
+    regions = wrinkled_regions(global_result, options.margin)
+    if not regions:
+        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
+                         "region to put a local model on (give a region, e.g. "
+                         "region_from_polygon)")
+    if index[0] >= len(regions):
+        raise ValueError(f"region = {index[0]} is not allowed: the global map has "
+                         f"{len(regions)} wrinkled region(s), numbered 0 to {len(regions) - 1}")
+    return regions[index[0]]
+
+
 def local_model(global_result, options: LocalOptions = LocalOptions(),
-                boundary: LocalBoundary | None = None) -> LocalModel:
-    r"""Build the local model of ``options.corner`` from a global result.
+                boundary: LocalBoundary | None = None,
+                region: LocalRegion | None = None) -> LocalModel:
+    r"""Build the local model of a region from a global result of any membrane.
 
     Parameters
     ----------
     global_result : GlobalResult
-        The global analysis (:func:`skwrinkle.problems.corner.solve_global`): its problem
-        gives the material, pins, cables and loads, its membrane the element states and
-        the displacements transferred to :math:`\Gamma`.
+        The global analysis (:func:`skwrinkle.problems.description_model.solve_description`
+        of a description, or :func:`skwrinkle.problems.corner.solve_global` of the
+        paper's square): its problem gives the material, pins, cables, supports and
+        loads, its membrane the element states and the displacements transferred to
+        :math:`\Gamma`.
     options : LocalOptions
-        Density, LBC, transfer, imperfection and region of the local analysis.
+        Density, LBC, transfer, imperfection, region and section of the local analysis.
     boundary : LocalBoundary, optional
-        The local mesh and its split :math:`\Gamma` (default: the corner patch of
-        :func:`~skwrinkle.globallocal.region.region_from_wrinkles` refined
+        The local mesh and its split :math:`\Gamma` (default: ``region`` refined
         ``options.density`` times by :func:`~skwrinkle.globallocal.boundary.local_boundary`).
-        Its region must hold the pin of its corner.
+    region : LocalRegion, optional
+        The region (default: :func:`local_region`, the corner patch of
+        ``options.corner`` on the paper's square).
 
     Returns
     -------
     LocalModel
-        The shell with its pin and cable, the boundary data and the System (u, v on
-        :math:`\Gamma` and w by the LBC prescribed, w = 0 at the cable tip).
+        The shell with the pins and cables whose edges lie in the region, the boundary
+        data and the System: u, v on :math:`\Gamma` transferred and w by the LBC, the
+        description's supports and prescribed displacements on the edges it holds
+        (w = 0 there), w = 0 at the cable tips; its edge and point loads.
     """
     check_global_result(global_result, "local_model")
     if not isinstance(options, LocalOptions):
@@ -225,23 +332,46 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
     if boundary is not None and not isinstance(boundary, LocalBoundary):
         raise TypeError(f"boundary must be a LocalBoundary (from local_boundary) or None, "
                         f"got {type(boundary).__name__}")
+    if region is not None and not isinstance(region, LocalRegion):
+        raise TypeError(f"region must be a LocalRegion (wrinkled_regions, region_from_polygon) "
+                        f"or None, got {type(region).__name__}")
     problem = global_result.problem
+    membrane = global_result.membrane
     if boundary is None:
-        region = region_from_wrinkles(global_result, options.corner, options.margin, options.size)
-        boundary = local_boundary(region, global_result.membrane.element_class, options.density,
-                                  MESH_ELEMENT[options.shell])
-    mesh = boundary.mesh
-    corner = boundary.region.corner
-    if corner is None or f"cut{corner}" not in mesh.boundaries:
-        raise ValueError("the local region must contain the pin of its corner (cut edge)")
-    parts = imperfect_shell(problem, mesh, (corner,), options.imperfection, options.seed,
+        region = local_region(global_result, options) if region is None else region
+        boundary = local_boundary(region, membrane.element_class, options.density,
+                                  MESH_ELEMENT[options.shell], pieces=True)
+    mesh, base = boundary.mesh, boundary.region.base
+    whole = {name: len(facets) * boundary.density for name, facets in (base.boundaries or {}).items()}
+    numbers = tuple(n for n, _ in pins_on(mesh, problem, whole))
+    check = getattr(problem, "check_local_pins", None)
+    if check is not None:
+        check(boundary.region, numbers)
+    if options.section is not None or (boundary.region.section is None
+                                       and boundary.region.corner is None):
+        section = (Line(*options.section) if options.section is not None
+                   else wrinkle_section(membrane, boundary.region.elements))
+        if not boundary.region.contains(np.array([section.start, section.end]).T).all():
+            raise ValueError(f"section = {options.section!r} leaves the local region: give "
+                             "a line AA' whose ends lie in it (mm)")
+        boundary = replace(boundary, region=replace(boundary.region, section=section))
+    parts = imperfect_shell(problem, mesh, numbers, options.imperfection, options.seed,
                             options.distribution, options.shell)
-    uv = boundary_displacements(boundary, global_result.membrane.displacement, options.transfer)
     d = parts.shell.dofs
+    if getattr(problem, "loads", ()):
+        external = parts.external.copy()
+        external[:parts.shell.ndofs] += edge_and_point_loads(parts.shell, mesh, problem)
+        parts = replace(parts, external=external)
+    uv = boundary_displacements(boundary, membrane.displacement, options.transfer)
     gamma = boundary.chain
     w_zero = np.concatenate([d.w[w_supports(boundary, options.lbc)], parts.tip_dofs()[2::3]])
     fixed = np.concatenate([d.u[gamma], d.v[gamma], w_zero])
     values = np.concatenate([uv[0], uv[1], np.zeros(w_zero.size)])
+    held, held_values = held_edges(d, mesh, problem)
+    if held.size:
+        extra = ~np.isin(held, fixed)
+        fixed = np.concatenate([fixed, held[extra]])
+        values = np.concatenate([values, held_values[extra]])
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, values,
                     mass=parts.mass(), energy=parts.coupled.strain_energy,
                     gradient=parts.gradient())
@@ -392,7 +522,10 @@ class GlobalLocalResult:
                 "wrinkled_area_mm2": g["wrinkled_area_mm2"],
                 "local_region": {"corner": region.corner, "size_mm": region.size,
                                  "global_elements": int(len(region.elements)),
-                                 "gamma_segments": [list(s) for s in self.local.boundary.segments]},
+                                 "gamma_segments": [list(s) for s in self.local.boundary.segments],
+                                 **({} if region.section is None else
+                                    {"section_mm": [list(region.section.start),
+                                                    list(region.section.end)]})},
                 "local": local,
                 "max_wrinkle_height_um": local["max_wrinkle_height_um"],
                 "max_wrinkle_height_interior_um": local["max_wrinkle_height_interior_um"],
@@ -426,6 +559,11 @@ def global_local(global_result, options: LocalOptions = LocalOptions(), *, solve
     """
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="global_local")
     if isinstance(options, LocalOptions) and options.coupling != "one-way":
+        from ..problems.description import MembraneProblem
+        if isinstance(getattr(global_result, "problem", None), MembraneProblem):
+            raise ValueError(f"coupling = {options.coupling!r} is not available for this "
+                             "problem: the two-way models are built for the paper's corner "
+                             "square only; use coupling = 'one-way'")
         from .coupling import two_way
         return two_way(global_result, options, solver=solver, **stepping)
     model = local_model(global_result, options)

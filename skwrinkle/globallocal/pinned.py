@@ -57,7 +57,7 @@ class PinnedField:
         return self.coupled.ndofs
 
     def tip_dofs(self) -> np.ndarray:
-        return np.concatenate([c.tip for c in self.corners])
+        return np.concatenate([c.tip for c in self.corners] or [np.zeros(0, dtype=np.int64)])
 
     def initial_state(self) -> np.ndarray:
         """Zero, but with the cables slightly taut (:func:`slightly_taut`)."""

@@ -22,7 +22,7 @@ from .cut_square import (CELLS_PER_SIDE, CORNERS, CUT_EDGE, DEFAULT_PATCH_SIZE, 
 from .gmsh import GmshMesh, read_gmsh, write_gmsh
 from .io import load_mesh, save_mesh
 from .operations import (ELEMENT_TYPES, GEOMETRY_TOLERANCE, BoundaryChain, BoundaryTests,
-                         boundary_chain, check_element, check_element_geometry, check_mesh_type,
+                         boundary_chain, boundary_pieces, check_element, check_element_geometry, check_mesh_type,
                          check_positive_int, corner_cross_products, edge_aspect_ratios,
                          element_angles, element_areas, facets_of_node_pairs, folded_elements,
                          local_mesh, nearest_vertex, points_in_polygon, signed_areas,
@@ -35,7 +35,7 @@ __all__ = ["CELLS_PER_SIDE", "CORNERS", "CUT_EDGE", "DEFAULT_PATCH_SIZE", "GLOBA
            "cut_square_mesh", "global_mesh", "local_density", "mesh_table", "mesh_table_json",
            "mesh_table_markdown", "outer_boundary_tests", "paper_local_mesh", "pin_midpoint_node",
            "quadrant_of", "load_mesh", "save_mesh", "ELEMENT_TYPES", "GEOMETRY_TOLERANCE",
-           "BoundaryChain", "BoundaryTests", "boundary_chain", "check_element",
+           "BoundaryChain", "BoundaryTests", "boundary_chain", "boundary_pieces", "check_element",
            "check_element_geometry", "check_mesh_type", "check_positive_int",
            "corner_cross_products", "edge_aspect_ratios", "element_angles", "element_areas",
            "facets_of_node_pairs", "folded_elements", "local_mesh", "nearest_vertex",

@@ -258,8 +258,9 @@ class BoundaryChain:
     between them: ``facets[i]`` joins ``vertices[i]`` and ``vertices[i + 1]``."""
 
     vertices: np.ndarray   # (n,)
-    facets: np.ndarray     # (n - 1,)
+    facets: np.ndarray     # (n - 1,), or (n,) for a closed loop
     points: np.ndarray     # (2, n) reference coordinates of the vertices
+    closed: bool = False   # a loop: facets[-1] joins vertices[-1] and vertices[0]
 
 
 def boundary_chain(mesh, name: str, start=None) -> BoundaryChain:
@@ -314,6 +315,78 @@ def boundary_chain(mesh, name: str, start=None) -> BoundaryChain:
         raise ValueError(f"boundary {name!r} is in several pieces: a chain must be one open path")
     order = np.array(order)
     return BoundaryChain(order, facets[np.array(facet_order)], mesh.p[:, order])
+
+
+def boundary_pieces(mesh, name: str, start=None) -> tuple:
+    """The facets of the boundary ``name`` as connected pieces, each a
+    :class:`BoundaryChain`: an open path (from the end nearest ``start``, else from the
+    end with the smaller x, then y) or a closed loop (from its vertex nearest ``start``,
+    else its vertex of smallest x, then y, running counter-clockwise). The pieces are
+    sorted by their first vertex (nearest to ``start`` first if given). A vertex where
+    the boundary branches (a region touching itself at a corner) is refused."""
+    facets = np.asarray((mesh.boundaries or {}).get(name, []), dtype=np.int64)
+    ends = mesh.facets[:, facets]
+    vertices, counts = np.unique(ends, return_counts=True)
+    if np.any(counts > 2):
+        raise ValueError(f"boundary {name!r} branches at vertices "
+                         f"{vertices[counts > 2].tolist()}: the region touches itself at a "
+                         "vertex (add the elements round it)")
+    if np.count_nonzero(counts == 1) <= 2:
+        try:                                            # one open path: boundary_chain's
+            return (boundary_chain(mesh, name, start),)
+        except ValueError as error:
+            if "closed or in several pieces" not in str(error) and "several pieces" not in str(error):
+                raise
+    incident = {}
+    for k, (i, j) in enumerate(ends.T):
+        incident.setdefault(int(i), []).append(k)
+        incident.setdefault(int(j), []).append(k)
+    used = np.zeros(facets.size, bool)
+    tips = set(vertices[counts == 1].tolist())
+    point = None if start is None else np.asarray(start, dtype=float)
+
+    def walk(first):
+        order, facet_order, current = [first], [], first
+        while True:
+            nxt = [k for k in incident[current] if not used[k]]
+            if not nxt:
+                return order, facet_order
+            k = nxt[0]
+            used[k] = True
+            facet_order.append(k)
+            current = int(ends[1, k] if ends[0, k] == current else ends[0, k])
+            if current == first:
+                return order, facet_order
+            order.append(current)
+
+    def first_of(candidates):
+        candidates = np.asarray(sorted(candidates))
+        xy = mesh.p[:, candidates]
+        if point is not None:
+            return int(candidates[np.argmin(np.linalg.norm(xy - point[:, None], axis=0))])
+        return int(candidates[np.lexsort((xy[1], xy[0]))[0]])
+
+    pieces = []
+    while not used.all():
+        open_tips = [v for v in tips if any(not used[k] for k in incident[v])]
+        if open_tips:
+            order, facet_order = walk(first_of(open_tips))
+            pieces.append(BoundaryChain(np.array(order), facets[np.array(facet_order)],
+                                        mesh.p[:, order]))
+            continue
+        loose = np.unique(ends[:, ~used])
+        first = first_of(loose.tolist())
+        order, facet_order = walk(first)
+        xy = mesh.p[:, order]
+        area = 0.5 * np.sum(xy[0] * np.roll(xy[1], -1) - np.roll(xy[0], -1) * xy[1])
+        order, facet_order = np.array(order), facets[np.array(facet_order)]
+        if area < 0:                                    # counter-clockwise
+            order = np.concatenate([order[:1], order[:0:-1]])
+            facet_order = facet_order[::-1]
+        pieces.append(BoundaryChain(order, facet_order, mesh.p[:, order], closed=True))
+    key = (lambda c: np.linalg.norm(c.points[:, 0] - point)) if point is not None else \
+        (lambda c: (c.points[0, 0], c.points[1, 0]))
+    return tuple(sorted(pieces, key=key))
 
 
 def nearest_vertex(mesh, point) -> int:

@@ -32,7 +32,7 @@ from ..supports import in_rotated_frame, rotation_matrix
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
            "global_model", "GlobalResult", "quadrant_of", "wrinkled_area_by_corner",
-           "solve_global", "membrane_load_path"]
+           "solve_global", "membrane_load_path", "pin_edge"]
 
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
@@ -138,6 +138,28 @@ class CornerMembrane:
         """Tip load [N] of a corner: T2 at corners 1 and 3, T1 at 2 and 4."""
         return self.T2 if corner in T2_CORNERS else self.T1
 
+    @property
+    def pins(self) -> tuple:
+        """The four pins by name, as a description has them
+        (:class:`~skwrinkle.problems.description.Pin`): pin c along ``cut<c>`` with the
+        load of corner c, its cable along the edge's outward normal (the diagonal)."""
+        from .description import Pin
+        return tuple(Pin(pin_edge(c), self.load(c)) for c in meshes.CORNERS)
+
+    def local_region(self, global_result, options):
+        """The default local region of the paper's procedure: the square patch at
+        ``options.corner`` holding its wrinkled elements plus ``options.margin``, or of
+        side ``options.size`` (:func:`~skwrinkle.globallocal.region.region_from_wrinkles`)."""
+        from ..globallocal.region import region_from_wrinkles
+        return region_from_wrinkles(global_result, options.corner, options.margin, options.size)
+
+    def check_local_pins(self, region, pins) -> None:
+        """A local region of the square must hold the pin of its corner (any pin for a
+        region that is not a corner patch): its loads all come through the pins."""
+        if (region.corner is None and not pins) or \
+                (region.corner is not None and region.corner not in pins):
+            raise ValueError("the local region must contain the pin of its corner (cut edge)")
+
     def mesh(self):
         """GMk: the cut-corner square at this density."""
         return meshes.global_mesh(self.density, self.element, side=self.side,
@@ -242,6 +264,11 @@ class GlobalResult:
                 "cable_tension_N": self.cable_tensions(),
                 "newton": self.newton_summary(),
                 "wall_time_s": self.seconds}
+
+
+def pin_edge(corner: int) -> str:
+    """The name of the boundary the pin of ``corner`` runs along: its cut edge."""
+    return f"cut{meshes.check_corner(corner)}"
 
 
 def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
