@@ -285,10 +285,17 @@ def case_from_dict(raw: dict, path: Path | None = None, text: str | None = None)
     _string(f"{name}: [output] folder", output["folder"])
     _boolean(f"{name}: [output] vtu", output["vtu"])
     _boolean(f"{name}: [output] figures", output["figures"])
-    if stage != "global" and table.get("builtin") != "corner":
+    if stage == "conventional" and table.get("builtin") != "corner":
         _fail(f"{name}: [analysis] stage", f"{stage!r} is not allowed for this problem yet: "
-              "the local and conventional stages take the corner square only (stage = "
-              "'global' for the others)")
+              "the conventional stage takes the corner square only (stage = 'global' or "
+              "'local' for the others)")
+    if stage == "local" and table.get("builtin") != "corner" and local.coupling != "one-way":
+        _fail(f"{name}: [local] coupling", f"{local.coupling!r} is not allowed for this "
+              "problem: the two-way models take the corner square only; use 'one-way'")
+    if "checkpoint" in solver and stage == "local" and local.region is not None \
+            and not isinstance(local.region, int):
+        _fail(f"{name}: [solver] checkpoint", f"a checkpoint holds one model, and [local] "
+              f"region = {local.region!r} names several: give one region or no checkpoint")
     if table.get("builtin") == "corner":
         for key, value in stepping.items():
             if value != CORNER_STEPPING.get(key):
@@ -411,9 +418,16 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
     solver = case.solver["linear"]
     checkpoint = _checkpoint(case)
     problem = case.problem
-    if isinstance(problem, CornerMembrane) and case.stage == "local":
-        summary = cli.run_local(problem, case.local, out, progress, solver, checkpoint,
-                                case.solver["resume"])
+    if case.stage == "local":
+        corner = isinstance(problem, CornerMembrane)
+        described = problem if corner else case.description()
+        stepping = None if corner else case.stepping
+        if cli.several_regions(case.local):
+            summary = cli.run_local_regions(described, case.local, out, progress, solver,
+                                            stepping)
+        else:
+            summary = cli.run_local(described, case.local, out, progress, solver, checkpoint,
+                                    case.solver["resume"], stepping)
         return _recorded(out, summary, case)
     if isinstance(problem, CornerMembrane) and case.stage == "conventional":
         c = conventional_settings(case)
@@ -424,7 +438,9 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
     if isinstance(problem, CornerMembrane):
         result, written = cli.run_global(problem, out, progress)
     else:
-        result, written = _run_description(case, out, progress, solver)
+        result, written = cli.run_description_global(case.description(), out, progress, solver,
+                                                     case.stepping, case.output["figures"],
+                                                     case.output["vtu"])
     summary = dict(result.summary(), case_file=case_metadata(case),
                    max_principal_stress_MPa=float(result.membrane.principal_stress[0].max()))
     cli._finish(out, summary, written, t0)
@@ -524,9 +540,11 @@ def plan_run(path, out=None, progress=None, force: bool = False):
             raise CaseFileError(f"{path}: [output] folder: {str(error)[len('--out '):]}") from None
     out = checked_out(out)
     checkpoint = _checkpoint(case)
-    if checkpoint is not None and isinstance(case.problem, CornerMembrane):
+    if checkpoint is not None:
         if case.stage == "local":
-            metadata = cli.local_metadata(case.problem, case.local)
+            problem = case.problem if isinstance(case.problem, CornerMembrane) \
+                else case.description()
+            metadata = cli.local_metadata(problem, case.local)
         else:
             c = conventional_settings(case)
             metadata = cli.conventional_metadata(case.problem, c["density"], c["imperfection"],
@@ -537,28 +555,3 @@ def plan_run(path, out=None, progress=None, force: bool = False):
             text = str(error).replace("--checkpoint ", "").replace("--resume", "resume = true")
             raise CaseFileError(f"{path}: [solver] checkpoint: {text}") from None
     return out, lambda: run_case(case, out, progress)
-
-
-def _run_description(case: CaseFile, out: Path, progress, solver):
-    import matplotlib.pyplot as plt
-
-    from . import io, plotting
-    from .problems.description_model import solve_description
-
-    problem = case.description()
-    print(f"global analysis: {problem.name}, {problem.mesh.nelements} elements "
-          f"({problem.element}), t = {problem.thickness} mm", flush=True)
-    result = solve_description(problem, progress=progress, solver=solver, **case.stepping)
-    written = []
-    if case.output["figures"]:
-        fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
-        plotting.wrinkle_map(result.membrane, ax)
-        ax.set_title(f"{problem.name}: t = {problem.thickness * 1e3:g} µm", pad=28)
-        written.append(plotting.save_figure(fig, out / "wrinkle_map.png"))
-    if case.output["vtu"]:
-        written.append(str(io.write_membrane_vtu(out / "global.vtu", result.membrane)))
-    s = result.summary()
-    print(f"wrinkled area {s['wrinkled_area_mm2']:.4g} mm^2; max |reaction| "
-          f"{s['max_abs_reaction_N']:.1e} N; {s['newton']['iterations']} Newton iterations",
-          flush=True)
-    return result, written

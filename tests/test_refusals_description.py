@@ -248,9 +248,10 @@ REFUSALS += [
     Refusal(CASES, "a load on a boundary the mesh does not have",
             case(STRIP.replace('"right"', '"east"')), CaseFileError,
             r"\[problem\]: EdgeTraction.boundary = 'east' is not a named boundary of the mesh"),
-    Refusal(CASES, "the local stage for a user's mesh",
-            case(STRIP + '[analysis]\nstage = "local"\n'), CaseFileError,
-            r"\[analysis\] stage: 'local' is not allowed for this problem yet"),
+    Refusal(CASES, "two-way coupling for a user's mesh",
+            case(STRIP + '[analysis]\nstage = "local"\n[local]\ncoupling = "mixed"\n'),
+            CaseFileError, r"\[local\] coupling: 'mixed' is not allowed for this problem: the "
+            r"two-way models take the corner square only"),
     Refusal(CASES, "--vary of an unknown table",
             lambda: varied(case(CORNER)(), "mesh.density", 2), CaseFileError,
             r"--vary mesh.density: table 'mesh' is not allowed"),

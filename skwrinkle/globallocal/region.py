@@ -198,9 +198,10 @@ def _in_elements(mesh, elements, points) -> np.ndarray:
 
 
 def wrinkle_section(membrane, elements, wrinkled=None, n: int = 401) -> Line:
-    r"""A line across the wrinkles of a region (the generic AA'): through the wrinkled
-    element of the region nearest the centroid of its wrinkled elements, perpendicular to
-    the mean tension (wrinkle) direction round that point, between the region's edges.
+    r"""A line across the wrinkles of a region (the generic AA'): through the centroid of
+    its wrinkled elements (if that lies outside the region, as in a ring, through the
+    wrinkled element nearest it), perpendicular to the mean tension (wrinkle) direction
+    round that point, between the region's edges.
 
     The mean direction of the axial field :math:`\mathbf d = (\cos	heta, \sin	heta)`
     is that of the doubled angle, :math:`ar	heta = 	frac12rg\sum_q w_q e^{2i	heta_q}`,
@@ -217,7 +218,8 @@ def wrinkle_section(membrane, elements, wrinkled=None, n: int = 401) -> Line:
     centres = mesh.p[:, mesh.t[:, wrinkled]].mean(axis=1)
     area = dx[wrinkled].sum(axis=1)
     centroid = (centres * area).sum(axis=1) / area.sum()
-    anchor = centres[:, np.argmin(np.linalg.norm(centres - centroid[:, None], axis=0))]
+    anchor = centroid if _in_elements(mesh, elements, centroid[:, None])[0] else \
+        centres[:, np.argmin(np.linalg.norm(centres - centroid[:, None], axis=0))]
     reach = np.linalg.norm(centres - anchor[:, None], axis=0)
     near = reach <= max(0.5 * reach.max(), np.sort(reach)[min(2, reach.size - 1)])
     d = membrane.direction[:, wrinkled[near]]

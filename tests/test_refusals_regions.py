@@ -1,0 +1,100 @@
+"""What the local model of any membrane refuses (issue 19): regions by index, sections,
+a region that cuts a pin, several regions where one model is built, and the two-way
+coupling on a description; each one clear error before any solve."""
+import argparse
+import functools
+
+import numpy as np
+import pytest
+from refusals import Refusal
+from skfem import MeshQuad
+from test_refusals_cli import CLIError, cli
+
+from skwrinkle.casefile import CaseFileError, case_from_dict
+from skwrinkle.cli import REGION
+from skwrinkle.globallocal import LocalOptions, global_local, local_model, region_from_polygon
+from skwrinkle.globallocal.every_region import global_local_regions
+from skwrinkle.problems.corner import CornerMembrane, solve_global
+from skwrinkle.problems.description import EdgeTraction, MembraneProblem, Pin, Support
+from skwrinkle.problems.description_model import solve_description
+
+CATEGORY = "Local models of any membrane"
+
+
+@functools.lru_cache(maxsize=None)
+def square():
+    return solve_global(CornerMembrane.small_wrinkling(), max_iter=30)
+
+
+@functools.lru_cache(maxsize=None)
+def pinned_panel():
+    """A taut 100 x 50 mm panel pulled by a pin along its right edge (four facets)."""
+    mesh = MeshQuad.init_tensor(np.linspace(0, 100, 11), np.linspace(0, 50, 5)).with_defaults()
+    problem = MembraneProblem(mesh, thickness=0.05, pins=(Pin("right", 10.0),),
+                              loads=(EdgeTraction("top", normal=0.1),),
+                              supports=(Support("left", ("u",)), Support("bottom", ("v",))))
+    return solve_description(problem)
+
+
+def _options(**fields):
+    return lambda: LocalOptions(**fields)
+
+
+def _cut_pin():
+    result = pinned_panel()
+    region = region_from_polygon(result.membrane.mesh, [[70, -1], [101, -1], [101, 30], [70, 30]])
+    return local_model(result, LocalOptions(density=1, section=((75, 5), (95, 5))), region=region)
+
+
+REFUSALS = [
+    Refusal(CATEGORY, "a negative region index", _options(region=-1), ValueError,
+            r"region = -1 is not allowed: an integer >= 0 \(a wrinkled region, largest first\), "
+            r"'all', a list"),
+    Refusal(CATEGORY, "a region given by a word other than all", _options(region="largest"),
+            ValueError, r"region = 'largest' is not allowed"),
+    Refusal(CATEGORY, "a region listed twice", _options(region=[0, 0]), ValueError,
+            r"region = \[0, 0\] is not allowed: each region once"),
+    Refusal(CATEGORY, "a section of one point", _options(section=((1, 2), (1, 2))), ValueError,
+            r"section = \(\(1, 2\), \(1, 2\)\) is not allowed: two different points"),
+    Refusal(CATEGORY, "a section that is not two points", _options(section="AA"), ValueError,
+            r"section = 'AA' is not allowed: two different points"),
+    Refusal(CATEGORY, "several regions for one local model",
+            lambda: local_model(square(), LocalOptions(density=1, region="all")), ValueError,
+            r"region = 'all' names several regions and a local model is of one"),
+    Refusal(CATEGORY, "a region the global map does not have",
+            lambda: local_model(square(), LocalOptions(density=1, region=9)), ValueError,
+            r"region = 9 is not allowed: the global map has 4 wrinkled region\(s\), "
+            r"numbered 0 to 3"),
+    Refusal(CATEGORY, "a section that leaves the region",
+            lambda: local_model(square(), LocalOptions(density=1, region=0,
+                                                       section=((0, 0), (100, 100)))),
+            ValueError, r"section = \(\(0.0, 0.0\), \(100.0, 100.0\)\) leaves the local region"),
+    Refusal(CATEGORY, "a region that cuts a pin", _cut_pin, ValueError,
+            r"the local region cuts the pin on 'right': it holds 2 of the pin's 4 edge facets"),
+    Refusal(CATEGORY, "two-way coupling on a description",
+            lambda: global_local(pinned_panel(), LocalOptions(density=1, coupling="mixed")),
+            ValueError, r"coupling = 'mixed' is not available for this problem: the two-way "
+            r"models are built for the paper's corner square only"),
+    Refusal(CATEGORY, "a checkpoint for several regions",
+            lambda: global_local_regions(square(), LocalOptions(density=1), checkpoint="c.npz"),
+            ValueError, r"checkpoint is not available for several regions"),
+    Refusal(CATEGORY, "a case's checkpoint for several regions",
+            lambda: case_from_dict({"problem": {"builtin": "corner"},
+                                    "analysis": {"stage": "local"},
+                                    "local": {"region": "all"},
+                                    "solver": {"checkpoint": "c.npz"}}),
+            CaseFileError, r"\[solver\] checkpoint: a checkpoint holds one model, and \[local\] "
+            r"region = 'all' names several"),
+    Refusal(CATEGORY, "skwrinkle local --region with a word", lambda: REGION("most"),
+            argparse.ArgumentTypeError, r"'most' is not allowed: all, or region indices >= 0"),
+    Refusal(CATEGORY, "skwrinkle local --region all --checkpoint",
+            cli("local", "--region", "all", "--checkpoint", "c.npz"), CLIError,
+            r"exit 2: skwrinkle local: error: --checkpoint is not available with --region all"),
+]
+
+
+@pytest.mark.parametrize("row", REFUSALS, ids=[row.what for row in REFUSALS])
+def test_refusal(row):
+    assert row.category == CATEGORY
+    with pytest.raises(row.error, match=row.match):
+        row.call()
