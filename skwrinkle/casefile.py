@@ -42,7 +42,8 @@ from .materials import is_real_number
 
 __all__ = ["BUILTINS", "STAGES", "CaseFile", "read_case", "case_from_dict", "varied",
            "sweep_cases", "parse_variations", "run_case", "plan_run", "check_case_size",
-           "case_metadata", "conventional_settings", "local_keys", "CaseFileError"]
+           "case_metadata", "conventional_settings", "local_keys", "CaseFileError",
+           "section_of"]
 
 #: built-in problems: name -> (module, builder class)
 BUILTINS = {"corner": ("skwrinkle.problems.corner", "CornerMembrane"),
@@ -285,10 +286,6 @@ def case_from_dict(raw: dict, path: Path | None = None, text: str | None = None)
     _string(f"{name}: [output] folder", output["folder"])
     _boolean(f"{name}: [output] vtu", output["vtu"])
     _boolean(f"{name}: [output] figures", output["figures"])
-    if stage == "conventional" and table.get("builtin") != "corner":
-        _fail(f"{name}: [analysis] stage", f"{stage!r} is not allowed for this problem yet: "
-              "the conventional stage takes the corner square only (stage = 'global' or "
-              "'local' for the others)")
     if stage == "local" and table.get("builtin") != "corner" and local.coupling != "one-way":
         _fail(f"{name}: [local] coupling", f"{local.coupling!r} is not allowed for this "
               "problem: the two-way models take the corner square only; use 'one-way'")
@@ -405,9 +402,11 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
     ``plan`` does) and return its summary. The corner square runs through the CLI's own
     :func:`~skwrinkle.cli.run_global`, :func:`~skwrinkle.cli.run_local` and
     :func:`~skwrinkle.cli.run_conventional` with the same arguments as ``skwrinkle demo``,
-    ``local`` and ``conventional``; every other problem through
-    :func:`~skwrinkle.problems.description_model.solve_description`, writing
-    ``wrinkle_map.png``, ``global.vtu`` and ``summary.json``."""
+    ``local`` and ``conventional``; every other problem as its description
+    (:func:`~skwrinkle.cli.run_description_global`, then the same
+    :func:`~skwrinkle.cli.run_local` or :func:`~skwrinkle.cli.run_local_regions` for the
+    local stage, and :func:`~skwrinkle.cli.run_conventional` along :func:`section_of`),
+    writing ``wrinkle_map.png``, ``global.vtu``, the shells' files and ``summary.json``."""
     import time
 
     from . import cli
@@ -429,11 +428,14 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
             summary = cli.run_local(described, case.local, out, progress, solver, checkpoint,
                                     case.solver["resume"], stepping)
         return _recorded(out, summary, case)
-    if isinstance(problem, CornerMembrane) and case.stage == "conventional":
+    if case.stage == "conventional":
         c = conventional_settings(case)
-        summary = cli.run_conventional(problem, c["density"], out, progress, solver,
+        corner = isinstance(problem, CornerMembrane)
+        described = problem if corner else case.description()
+        summary = cli.run_conventional(described, c["density"], out, progress, solver,
                                        c["imperfection"], c["seed"], c["distribution"],
-                                       checkpoint=checkpoint, resume=case.solver["resume"])
+                                       checkpoint=checkpoint, resume=case.solver["resume"],
+                                       line=None if corner else section_of(case, described))
         return _recorded(out, summary, case)
     if isinstance(problem, CornerMembrane):
         result, written = cli.run_global(problem, out, progress)
@@ -445,6 +447,19 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
                    max_principal_stress_MPa=float(result.membrane.principal_stress[0].max()))
     cli._finish(out, summary, written, t0)
     return summary
+
+
+def section_of(case: CaseFile, problem):
+    """The line a described conventional model measures along: ``[local] section``, else
+    the section of the wrinkled region ``[local] region`` (default the largest) of the
+    description's global analysis (:func:`~skwrinkle.globallocal.region.wrinkled_regions`)."""
+    from .globallocal import local_region
+    from .postprocess import Line
+    from .problems.description_model import solve_description
+    if case.local.section is not None:
+        return Line(*case.local.section)
+    result = solve_description(problem, **case.stepping)
+    return local_region(result, case.local).aa_line()
 
 
 def conventional_settings(case: CaseFile) -> dict:
@@ -476,20 +491,25 @@ def check_case_size(case: CaseFile, force: bool = False) -> None:
     """Refuse a case whose direct solve would need more memory than this machine has
     (unless ``force``), as the commands refuse their ``--density``
     (:func:`skwrinkle.preflight.check_size`), naming the case file's key."""
-    from .preflight import BYTES_PER_UNKNOWN, check_size, local_area_fraction, physical_memory
+    from .preflight import (BYTES_PER_UNKNOWN, UNKNOWNS_PER_VERTEX, check_size,
+                            local_area_fraction, physical_memory)
     from .problems.corner import CornerMembrane
 
     name = str(case.path) if case.path is not None else "case"
     problem = case.problem
     if not isinstance(problem, CornerMembrane):
         mesh = case.description().mesh
-        needed = BYTES_PER_UNKNOWN * 2 * mesh.nvertices
+        density = {"global": 1, "local": case.local.density,
+                   "conventional": conventional_settings(case)["density"]}[case.stage]
+        unknowns = UNKNOWNS_PER_VERTEX[case.stage] * mesh.nvertices * density**2
+        needed = BYTES_PER_UNKNOWN * unknowns
         memory = physical_memory() or 64 * 2**30
         if needed > memory and not force:
-            _fail(f"{name}: [problem]", f"the global model would have {mesh.nelements} elements "
-                  f"and {2 * mesh.nvertices} unknowns, and its direct solve roughly "
-                  f"{needed / 2**30:.3g} GiB of memory, more than this machine's "
-                  f"{memory / 2**30:.3g} GiB: give a coarser mesh (or --force to try anyway)")
+            _fail(f"{name}: [problem]", f"the {case.stage} model would have up to {unknowns} "
+                  f"unknowns ({mesh.nelements} elements of the mesh, density {density}), and "
+                  f"its direct solve roughly {needed / 2**30:.3g} GiB of memory, more than this "
+                  f"machine's {memory / 2**30:.3g} GiB: give a coarser mesh or density (or "
+                  "--force to try anyway)")
         return
     kind, key, density, fraction = {
         "global": ("global", "[problem.parameters] density", problem.density, 1.0),
@@ -513,10 +533,11 @@ def _checkpoint(case: CaseFile):
     return folder / case.solver["checkpoint"]
 
 
-def plan_run(path, out=None, progress=None, force: bool = False):
+def plan_run(path, out=None, progress=None, force: bool = False, stage: str | None = None):
     """``skwrinkle run CASE.toml``: the case read and every key checked, its size, its
     output folder (``out``, else ``[output] folder``, relative to the current folder) and
-    its checkpoint checked, before any solve or any folder is touched.
+    its checkpoint checked, before any solve or any folder is touched. ``stage`` runs
+    that stage in place of ``[analysis] stage`` (``skwrinkle run --stage``).
 
     Returns
     -------
@@ -532,6 +553,10 @@ def plan_run(path, out=None, progress=None, force: bool = False):
         case = read_case(path)
     except FileNotFoundError as error:
         raise CaseFileError(f"CASE.toml {error}") from None
+    if stage is not None and stage != case.stage:
+        text = case.text
+        case = varied(case, "analysis.stage", stage)
+        case = CaseFile(**{**vars(case), "text": text})
     check_case_size(case, force)
     if out is None:
         try:
@@ -541,13 +566,13 @@ def plan_run(path, out=None, progress=None, force: bool = False):
     out = checked_out(out)
     checkpoint = _checkpoint(case)
     if checkpoint is not None:
+        problem = case.problem if isinstance(case.problem, CornerMembrane) \
+            else case.description()
         if case.stage == "local":
-            problem = case.problem if isinstance(case.problem, CornerMembrane) \
-                else case.description()
             metadata = cli.local_metadata(problem, case.local)
         else:
             c = conventional_settings(case)
-            metadata = cli.conventional_metadata(case.problem, c["density"], c["imperfection"],
+            metadata = cli.conventional_metadata(problem, c["density"], c["imperfection"],
                                                  c["seed"], c["distribution"])
         try:
             checkpoint_plan(checkpoint, case.solver["resume"], metadata)

@@ -6,7 +6,7 @@
     skwrinkle global [options]       global wrinkling-membrane analysis (GMk)
     skwrinkle local [options]        global analysis, then the local shell of one corner
     skwrinkle conventional [options] the whole membrane as a shell (CMk)
-    skwrinkle run CASE.toml [--out DIR]
+    skwrinkle run CASE.toml [--out DIR] [--stage global|local|conventional]
                                      the analysis a case file describes (examples/*.toml)
     skwrinkle sweep CASE.toml --vary KEY=V1,V2 [--vary ...] [--jobs N | --dask ADDRESS]
                                      every combination of the variations, cached; a table
@@ -404,8 +404,9 @@ def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
 
 def run_conventional(problem, density, out: Path, progress=None, solver="auto", imperfection=1e-4,
                      seed=0, distribution="uniform", corner=3, size=None, checkpoint=None,
-                     resume=False, shell="dkt") -> dict:
-    """CMk: the whole membrane as a shell; w along the AA' line of a corner patch (of
+                     resume=False, shell="dkt", line=None) -> dict:
+    """CMk: the whole membrane as a shell; w along ``line`` (a description's: its
+    section), by default along the AA' line of a corner patch of the paper's square (of
     side ``size``, default the paper's 175 mm scaled to the membrane's side)."""
     from . import meshes
     from .boundaries import corner_patch
@@ -413,13 +414,14 @@ def run_conventional(problem, density, out: Path, progress=None, solver="auto", 
 
     t0 = time.perf_counter()
     model = conventional_model(problem, density, imperfection, seed, distribution, shell)
-    size = meshes.DEFAULT_PATCH_SIZE * problem.side / meshes.SIDE if size is None else size
-    region = corner_patch(base_mesh(problem), corner, size)
+    if line is None:
+        size = meshes.DEFAULT_PATCH_SIZE * problem.side / meshes.SIDE if size is None else size
+        line = corner_patch(base_mesh(problem), corner, size).aa_line()
     counts = model.parts.counts()
     print(f"conventional analysis: CM{density}, {counts['shell_elements']} shells, "
           f"{counts['dofs']} dofs", flush=True)
     t1 = time.perf_counter()
-    result = solve_conventional(model, region.aa_line(), progress=progress, solver=solver,
+    result = solve_conventional(model, line, progress=progress, solver=solver,
                                 checkpoint=checkpoint, resume=checkpoint if resume else None,
                                 metadata=conventional_metadata(problem, density, imperfection,
                                                                seed, distribution, shell))
@@ -496,6 +498,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("case", type=Path, metavar="CASE.toml", help="the case file")
     _add_out_option(run, None, "output folder (default: the case's [output] folder)")
     run.add_argument("--quiet", action="store_true", help="no progress table")
+    run.add_argument("--stage", choices=("global", "local", "conventional"), default=None,
+                     help="run this stage instead of the case's [analysis] stage (default: "
+                          "the case's)")
     run.add_argument("--force", action="store_true",
                      help="run even when the size estimate exceeds this machine's memory")
     sweep = sub.add_parser("sweep", help="a case file's analysis for every combination of "
@@ -580,7 +585,7 @@ def plan(args):
         return None, lambda: run_assignments(args.folder)
     if args.command == "run":
         from .casefile import plan_run
-        return plan_run(args.case, args.out, _progress(args), args.force)
+        return plan_run(args.case, args.out, _progress(args), args.force, args.stage)
     if args.command == "sweep":
         from .studies.sweep import plan_sweep
         return None, plan_sweep(args.case, args.vary, args.out, args.jobs, args.dask,
