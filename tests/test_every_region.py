@@ -18,6 +18,7 @@ from skwrinkle.membrane import ELEMENT_WRINKLED
 from skwrinkle.problems.corner import CornerMembrane, quadrant_of, solve_global
 from skwrinkle.problems.description_model import solve_description
 from skwrinkle.problems.twisted_hub import TwistedHub
+from skwrinkle.studies.sweep import key_results
 
 SMALL = CornerMembrane.small_wrinkling()
 
@@ -98,6 +99,9 @@ def test_two_regions_are_each_solved_with_their_own_pin(square):
         assert row["max_wrinkle_height_um"] > 2 * SMALL.thickness * 1e3
     assert summary["max_wrinkle_height_um"] == max(r["max_wrinkle_height_um"]
                                                    for r in summary["regions"])
+    row = key_results(summary, "local")                       # a sweep's row of them
+    assert row["regions"] == 2 and row["max height [um]"] == summary["max_wrinkle_height_um"]
+    assert row["wrinkles along AA'"] == sum(r["wrinkle_count_AA"] for r in summary["regions"])
     with pytest.raises(ValueError, match="region = 7 is not allowed: the global map has 4"):
         global_local_regions(square, LocalOptions(density=1, region=(0, 7)))
 

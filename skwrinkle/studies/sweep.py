@@ -158,12 +158,22 @@ def key_results(summary: dict, stage: str) -> dict:
     the wrinkled area (summed over the regions the summary gives), the largest principal
     stress, the largest reaction and the Newton iterations; for the local and
     conventional stages the largest wrinkle height away from the membrane's edges and
-    over the model, the wrinkles along AA' and their wavelength."""
+    over the model, the wrinkles along AA' and their wavelength (over several regions: the
+    largest heights, the wrinkles of every section, the number of regions)."""
     if stage == "global":
         return {"wrinkled area [mm^2]": _total(summary["wrinkled_area_mm2"]),
                 "max principal stress [MPa]": summary.get("max_principal_stress_MPa"),
                 "max |reaction| [N]": summary["max_abs_reaction_N"],
                 "Newton iterations": summary["newton"]["iterations"]}
+    if "regions" in summary:                        # several regions: the largest of each
+        regions = summary["regions"]
+        row = {"max height, interior [um]": float(np.nanmax(
+                   [r["max_wrinkle_height_interior_um"] for r in regions])),
+               "max height [um]": summary["max_wrinkle_height_um"],
+               "wrinkles along AA'": sum(r["wrinkle_count_AA"] for r in regions),
+               "wavelength along AA' [mm]": None, "regions": len(regions)}
+        row["global wrinkled area [mm^2]"] = _total(summary["wrinkled_area_mm2"])
+        return row
     row = {"max height, interior [um]": summary["max_wrinkle_height_interior_um"],
            "max height [um]": summary["max_wrinkle_height_um"],
            "wrinkles along AA'": summary["wrinkle_count_AA"],
