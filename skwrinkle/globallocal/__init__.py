@@ -31,14 +31,12 @@ from .coupling import (CouplingError, CouplingOptions, CouplingResult, CouplingS
                        MembraneLocal, ShellLocal, iterative_coupling, print_coupling_progress)
 from .conventional import ConventionalModel, conventional_model, solve_conventional
 from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
-                    global_local, imperfect_shell, local_model, local_region, shell_with_lines,
-                    shell_with_pins, solve_local, solve_shell, with_gamma_displacements)
+                    global_local, imperfect_shell, local_model, local_region, shell_with_pins, solve_local, solve_shell, with_gamma_displacements)
 from .mixed import MixedModel, MixedResult, mixed_model, solve_mixed
 from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables,
                      slightly_taut)
 from .named import edge_and_point_loads, held_edges, pins_on
-from .region import (LocalRegion, corner_patch, region_from_polygon, region_from_wrinkles,
-                     wrinkle_section, wrinkled_regions)
+from .region import LocalRegion, region_from_polygon, wrinkle_section, wrinkled_regions
 
 __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displacements",
            "local_boundary", "transfer_matrix", "w_supports", "ConventionalModel", "conventional_model",
@@ -51,3 +49,15 @@ __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displace
            "ShellLocal", "iterative_coupling", "print_coupling_progress", "MixedModel",
            "MixedResult", "mixed_model", "solve_mixed", "local_region", "shell_with_pins",
            "edge_and_point_loads", "held_edges", "pins_on", "wrinkle_section", "wrinkled_regions"]
+
+
+def __getattr__(name):
+    """The paper's square's patches (:mod:`skwrinkle.problems.corner_region`) and pinned
+    shell (:func:`skwrinkle.problems.corner.shell_with_lines`), by their old names."""
+    if name in ("region_from_wrinkles", "corner_patch"):
+        from ..problems import corner_region
+        return getattr(corner_region, name)
+    if name == "shell_with_lines":
+        from ..problems.corner import shell_with_lines
+        return shell_with_lines
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

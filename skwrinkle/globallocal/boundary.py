@@ -113,9 +113,7 @@ def local_boundary(region: LocalRegion, element_class: np.ndarray, density: int,
     mesh, base_nodes, parents = _local_parents(region, density, element)
     if "interface" not in (mesh.boundaries or {}) or len(mesh.boundaries["interface"]) == 0:
         raise ValueError("the region has no interior boundary: it covers the whole membrane")
-    start = None
-    if region.corner is not None:
-        start = region.aa_line().start
+    start = region.aa_line().start if region.has_section else None
     if pieces:
         chains = [_from_global_node(c, len(base_nodes))
                   for c in meshes.boundary_pieces(mesh, "interface", start)]

@@ -53,10 +53,11 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
     ----------
     problem : MembraneProblem or CornerMembrane
         The membrane: a description (its mesh refined ``density`` times, the pins, loads
-        and supports by name, :func:`described_conventional`), or the paper's square (its
-        size, material, four pins and cables and the supports of ``support_vertices``
-        on GMk). A builder with ``description()`` (a twisted hub, a sheared rectangle)
-        stands for its description.
+        and supports by name, :func:`described_conventional`), or a problem with its own
+        ``conventional_model`` (the paper's square:
+        :meth:`skwrinkle.problems.corner.CornerMembrane.conventional_model`, CMk on GMk).
+        A builder with ``description()`` (a twisted hub, a sheared rectangle) stands for
+        its description.
     density : int
         k of CMk: the global mesh subdivided k times (element size about 7/k mm on the
         paper's square).
@@ -84,17 +85,10 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
         problem = problem.description()
     if isinstance(problem, MembraneProblem):
         return described_conventional(problem, density, imperfection, seed, distribution, shell)
-    mesh = meshes.global_mesh(density, MESH_ELEMENT[shell], side=problem.side,
-                              cut_edge=problem.cut_edge, cells_per_side=problem.cells_per_side)
-    parts = imperfect_shell(problem, mesh, meshes.CORNERS, imperfection, seed, distribution, shell)
-    d = parts.shell.dofs
-    centre, diagonal = problem.support_vertices(mesh)
-    T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
-    fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]], parts.tip_dofs()[2::3]])
-    system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, mass=parts.mass(),
-                    energy=parts.coupled.strain_energy, gradient=parts.gradient())
-    return ConventionalModel(problem, density, parts, in_rotated_frame(system, T), T,
-                             imperfection, seed, distribution, shell)
+    if not hasattr(problem, "conventional_model"):
+        raise TypeError(f"problem must be a MembraneProblem (or a problem with its own "
+                        f"conventional_model, as CornerMembrane), got {type(problem).__name__}")
+    return problem.conventional_model(density, imperfection, seed, distribution, shell)
 
 
 def described_conventional(problem, density: int, imperfection: float = 1e-4, seed: int = 0,

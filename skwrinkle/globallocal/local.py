@@ -203,22 +203,6 @@ def shell_with_pins(mesh, material: Elastic, pins, pin, cable, cable_length: flo
     return ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
 
 
-def shell_with_lines(mesh, material: Elastic, corners, loads, pin, cable, cable_length: float,
-                     w0: np.ndarray | None = None, shell: str = "dkt") -> ShellParts:
-    """The shell (family ``shell``) on ``mesh`` of the paper's square with a 3-D pin and
-    cable at every corner c in ``corners`` (along its cut edge), loaded at the tips by
-    ``loads[c]`` N: :func:`shell_with_pins` with the corner square's pins
-    (:func:`skwrinkle.problems.corner.pin_edge`)."""
-    from ..problems.description import Pin
-    return shell_with_pins(mesh, material, [(c, Pin(_corner_edge(c), loads[c])) for c in corners],
-                           pin, cable, cable_length, w0, shell)
-
-
-def _corner_edge(c: int) -> str:
-    from ..problems.corner import pin_edge
-    return pin_edge(c)
-
-
 def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: int = 0,
                     distribution: str = "uniform", shell: str = "dkt") -> ShellParts:
     """The shell of ``problem`` (its E, nu, t, pins and cables) on ``mesh`` with the pin,
@@ -347,8 +331,7 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
     check = getattr(problem, "check_local_pins", None)
     if check is not None:
         check(boundary.region, numbers)
-    if options.section is not None or (boundary.region.section is None
-                                       and boundary.region.corner is None):
+    if options.section is not None or not boundary.region.has_section:
         section = (Line(*options.section) if options.section is not None
                    else wrinkle_section(membrane, boundary.region.elements))
         if not boundary.region.contains(np.array([section.start, section.end]).T).all():
@@ -523,9 +506,9 @@ class GlobalLocalResult:
                 "local_region": {"corner": region.corner, "size_mm": region.size,
                                  "global_elements": int(len(region.elements)),
                                  "gamma_segments": [list(s) for s in self.local.boundary.segments],
-                                 **({} if region.section is None else
-                                    {"section_mm": [list(region.section.start),
-                                                    list(region.section.end)]})},
+                                 **({} if region.corner is not None or region.section is None
+                                    else {"section_mm": [list(region.section.start),
+                                                         list(region.section.end)]})},
                 "local": local,
                 "max_wrinkle_height_um": local["max_wrinkle_height_um"],
                 "max_wrinkle_height_interior_um": local["max_wrinkle_height_interior_um"],
@@ -568,3 +551,12 @@ def global_local(global_result, options: LocalOptions = LocalOptions(), *, solve
         return two_way(global_result, options, solver=solver, **stepping)
     model = local_model(global_result, options)
     return GlobalLocalResult(global_result, model, solve_local(model, solver=solver, **stepping))
+
+
+def __getattr__(name):
+    """``shell_with_lines``, the paper's square's pinned shell, by its old path
+    (:func:`skwrinkle.problems.corner.shell_with_lines`)."""
+    if name == "shell_with_lines":
+        from ..problems.corner import shell_with_lines
+        return shell_with_lines
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -2,11 +2,11 @@ r"""Step 2 of the procedure: where the local model goes (paper §II, Fig. 1b; DE
 
 :func:`wrinkled_regions` returns every connected wrinkled set of a global result (of any
 membrane) grown by a margin, each with a section across its wrinkles
-(:func:`wrinkle_section`); :func:`region_from_polygon` takes any polygon. On the paper's
-square, :func:`region_from_wrinkles` picks a square patch at a corner that holds the
-corner's wrinkled elements plus a margin and :func:`corner_patch` lays a patch of a given
-side. A region is a set of elements of the global mesh, so its interior boundary
-:math:`\Gamma` runs along global mesh lines and the global nodes sit on it.
+(:func:`wrinkle_section`); :func:`region_from_polygon` takes any polygon. A region is a
+set of elements of the global mesh, so its interior boundary :math:`\Gamma` runs along
+global mesh lines and the global nodes sit on it. (The paper's square's patches,
+``region_from_wrinkles`` and ``corner_patch``, live in
+:mod:`skwrinkle.problems.corner_region`; their names here are kept for old imports.)
 """
 from __future__ import annotations
 
@@ -26,10 +26,10 @@ from ..postprocess import Line
 
 @dataclass(frozen=True)
 class LocalRegion:
-    """Elements of the global mesh ``base`` that make up the local region; for a
-    corner patch also the corner and the patch side [mm] (as laid along mesh lines);
-    ``section``, the line across it along which the wrinkles are measured (AA'), when it
-    is not a corner patch's."""
+    """Elements of the global mesh ``base`` that make up the local region and
+    ``section``, the line across it along which the wrinkles are measured (AA'); for a
+    patch of the paper's square (:mod:`skwrinkle.problems.corner_region`) also its
+    corner and side [mm] (as laid along mesh lines)."""
 
     base: object
     elements: np.ndarray
@@ -57,52 +57,13 @@ class LocalRegion:
         if self.corner is None or self.size is None:
             raise ValueError("AA' is defined for corner patches; give a Line for a polygon "
                              "region (section=, or wrinkle_section(global_result, region))")
-        cx, cy = meshes.corner_point(self.base, self.corner)
-        sx = 1.0 if cx < self.base.p[0].mean() else -1.0
-        sy = 1.0 if cy < self.base.p[1].mean() else -1.0
-        return Line((cx + sx * self.size, cy), (cx, cy + sy * self.size), n)
+        from ..problems.corner_region import corner_aa_line   # a patch made by hand
+        return corner_aa_line(self.base, self.corner, self.size, n)
 
-
-def _corner_extent(base, corner, element_mask):
-    """Largest distance along x or y from the corner of the vertices of masked elements."""
-    cx, cy = meshes.corner_point(base, corner)
-    x = base.p[:, base.t[:, element_mask]]
-    return float(np.max(np.maximum(np.abs(x[0] - cx), np.abs(x[1] - cy)))) if x.size else 0.0
-
-
-def region_from_wrinkles(global_result, corner: int = 3, margin: float | None = None,
-                         size: float | None = None) -> LocalRegion:
-    """The square patch at ``corner`` holding every wrinkled element of its quadrant,
-    grown by ``margin`` mm (default: a tenth of the membrane side, 50 mm for the
-    paper's), or of side ``size`` if given, along global mesh lines."""
-    membrane = global_result.membrane
-    base = membrane.mesh
-    corner = meshes.check_corner(corner)
-    side = float(np.min(np.ptp(base.p, axis=1)))
-    margin = 0.1 * side if margin is None else margin
-    if not (np.isfinite(margin) and margin >= 0):
-        raise ValueError(f"margin = {margin!r} is not allowed: a length in mm, >= 0")
-    centre = base.p[:, base.t].mean(axis=1)
-    in_quadrant = meshes.quadrant_of(centre, side) == corner
-    wrinkled = (membrane.element_class == ELEMENT_WRINKLED) & in_quadrant
-    if size is None:
-        if not wrinkled.any():
-            raise ValueError(f"no wrinkled element near corner {corner}: the global analysis "
-                             "predicts no wrinkles there (choose another corner or give size=)")
-        size = _corner_extent(base, corner, wrinkled) + margin
-    if not 0 < size <= 0.5 * side:
-        raise ValueError(f"the patch side {size:g} mm is outside the membrane's quadrant "
-                         f"(0, {0.5 * side:g}] mm: reduce margin or size")
-    return corner_patch(base, corner, size)
-
-
-def corner_patch(base, corner: int = 3, size: float = meshes.DEFAULT_PATCH_SIZE) -> LocalRegion:
-    """The square patch of side at most ``size`` mm at ``corner``, laid along the mesh
-    lines of ``base`` (its recorded size is the side it actually has)."""
-    elements = meshes.corner_region_elements(base, corner, size)
-    selected = np.zeros(base.nelements, bool)
-    selected[elements] = True
-    return LocalRegion(base, elements, corner, _corner_extent(base, corner, selected))
+    @property
+    def has_section(self) -> bool:
+        """Whether :meth:`aa_line` is defined: a section, or a corner patch's AA'."""
+        return self.section is not None or (self.corner is not None and self.size is not None)
 
 
 def region_from_polygon(base, polygon) -> LocalRegion:
@@ -296,3 +257,14 @@ def wrinkled_regions(global_result, margin: float | None = None, keep_whole=None
     out = [LocalRegion(mesh, elements, section=wrinkle_section(membrane, elements, inside))
            for *_, elements, inside in regions]
     return tuple(out)
+
+
+#: names of the paper's square's patches, kept importable from here
+_MOVED = ("region_from_wrinkles", "corner_patch")
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        from ..problems import corner_region
+        return getattr(corner_region, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -32,7 +32,7 @@ from ..supports import in_rotated_frame, rotation_matrix
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
            "global_model", "GlobalResult", "quadrant_of", "wrinkled_area_by_corner",
-           "solve_global", "membrane_load_path", "pin_edge"]
+           "solve_global", "membrane_load_path", "pin_edge", "shell_with_lines"]
 
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
@@ -150,8 +150,34 @@ class CornerMembrane:
         """The default local region of the paper's procedure: the square patch at
         ``options.corner`` holding its wrinkled elements plus ``options.margin``, or of
         side ``options.size`` (:func:`~skwrinkle.globallocal.region.region_from_wrinkles`)."""
-        from ..globallocal.region import region_from_wrinkles
+        from .corner_region import region_from_wrinkles
         return region_from_wrinkles(global_result, options.corner, options.margin, options.size)
+
+    def conventional_model(self, density: int, imperfection: float = 1e-4, seed: int = 0,
+                           distribution: str = "uniform", shell: str = "dkt"):
+        """CMk: the whole square as a shell on GMk (the cut square at density k,
+        triangulated for the DKT shell) with its four pins, cables and tip loads, the
+        supports of :meth:`support_vertices` in the rotated frame of the skew one and
+        w = 0 at the cable tips
+        (:func:`skwrinkle.globallocal.conventional.conventional_model`)."""
+        from ..globallocal.conventional import ConventionalModel
+        from ..globallocal.local import imperfect_shell
+        from ..shell import MESH_ELEMENT, check_shell
+        check_shell(shell)
+        mesh = meshes.global_mesh(density, MESH_ELEMENT[shell], side=self.side,
+                                  cut_edge=self.cut_edge, cells_per_side=self.cells_per_side)
+        parts = imperfect_shell(self, mesh, meshes.CORNERS, imperfection, seed, distribution,
+                                shell)
+        d = parts.shell.dofs
+        centre, diagonal = self.support_vertices(mesh)
+        T = rotation_matrix(parts.ndofs, [d.u[diagonal]], [d.v[diagonal]], np.pi / 4)
+        fixed = np.concatenate([[d.u[centre], d.v[centre], d.v[diagonal]],
+                                parts.tip_dofs()[2::3]])
+        system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed,
+                        mass=parts.mass(), energy=parts.coupled.strain_energy,
+                        gradient=parts.gradient())
+        return ConventionalModel(self, density, parts, in_rotated_frame(system, T), T,
+                                 imperfection, seed, distribution, shell)
 
     def check_local_pins(self, region, pins) -> None:
         """A local region of the square must hold the pin of its corner (any pin for a
@@ -264,6 +290,17 @@ class GlobalResult:
                 "cable_tension_N": self.cable_tensions(),
                 "newton": self.newton_summary(),
                 "wall_time_s": self.seconds}
+
+
+def shell_with_lines(mesh, material, corners, loads, pin, cable, cable_length: float,
+                     w0=None, shell: str = "dkt"):
+    """The shell (family ``shell``) on ``mesh`` of the square with a 3-D pin and cable at
+    every corner c in ``corners`` (along its cut edge), loaded at the tips by ``loads[c]``
+    N: :func:`skwrinkle.globallocal.local.shell_with_pins` with the square's pins."""
+    from ..globallocal.local import shell_with_pins
+    from .description import Pin
+    return shell_with_pins(mesh, material, [(c, Pin(pin_edge(c), loads[c])) for c in corners],
+                           pin, cable, cable_length, w0, shell)
 
 
 def pin_edge(corner: int) -> str:
