@@ -87,7 +87,7 @@ def conventional_model(problem, density: int, imperfection: float = 1e-4, seed: 
         return described_conventional(problem, density, imperfection, seed, distribution, shell)
     if not hasattr(problem, "conventional_model"):
         raise TypeError(f"problem must be a MembraneProblem (or a problem with its own "
-                        f"conventional_model, as CornerMembrane), got {type(problem).__name__}")
+                        f"conventional_model), got {type(problem).__name__}")
     return problem.conventional_model(density, imperfection, seed, distribution, shell)
 
 
