@@ -32,13 +32,15 @@ import signal
 import sys
 import threading
 import time
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 from . import __version__
 from .preflight import (BYTES_PER_UNKNOWN, UNKNOWNS_PER_VERTEX, base_mesh, check_size,
                         checked_out, checkpoint_plan, local_area_fraction, physical_memory,
                         size_estimate)
+from .runs import (REGION, global_stage, region_title, run_description_global,
+                   run_local_regions, several_regions)
 from .reproduce import (REPRODUCE_MINUTES, REPRODUCE_OUT, duration, figure_scripts,
                         reproduce_out, run_reproduce, script_arguments, time_warning)
 
@@ -77,19 +79,6 @@ FRACTION = _checked(float, "a fraction of the thickness, >= 0",
                     lambda v: math.isfinite(v) and v >= 0)
 LENGTH = _checked(float, "a length in mm, > 0", lambda v: math.isfinite(v) and v > 0)
 
-
-def REGION(text: str):
-    """``--region``: ``all`` or wrinkled-region indices ``0`` / ``0,2`` (an argparse type)."""
-    if text.strip() == "all":
-        return "all"
-    try:
-        indices = tuple(int(part) for part in text.split(","))
-    except ValueError:
-        indices = ()
-    if not indices or any(i < 0 for i in indices):
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: all, or region indices "
-                                         ">= 0 separated by commas (0 or 0,2)")
-    return indices[0] if len(indices) == 1 else indices
 
 
 def _is_negative_number(text: str) -> bool:
@@ -213,52 +202,6 @@ def run_global(problem, out: Path, progress=None):
     return result, written
 
 
-def run_description_global(problem, out: Path, progress=None, solver="auto", stepping=None,
-                           figures: bool = True, vtu: bool = True):
-    """Global analysis of a description (:func:`~skwrinkle.problems.description_model.solve_description`);
-    writes wrinkle_map.png and global.vtu (as asked). Returns (result, files)."""
-    import matplotlib.pyplot as plt
-
-    from . import io, plotting
-    from .problems.description_model import solve_description
-
-    print(f"global analysis: {problem.name}, {problem.mesh.nelements} elements "
-          f"({problem.element}), t = {problem.thickness} mm", flush=True)
-    result = solve_description(problem, progress=progress, solver=solver, **(stepping or {}))
-    written = []
-    if figures:
-        fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
-        plotting.wrinkle_map(result.membrane, ax)
-        ax.set_title(f"{problem.name}: t = {problem.thickness * 1e3:g} µm", pad=28)
-        written.append(plotting.save_figure(fig, out / "wrinkle_map.png"))
-    if vtu:
-        written.append(str(io.write_membrane_vtu(out / "global.vtu", result.membrane)))
-    s = result.summary()
-    print(f"wrinkled area {s['wrinkled_area_mm2']:.4g} mm^2; max |reaction| "
-          f"{s['max_abs_reaction_N']:.1e} N; {s['newton']['iterations']} Newton iterations",
-          flush=True)
-    return result, written
-
-
-def _global_stage(problem, out, progress, solver="auto", stepping=None):
-    """run_global for the paper's square, run_description_global for a description."""
-    from .problems.description import MembraneProblem
-    if isinstance(problem, MembraneProblem):
-        return run_description_global(problem, out, progress, solver, stepping)
-    return run_global(problem, out, progress)
-
-
-def several_regions(options) -> bool:
-    """Whether ``options.region`` names more than one region ("all" or a tuple)."""
-    return options.region == "all" or isinstance(options.region, tuple)
-
-
-def _region_title(region, density) -> str:
-    if region.corner is not None:
-        return f"local region at corner {region.corner}: {region.size:.0f} mm patch"
-    return f"local region: {len(region.elements)} global elements, density {density}"
-
-
 def write_shell_figures(result, out: Path, prefix: str, title: str) -> list:
     """w contour over the model, w along AA', and the shell's VTU (displacement u, v, w
     for Warp By Vector, w0, membrane forces and moments: :func:`skwrinkle.io.write_shell_vtu`)."""
@@ -303,13 +246,13 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
     from .globallocal import GlobalLocalResult, local_model, solve_local
 
     t0 = time.perf_counter()
-    global_result, written = _global_stage(problem, out, progress, solver, stepping)
+    global_result, written = global_stage(problem, out, progress, solver, stepping)
     t1 = time.perf_counter()
     model = local_model(global_result, options)
     region = model.boundary.region
     fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
     plotting.local_boundaries(global_result.membrane, model.boundary, ax, region.aa_line())
-    ax.set_title(_region_title(region, options.density), pad=28)
+    ax.set_title(region_title(region, options.density), pad=28)
     written.append(plotting.save_figure(fig, out / "local_boundaries.png"))
     counts = model.parts.counts()
     where = (f"corner {region.corner}, {region.size:.0f} mm patch" if region.corner is not None
@@ -351,55 +294,6 @@ def run_local(problem, options, out: Path, progress=None, solver="auto", checkpo
               flush=True)
     _finish(out, summary, written, t0)
     return summary
-
-
-def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
-                      stepping=None) -> dict:
-    """The global analysis, then a local model on each wrinkled region ``options.region``
-    names ("all" or indices): per region its figures and VTU (``region<i>_...``) and
-    ``region<i>_summary.json``; the combined summary in summary.json."""
-    import matplotlib.pyplot as plt
-
-    from . import io, plotting
-    from .globallocal import GlobalLocalResult, local_model, solve_local, wrinkled_regions
-    from .globallocal.every_region import RegionsResult, region_indices
-
-    t0 = time.perf_counter()
-    global_result, written = _global_stage(problem, out, progress, solver, stepping)
-    regions = wrinkled_regions(global_result, options.margin)
-    if not regions:
-        raise ValueError("--region: the global analysis predicts no wrinkled element, there "
-                         "is no wrinkled region to put a local model on")
-    indices = region_indices(options, len(regions))
-    print(f"{len(regions)} wrinkled region(s); local models of {list(indices)}", flush=True)
-    pairs = []
-    for i in indices:
-        t1 = time.perf_counter()
-        model = local_model(global_result, replace(options, region=i), region=regions[i])
-        region = model.boundary.region
-        fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
-        plotting.local_boundaries(global_result.membrane, model.boundary, ax, region.aa_line())
-        ax.set_title(f"region {i}: " + _region_title(region, options.density), pad=28)
-        written.append(plotting.save_figure(fig, out / f"region{i}_local_boundaries.png"))
-        counts = model.parts.counts()
-        print(f"region {i}: {len(region.elements)} global elements, {counts['shell_elements']} "
-              f"shells, {counts['dofs']} dofs", flush=True)
-        result = solve_local(model, progress=progress, solver=solver)
-        t2 = time.perf_counter()
-        written += write_shell_figures(result, out, f"region{i}_local_",
-                                       f"region {i}, local density {options.density}")
-        pair = GlobalLocalResult(global_result, model, result)
-        summary = dict(pair.summary(), region=i, complete=True)
-        summary["wall_time_s"] = {"local_setup_and_solve": t2 - t1}
-        written.append(str(io.save_json(out / f"region{i}_summary.json", summary)))
-        m = summary["local"]
-        print(f"region {i}: max wrinkle height {m['max_wrinkle_height_um']:.2f} µm, "
-              f"{m['wrinkle_count_AA']} wrinkles along AA', stable: {m['stable']}", flush=True)
-        pairs.append(pair)
-    combined = RegionsResult(global_result, indices, tuple(pairs)).summary()
-    combined["local_options"] = asdict(options)
-    _finish(out, combined, written, t0)
-    return combined
 
 
 def run_conventional(problem, density, out: Path, progress=None, solver="auto", imperfection=1e-4,

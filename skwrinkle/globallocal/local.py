@@ -55,7 +55,8 @@ class LocalOptions:
 
     The region: ``region`` picks one of the wrinkled regions of the global map
     (:func:`~skwrinkle.globallocal.region.wrinkled_regions`, largest first, from 0), or
-    ``"all"`` / a tuple of them for :func:`global_local_regions`; None is the
+    ``"all"`` / a tuple of them for
+    :func:`~skwrinkle.globallocal.every_region.global_local_regions`; None is the
     problem's own default (the corner patch of ``corner`` on the paper's square, grown
     by ``margin`` or of side ``size``; the largest wrinkled region of a description).
     ``section`` ((x0, y0), (x1, y1)) [mm] is the line AA' the wrinkles are measured
