@@ -39,6 +39,7 @@ import numpy as np
 
 from ..solvers import NonConvergenceError, newton
 from .boundary import gamma_global_nodes, transfer_matrix
+from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
 from .mixed import region_membrane
@@ -112,17 +113,29 @@ RESOLVE_ITERATIONS = 30
 RELAXATION_RANGE = (0.01, 1.5)
 
 
+#: how :class:`ShellLocal` re-solves the shell after a Gamma update
+CONTINUATIONS = ("stabilised", "newton")
+
+
 class ShellLocal:
     """The local shell model as the iteration sees it: solved once by the stabilised
-    load stepping (the one-way analysis), then from its previous state by Newton at
-    full load with other u, v on Gamma (the trust region if Newton fails)."""
+    load stepping (the one-way analysis), then carried from its previous state to the
+    new u, v on Gamma at full load: by default by the stabilised load stepping of the
+    Gamma change (:func:`~skwrinkle.globallocal.continuation.continue_to`, with the
+    ``stabilisation`` of ``stepping``), or, ``continuation="newton"``, by Newton with
+    the change halved on failure."""
 
     def __init__(self, model: LocalModel, solver=None, solved: ShellResult | None = None,
-                 **stepping):
+                 continuation: str = "stabilised", **stepping):
+        if continuation not in CONTINUATIONS:
+            raise ValueError(f"continuation = {continuation!r} is not known: choose one of "
+                             f"{CONTINUATIONS}")
         self.model, self.solver, self.stepping = model, solver, stepping
+        self.continuation = continuation
         self.boundary = model.boundary
         self.first_result: ShellResult | None = solved
         self.step = 1.0                  # the part of a Gamma change that last converged
+        self.paths = []                  # the load paths of the stabilised re-solves
 
     def first(self) -> np.ndarray:
         """The one-way solution: ``solved`` if given, else :func:`solve_local` with
@@ -132,6 +145,22 @@ class ShellLocal:
         return self.first_result.x
 
     def resolve(self, uv, x, rtol: float, cutbacks: int = 10):
+        """The shell from ``x`` to u, v = ``uv`` on Gamma at full load (class docstring).
+        Returns (NewtonResult, Newton updates)."""
+        if self.continuation == "newton":
+            return self.newton_resolve(uv, x, rtol, cutbacks)
+        res, path = continue_to(self.model, x, uv, increment=self.step, rtol=rtol,
+                                max_iter=RESOLVE_ITERATIONS,
+                                stabilisation=self.stepping.get("stabilisation"),
+                                solver=self.solver, progress=self.stepping.get("progress"))
+        if path is None:
+            return res, 0
+        self.paths.append(path)
+        first = next((row for row in path.table if row.accepted), None)
+        self.step = 1.0 if first is None else min(1.0, 2 * first.increment)
+        return res, path.newton_iterations
+
+    def newton_resolve(self, uv, x, rtol: float, cutbacks: int = 10):
         """Newton at full load from ``x`` to u, v = ``uv`` on Gamma. A post-buckled shell
         has soft modes, and Newton's first update along them can carry it to another
         branch, the flat one: a step whose wrinkles (``max abs(w - w0)``) fall by more than
