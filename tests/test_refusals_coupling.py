@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from refusals import Refusal
 
-from skwrinkle.globallocal import (CouplingOptions, LocalOptions, iterative_coupling,
+from skwrinkle.globallocal import (CouplingOptions, LocalOptions, ShellLocal, iterative_coupling,
                                    local_model, mixed_model, transfer_matrix)
 from skwrinkle.problems.corner import CornerMembrane, solve_global
 
@@ -27,9 +27,9 @@ def _local():
 
 
 REFUSALS = [
-    Refusal(CATEGORY, "two-way coupling with the MITC4 shell",
-            lambda: LocalOptions(shell="mitc4", coupling="mixed"), ValueError,
-            r"coupling = 'mixed' is not available with shell = 'mitc4': the two-way models"),
+    Refusal(CATEGORY, "ShellLocal(continuation='damped')",
+            lambda: ShellLocal(_local(), continuation="damped"), ValueError,
+            r"continuation = 'damped' is not known: choose one of \('stabilised', 'newton'\)"),
     Refusal(CATEGORY, "CouplingOptions(tolerance=0)", lambda: CouplingOptions(tolerance=0),
             ValueError, r"tolerance = 0 is not allowed: a number > 0"),
     Refusal(CATEGORY, "CouplingOptions(tolerance=nan)",

@@ -86,10 +86,6 @@ class LocalOptions:
         check_seed(self.seed)
         meshes.check_corner(self.corner)
         check_shell(self.shell)
-        if self.coupling != "one-way" and self.shell != "dkt":
-            raise ValueError(f"coupling = {self.coupling!r} is not available with shell = "
-                             f"{self.shell!r}: the two-way models are built and verified with "
-                             "the DKT shell only; use shell = 'dkt' or coupling = 'one-way'")
         if self.margin is not None:
             check_number("margin", self.margin, " (a length in mm)")
             if not (np.isfinite(self.margin) and self.margin >= 0):
