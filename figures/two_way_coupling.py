@@ -5,8 +5,11 @@ and the non-intrusive iteration (Gendre et al. 2009), set beside CM5's committed
 numbers (``fig04_05-stabilisation-<hash>.json`` and ``gamma_gap_sources-...json``;
 CM5 is not solved again).
 
-    python figures/two_way_coupling.py [--density 5] [--stabilisation NAME=VALUE ...]
+    python figures/two_way_coupling.py [--density 5] [--thickness-um 10|2]
+                                       [--stabilisation NAME=VALUE ...]
                                        [--tolerance 1e-7] [--solver auto]
+                                       [--skip mixed|iterative ...] [--reuse JSON]
+                                       [--one-way-seconds S] [--name SUFFIX]
                                        [--cache DIR] [--out DIR]
 
 For each model: max |w| over the region and in its interior (further than four GM1
@@ -14,8 +17,12 @@ rows from the free edges, as in Figs. 4-5), along AA' and its wrinkle count, how
 Gamma moved from the one-way transfer, how much Gamma stretches and the gap at its two
 free-edge ends to CM5 (CM5's end values from the committed one-way gaps), the
 iterations and the wall times. Each stage checkpoints into ``--cache`` (default
-/tmp/two_way_coupling) and resumes from there. Writes
-two_way_coupling[-stabilisation-<hash>]-d<density>.json and .png into --out.
+/tmp/two_way_coupling) and resumes from there; ``--one-way-seconds`` gives the one-way
+stage's wall time when it is resumed (that of the session that solved it), and
+``--reuse`` copies the rows of the ``--skip``-ped models from an earlier JSON of the
+same case. The iteration's shell re-solves use the stabilised continuation with the
+same stabilisation. Writes two_way_coupling[-stabilisation-<hash>]-d<density>[-2um]
+[<name>].json and .png into --out.
 """
 from __future__ import annotations
 
@@ -36,7 +43,7 @@ from skwrinkle.globallocal import (CouplingOptions, LocalOptions, ShellLocal,  #
                                    iterative_coupling, local_model, mixed_model,
                                    print_coupling_progress, solve_local, solve_mixed)
 from skwrinkle.postprocess import wrinkle_metrics  # noqa: E402
-from skwrinkle.problems.corner import solve_global  # noqa: E402
+from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
 from skwrinkle.solvers import linear_solver, print_progress  # noqa: E402
 from skwrinkle.studies.pairs import paper_problem, percent, region_box, region_heights  # noqa: E402
 
@@ -104,13 +111,24 @@ def main(argv=None):
         help="as LM5/CM5 of Figs. 4-5 were solved with (default: those of the committed "
              "-stabilisation-4b3993fe results)")
     parser.add_argument("--skip", nargs="*", default=[], choices=("mixed", "iterative"))
+    parser.add_argument("--thickness-um", type=int, default=10, choices=(10, 2),
+                        help="10: the paper's membrane; 2: CornerMembrane.thin() (T1 = 4.5 N, "
+                             "T2 = 6 N)")
+    parser.add_argument("--reuse", type=Path, default=None,
+                        help="an earlier JSON of the same case whose rows of the --skip-ped "
+                             "models are copied in")
+    parser.add_argument("--one-way-seconds", type=float, default=None,
+                        help="the one-way stage's wall time when it is resumed from --cache")
+    parser.add_argument("--name", default="", help="a suffix of the output files")
     parser.add_argument("--cache", type=Path, default=Path("/tmp/two_way_coupling"))
     parser.add_argument("--out", type=Path, default=HERE)
     args = parser.parse_args(argv)
     stabilisation, suffix = stabilisation_of(args)
     args.cache.mkdir(parents=True, exist_ok=True)
-    tag = f"d{args.density}{suffix}"
-    problem, solver = paper_problem(), linear_solver(args.solver)
+    thin = "-2um" if args.thickness_um == 2 else ""
+    tag = f"d{args.density}{suffix}{thin}"
+    problem = paper_problem() if args.thickness_um == 10 else CornerMembrane.thin()
+    solver = linear_solver(args.solver)
     print(f"two-way coupling, LM{args.density} on GM1, linear solver {solver.name}", flush=True)
 
     t0 = time.perf_counter()
@@ -134,6 +152,8 @@ def main(argv=None):
     t1 = time.perf_counter()
     one_way = solve_local(model, **stepping, **checkpoint("one-way"))
     t_one_way = time.perf_counter() - t1 + t_global
+    if "one-way" in resumed and args.one_way_seconds is not None:
+        t_one_way = args.one_way_seconds
     shells = [one_way]
     rows = [measured("one-way", one_way, line, box, problem, model.gamma_displacement,
                      model.gamma_displacement, gamma, t_one_way)]
@@ -142,7 +162,9 @@ def main(argv=None):
     if "iterative" not in args.skip:
         t2 = time.perf_counter()
         files = checkpoint("iterative")
-        result = iterative_coupling(g, ShellLocal(model, solver, solved=one_way),
+        local = ShellLocal(model, solver, solved=one_way, stabilisation=stabilisation,
+                           progress=print_progress)
+        result = iterative_coupling(g, local,
                                     CouplingOptions(tolerance=args.tolerance), solver=solver,
                                     progress=print_coupling_progress,
                                     checkpoint=files["checkpoint"], resume=files["resume"],
@@ -166,10 +188,16 @@ def main(argv=None):
                              model.gamma_displacement, gamma, t_mixed))
         rows[-1].update(unknowns=int(mixed.model.system.ndofs), reactions_N=mixed.reactions)
         print(f"mixed: {rows[-1]['heights_um']}, {t_mixed:.0f} s", flush=True)
+    if args.reuse is not None:
+        earlier = {row["model"]: row for row in json.loads(args.reuse.read_text())["models"]}
+        for name in args.skip:
+            if name in earlier:
+                rows.append({**earlier[name], "reused_from": args.reuse.name})
 
-    cm = conventional_numbers(suffix, args.density)
+    cm = {} if thin else conventional_numbers(suffix, args.density)
     for row in rows:
-        row["cost_vs_one_way"] = row["wall_time_s"] / t_one_way
+        if "reused_from" not in row:
+            row["cost_vs_one_way"] = row["wall_time_s"] / t_one_way
         if not cm:
             continue
         row["interior_vs_CM_percent"] = percent(row["heights_um"]["interior"],
@@ -183,17 +211,18 @@ def main(argv=None):
             row["gamma_ends_gap_to_CM_um"] = gap.tolist()
             row["gamma_ends_gap_to_CM_norm_um"] = np.linalg.norm(gap, axis=1).tolist()
     data = {"figure": "two-way coupling", "density": args.density,
+            "thickness_um": args.thickness_um, "one_way_wall_time_s": t_one_way,
             "paper_difference_percent": PAPER_DIFFERENCE_PERCENT,
             "region_size_mm": boundary.region.size, "gamma_length_mm": boundary.length,
             "local_unknowns": int(model.parts.ndofs), "global_wall_time_s": t_global,
             "linear_solver": solver.name, "tolerance": args.tolerance,
             "stabilisation": None if stabilisation is None else stabilisation.changed(),
             "models": rows, "resumed_stages": resumed, "conventional_committed": cm, "provenance": io.provenance()}
-    name = f"two_way_coupling{suffix}-d{args.density}"
+    name = f"two_way_coupling{suffix}-d{args.density}{thin}{args.name}"
     io.save_json(args.out / f"{name}.json", data)
 
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.5), constrained_layout=True)
-    for row, shell in zip(rows, shells):
+    for row, shell in zip([r for r in rows if "reused_from" not in r], shells):
         plotting.profile(line.s, shell.w_line, axes[0],
                          label=f"{row['model']}: interior {row['heights_um']['interior']:.1f} µm")
     axes[0].set_title(f"w along AA', LM{args.density} on GM1" + (
