@@ -67,7 +67,8 @@ def continue_to(model: LocalModel, x0: np.ndarray, uv: np.ndarray, *, increment:
     rtol, max_iter, solver, progress
         Newton's tolerance and iterations per step, the linear solver, the table.
     stabilisation : Stabilisation, optional
-        Default ``Stabilisation()``; its damping is chosen on the ramp's first increment.
+        Default ``Stabilisation()``; without its ``damping_factor`` c is chosen on the
+        ramp's first increment.
 
     Returns
     -------

@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from ..solvers import NonConvergenceError, newton
+from ..solvers import NonConvergenceError, Stabilisation, newton
 from .boundary import gamma_global_nodes, transfer_matrix
 from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
@@ -150,8 +150,7 @@ class ShellLocal:
         if self.continuation == "newton":
             return self.newton_resolve(uv, x, rtol, cutbacks)
         res, path = continue_to(self.model, x, uv, increment=self.step, rtol=rtol,
-                                max_iter=RESOLVE_ITERATIONS,
-                                stabilisation=self.stepping.get("stabilisation"),
+                                max_iter=RESOLVE_ITERATIONS, stabilisation=self.stabilisation(),
                                 solver=self.solver, progress=self.stepping.get("progress"))
         if path is None:
             return res, 0
@@ -159,6 +158,19 @@ class ShellLocal:
         first = next((row for row in path.table if row.accepted), None)
         self.step = 1.0 if first is None else min(1.0, 2 * first.increment)
         return res, path.newton_iterations
+
+    def stabilisation(self) -> Stabilisation:
+        """The stabilisation of the re-solves: that of ``stepping`` with the damping
+        factor c of the one-way loading (its last loading increment), unless it gives
+        one. (c chosen on a ramp's own first increment would come from the state's whole
+        strain energy when the Gamma change releases energy, orders of magnitude too
+        large: the shell then lags far behind and the release costs more than the ramp.)"""
+        given = self.stepping.get("stabilisation") or Stabilisation()
+        if given.damping_factor is not None or self.first_result is None:
+            return given
+        loading = [row.damping for row in self.first_result.path.table
+                   if row.accepted and row.increment > 0 and row.damping > 0]
+        return replace(given, damping_factor=loading[-1]) if loading else given
 
     def newton_resolve(self, uv, x, rtol: float, cutbacks: int = 10):
         """Newton at full load from ``x`` to u, v = ``uv`` on Gamma. A post-buckled shell
