@@ -7,7 +7,7 @@ CM5 is not solved again).
 
     python figures/two_way_coupling.py [--density 5] [--thickness-um 10|2]
                                        [--stabilisation NAME=VALUE ...]
-                                       [--tolerance 1e-7] [--solver auto]
+                                       [--tolerance 1e-7] [--rtol 1e-11] [--solver auto]
                                        [--skip mixed|iterative ...] [--reuse JSON]
                                        [--one-way-seconds S] [--name SUFFIX]
                                        [--cache DIR] [--out DIR]
@@ -104,6 +104,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", type=int, default=5)
     parser.add_argument("--tolerance", type=float, default=1e-7)
+    parser.add_argument("--rtol", type=float, default=CouplingOptions().rtol,
+                        help="Newton's tolerance of the iteration's re-solves (on the "
+                             "paper's LM5 the residual stops falling near 1e-10)")
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--stabilisation", nargs="*", default=[
         "max_damping_increases=0", "energy_extrapolation=linear", "gradient_length=2",
@@ -165,7 +168,8 @@ def main(argv=None):
         local = ShellLocal(model, solver, solved=one_way, stabilisation=stabilisation,
                            progress=print_progress)
         result = iterative_coupling(g, local,
-                                    CouplingOptions(tolerance=args.tolerance), solver=solver,
+                                    CouplingOptions(tolerance=args.tolerance, rtol=args.rtol),
+                                    solver=solver,
                                     progress=print_coupling_progress,
                                     checkpoint=files["checkpoint"], resume=files["resume"],
                                     metadata={"local": asdict(options), "tag": tag})
@@ -215,7 +219,7 @@ def main(argv=None):
             "paper_difference_percent": PAPER_DIFFERENCE_PERCENT,
             "region_size_mm": boundary.region.size, "gamma_length_mm": boundary.length,
             "local_unknowns": int(model.parts.ndofs), "global_wall_time_s": t_global,
-            "linear_solver": solver.name, "tolerance": args.tolerance,
+            "linear_solver": solver.name, "tolerance": args.tolerance, "rtol": args.rtol,
             "stabilisation": None if stabilisation is None else stabilisation.changed(),
             "models": rows, "resumed_stages": resumed, "conventional_committed": cm, "provenance": io.provenance()}
     name = f"two_way_coupling{suffix}-d{args.density}{thin}{args.name}"
