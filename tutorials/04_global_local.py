@@ -434,7 +434,11 @@ assert np.abs(result.w).max() > 100 * amplitude
 # $r_L$ the forces that hold the shell on $\Gamma$, $r_C$ those of the membrane's own
 # elements inside the region, $\omega$ Aitken's relaxation. $R$ is the out-of-balance
 # of the mixed model, so the iteration converges to it. Its first iterate is the
-# one-way analysis of the steps above.
+# one-way analysis of the steps above. Each later re-solve carries the shell from its
+# last state to the new $u, v$ on $\Gamma$ by the stabilised load stepping of step 7,
+# with the change of $\Gamma$ as its pseudo time and the one-way run's damping
+# (`skwrinkle.globallocal.continuation`): a post-buckled shell driven by plain Newton
+# through a large change can wander off to another, even unstable, equilibrium.
 
 # %%
 from skwrinkle.globallocal import (CouplingOptions, ShellLocal, iterative_coupling,  # noqa: E402
