@@ -45,7 +45,8 @@ from skwrinkle.globallocal import (CouplingOptions, LocalOptions, ShellLocal,  #
 from skwrinkle.postprocess import wrinkle_metrics  # noqa: E402
 from skwrinkle.problems.corner import CornerMembrane, solve_global  # noqa: E402
 from skwrinkle.solvers import linear_solver, print_progress  # noqa: E402
-from skwrinkle.studies.pairs import paper_problem, percent, region_box, region_heights  # noqa: E402
+from skwrinkle.studies.pairs import (in_region, paper_problem, percent, region_box,  # noqa: E402
+                                    region_heights)
 
 from pairs import stabilisation_of  # noqa: E402
 
@@ -92,7 +93,12 @@ def measured(name, result, line, box, problem, uv, uv_one_way, gamma, seconds) -
     mesh = result.shell.mesh
     heights = region_heights({"p": mesh.p, "w": result.w}, box, problem)
     metrics = wrinkle_metrics(line.s, result.w_line)
-    return {"model": name, "heights_um": heights, "max_height_AA_um": metrics.max_height * 1e3,
+    peak = mesh.p[:, np.argmax(np.where(in_region(mesh.p, box), np.abs(result.w), -1.0))]
+    where = {"at_mm": peak.tolist(),
+             "from_free_edge_mm": float(min(problem.side - peak[0], problem.side - peak[1])),
+             "from_gamma_mm": float(min(peak[0] - box[0], peak[1] - box[1]))}
+    return {"model": name, "heights_um": heights, "region_max": where,
+            "max_height_AA_um": metrics.max_height * 1e3,
             "wrinkle_count_AA": metrics.count, "wavelength_AA_mm": metrics.wavelength,
             "gamma_shift_um": float(np.abs(uv - uv_one_way).max() * 1e3),
             "gamma_stretch_um": 1e3 * stretch(gamma, uv),
