@@ -202,7 +202,8 @@ def main(argv=None):
         earlier = {row["model"]: row for row in json.loads(args.reuse.read_text())["models"]}
         for name in args.skip:
             if name in earlier:
-                rows.append({**earlier[name], "reused_from": args.reuse.name})
+                row = {k: v for k, v in earlier[name].items() if k != "cost_vs_one_way"}
+                rows.append({**row, "reused_from": args.reuse.name})   # its cost: there
 
     cm = {} if thin else conventional_numbers(suffix, args.density)
     for row in rows:

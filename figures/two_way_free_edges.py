@@ -3,7 +3,8 @@
 load stepping, the iteration's last iterate, the one-way run) read back, and for each
 the largest |w| of the region, where it is (from the free edges and from Gamma), the
 largest |w| further than 2.5, 5, 10 and 20 mm from Gamma, the largest on each free edge
-and where along it, and u, v at Gamma's two ends on the free edges.
+and where along it, u, v at Gamma's two ends on the free edges, and how far the
+two-way models moved Gamma from the one-way transfer, by distance from the free edges.
 
     python figures/two_way_free_edges.py --cache DIR [--density 5]
         [--stabilisation NAME=VALUE ...] [--out DIR]
@@ -87,6 +88,9 @@ def main(argv=None):
         with np.load(path, allow_pickle=False) as data:
             states["iterative"] = data["x_local"]
     rows = {}
+    points = boundary.mesh.p[:, gamma]
+    off_edge = np.minimum(problem.side - points[0], problem.side - points[1])
+    uv_one_way = None
     for name, x in states.items():
         w = shell.total_deflection(x[:shell.ndofs])[0]
         uv = np.array([x[d.u[gamma]], x[d.v[gamma]]])
@@ -94,7 +98,18 @@ def main(argv=None):
                       "gamma_ends_um": [(uv[:, 0] * 1e3).tolist(), (uv[:, -1] * 1e3).tolist()],
                       "gamma_end_points_mm": [boundary.mesh.p[:, gamma[0]].tolist(),
                                               boundary.mesh.p[:, gamma[-1]].tolist()]}
-        print(name, json.dumps({k: v for k, v in rows[name].items() if "ends" not in k
+        if name == "one-way":
+            uv_one_way = uv
+        elif uv_one_way is not None:          # how the feedback moved Gamma, by place
+            shift = np.linalg.norm(uv - uv_one_way, axis=0) * 1e3
+            k = int(np.argmax(shift))
+            rows[name]["gamma_shift_from_one_way_um"] = {
+                "max": float(shift[k]), "max_from_free_edge_mm": float(off_edge[k]),
+                **{f"max further than {band:g} mm from the free edges":
+                   float(shift[off_edge > band].max()) for band in (10.0, 20.0, 50.0)},
+                "at_the_middle_of_gamma": float(shift[int(np.argmax(off_edge))])}
+    for name, row in rows.items():
+        print(name, json.dumps({k: v for k, v in row.items() if "ends" not in k
                                 and "points" not in k}, default=float), flush=True)
     io.save_json(args.out / f"two_way_free_edges{suffix}-d{args.density}.json",
                  {"density": args.density, "region_size_mm": boundary.region.size,
