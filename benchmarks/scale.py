@@ -16,7 +16,8 @@ LM5-10um, LM5-2um,        ``skwrinkle local --density 5 | 12 [--thin]``: GM1 + L
 LM9-2um
 CM5-10um                  ``skwrinkle conventional --density 5``
 breakdown-LMk             one process per commit: the global analysis on GM1, the local
-                          model at density k and its stabilised solve, stopped after
+                          model at density k (LM9: density 12 of the 2 um sheet, as
+                          LM9-2um) and its stabilised solve, stopped after
                           ``--factorisations`` factorisations; the seconds per Newton
                           iteration of the shell kernel, the assembly (scatter), the
                           factorisation, the solve and everything else (glue)
@@ -61,7 +62,9 @@ COMMANDS = {
 CLI = "import sys; from skwrinkle.cli import main; sys.exit(main())"
 #: local cases -> (density, thin)
 LOCAL_CASES = {"LM5-10um": (5, False), "LM5-2um": (5, True), "LM9-2um": (12, True)}
-BREAKDOWN_DENSITIES = {"LM2": 2, "LM3": 3, "LM5": 5, "LM9": 12}
+#: breakdown cases -> (density, thin): LM9 at 2 um as in the table's LM9-2um
+BREAKDOWN_DENSITIES = {"LM2": (2, False), "LM3": (3, False), "LM5": (5, False),
+                       "LM9": (12, True)}
 SHORT_CASES = ["demo", "GM3", "breakdown-LM2"]
 ALL_CASES = list(COMMANDS) + [f"breakdown-{k}" for k in BREAKDOWN_DENSITIES]
 
@@ -161,10 +164,11 @@ def run_command(case: str, tree: Path, python: str, scratch: Path) -> dict:
 
 def run_breakdown(case: str, tree: Path, python: str, scratch: Path, factorisations: int,
                   solver: str) -> dict:
-    density = BREAKDOWN_DENSITIES[case.split("-", 1)[1]]
+    density, thin = BREAKDOWN_DENSITIES[case.split("-", 1)[1]]
     result = scratch / f"{case}-{tree.name}.json"
     argv = [python, str(Path(__file__).resolve()), "--child-breakdown", str(density),
-            "--factorisations", str(factorisations), "--solver", solver, "--out", str(result)]
+            "--factorisations", str(factorisations), "--solver", solver, "--out", str(result),
+            *(["--thin"] if thin else [])]
     row = timed(argv, _env(tree), scratch, scratch / f"{case}-{tree.name}.log", None)
     if result.exists():
         row["breakdown"] = json.loads(result.read_text())
@@ -213,16 +217,19 @@ class _Enough(BaseException):
     """Raised past the factorisations asked for (not an Exception: nothing catches it)."""
 
 
-def child_breakdown(density: int, factorisations: int, solver_name: str, out: Path) -> None:
-    """In the tree on PYTHONPATH: GM1, the local model at ``density``, its solve stopped
-    after ``factorisations`` factorisations; seconds by part."""
+def child_breakdown(density: int, factorisations: int, solver_name: str, out: Path,
+                    thin: bool = False) -> None:
+    """In the tree on PYTHONPATH: GM1 (the 2 um sheet if ``thin``), the local model at
+    ``density``, its solve stopped after ``factorisations`` factorisations; seconds by
+    part."""
     import skwrinkle.assembly as assembly
     import skwrinkle.shell as shell
     from skwrinkle.globallocal import LocalOptions, local_model, solve_local
     from skwrinkle.problems.corner import CornerMembrane, solve_global
     from skwrinkle.solvers import LinearSolver
 
-    model = local_model(solve_global(CornerMembrane()), LocalOptions(density=density))
+    problem = CornerMembrane.thin() if thin else CornerMembrane()
+    model = local_model(solve_global(problem), LocalOptions(density=density))
     solver = LinearSolver(solver_name)
     seconds = {"internal": 0.0, "assembly": 0.0}
     counts = {"internal": 0, "factorisations": 0}
@@ -275,7 +282,8 @@ def child_breakdown(density: int, factorisations: int, solver_name: str, out: Pa
     per["all_but_factorisation_and_solve_over_factorisation"] = (
         (parts["kernel"] + parts["assembly"] + parts["glue"]) / factor if factor else None)
     out.write_text(json.dumps({
-        "density": density, "unknowns": int(model.system.ndofs), "solver": solver.name,
+        "density": density, "thin": thin, "unknowns": int(model.system.ndofs),
+        "solver": solver.name,
         "factorisations": counts["factorisations"], "finished": finished,
         "internal_calls": counts["internal"], "seconds": parts, "total_s": total,
         "per_factorisation_s": per}, indent=1))
@@ -305,9 +313,11 @@ def main(argv=None):
                              "energy_extrapolation=linear max_damping_increases=0")
     parser.add_argument("--child-breakdown", type=int, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--child-local", nargs=2, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--thin", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child_breakdown is not None:
-        return child_breakdown(args.child_breakdown, args.factorisations, args.solver, args.out)
+        return child_breakdown(args.child_breakdown, args.factorisations, args.solver, args.out,
+                               args.thin)
     if args.child_local is not None:
         return child_local(int(args.child_local[0]), args.child_local[1] == "thin",
                            args.stabilisation, args.solver, args.out)
