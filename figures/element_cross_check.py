@@ -50,7 +50,7 @@ def cases_for(shell: str, thickness: int, meshes) -> list:
     return [replace(c, label=f"{c.label} {shell.upper()}") for c in cases]
 
 
-def draw(numbers: dict, profiles: dict, thickness: int, out) -> str:
+def draw(numbers: dict, profiles: dict, thickness: int, out, name: str) -> str:
     fig, axs = plt.subplots(2, 2, figsize=(12, 8), constrained_layout=True)
     T1, T2 = PAPER_LOADS[thickness]
     for shell, style, colour in zip(SHELLS, ("o-", "s--"), ("C0", "C1")):
@@ -89,7 +89,69 @@ def draw(numbers: dict, profiles: dict, thickness: int, out) -> str:
     ax.set_title(f"w along AA' (free-edge bands of {EDGE_BAND:g} mm left out)", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
-    return plotting.save_figure(fig, out / "element_cross_check.png")
+    return plotting.save_figure(fig, out / f"{name}.png")
+
+
+def conventional(args):
+    """CMd with each of ``args.shells``, beside the committed DKT CMd of Figs. 4-5."""
+    from skwrinkle.solvers import print_progress
+
+    from element_conventional import cached_conventional, conventional_metrics, conventional_settings
+
+    for d in args.conventional:
+        document = {"edge_band_mm": EDGE_BAND, "density": d, "results": {}}
+        for t in (int(t) for t in args.thickness):
+            rows = []
+            for shell in args.shells:
+                found = cached_conventional(conventional_settings(t, d, shell), args.cache,
+                                            args.solver, print_progress if args.progress else None,
+                                            args.cached_only)
+                if found is None:
+                    continue
+                row = conventional_metrics(*found)
+                rows.append(row)
+                print(f"CM{d} {shell} t = {t} µm: interior {row['interior_max_height_um']:.2f} µm "
+                      f"(Figs. 4-5 interior {row['fig04_05_heights_um']['interior']:.2f}, region "
+                      f"{row['fig04_05_heights_um']['region']:.2f}), AA' "
+                      f"{row['AA_interior_max_height_um']:.2f} µm, {row['AA_interior_count']} lobes, "
+                      f"λ {row['AA_interior_wavelength_mm']:.2f} mm, edge band "
+                      f"{row['edge_band_max_height_um']:.1f} µm, {row['unknowns']} unknowns, "
+                      f"{row['wall_time_s']:.0f} s, stable {row['stable']}", flush=True)
+            document["results"][f"{t}um"] = rows
+        print("wrote", save_results(args.out / f"{args.name}_CM{d}.json", document))
+
+
+def in_plane_p2(args):
+    """GM1 x LMi with the DKT on P2 in-plane elements, beside the committed P1 DKT rows."""
+    from skwrinkle.solvers import print_progress
+
+    from element_p2 import cached_in_plane, in_plane_metrics, in_plane_settings
+
+    meshes = args.meshes or [3, 4]
+    document = {"edge_band_mm": EDGE_BAND, "meshes": meshes, "results": {}}
+    for t in (int(t) for t in args.thickness):
+        p1 = committed_dkt(t, meshes)
+        rows = []
+        for i in meshes:
+            label = f"LM{i}"
+            stabilisation = studies.stabilisation_for(args.stabilisation, t, label)
+            found = cached_in_plane(in_plane_settings(t, LOCAL_DENSITIES[i - 1], "P2", stabilisation),
+                                    args.cache, args.solver,
+                                    print_progress if args.progress else None, args.cached_only)
+            if found is None:
+                continue
+            row = {"mesh": label, "dkt_p2": in_plane_metrics(*found)}
+            if label in p1:
+                row["dkt_p1"] = {**p1[label], "source": "figures/fig06_07.json"}
+            rows.append(row)
+            m = row["dkt_p2"]
+            print(f"{label} DKT P2 t = {t} µm: interior {m['interior_max_height_um']:.2f} µm, AA' "
+                  f"{m['AA_interior_max_height_um']:.2f} µm, {m['AA_interior_count']} lobes, λ "
+                  f"{m['AA_interior_wavelength_mm']:.2f} mm, edge band "
+                  f"{m['edge_band_max_height_um']:.1f} µm, {m['unknowns']} unknowns, "
+                  f"{m['wall_time_s']:.0f} s, stable {m['stable']}", flush=True)
+        document["results"][f"{t}um"] = rows
+    print("wrote", save_results(args.out / f"{args.name}_P2.json", document))
 
 
 def main(argv=None):
@@ -98,10 +160,27 @@ def main(argv=None):
     parser.set_defaults(thickness=[10])
     parser.add_argument("--meshes", type=int, nargs="+", default=None,
                         help="LM indices 1..9 (overrides --quick/--full)")
+    parser.add_argument("--conventional", type=int, nargs="+", default=None, metavar="D",
+                        help="solve the conventional models CMd instead of GM1 x LMi, "
+                             "with the --shells given (written to <name>_CM<d>.json)")
+    parser.add_argument("--p2", action="store_true",
+                        help="solve GM1 x LMi (--meshes) with the DKT on P2 in-plane elements "
+                             "instead (written to <name>_P2.json), beside the committed P1 DKT "
+                             "and MITC4 numbers")
+    parser.add_argument("--shells", nargs="+", choices=SHELLS, default=["mitc4"],
+                        help="the shell families of --conventional")
+    parser.add_argument("--solver", default="auto", help="linear solver of --conventional")
+    parser.add_argument("--name", default="element_cross_check",
+                        help="stem of the JSON and PNG written (the committed ones are "
+                             "element_cross_check*.json: choose a new stem for new runs)")
     parser.add_argument("--dkt-from-cache", action="store_true",
                         help="take the DKT cases from (or solve them into) the cache, not "
                              "from fig06_07.json")
     args = parser.parse_args(argv)
+    if args.conventional:
+        return conventional(args)
+    if args.p2:
+        return in_plane_p2(args)
     meshes = args.meshes or ([1, 2] if args.quick else list(range(1, 10)) if args.full
                              else [1, 2, 3, 4, 5])
     document = {"edge_band_mm": EDGE_BAND, "meshes": meshes, "results": {}}
@@ -139,7 +218,7 @@ def main(argv=None):
                           f"{row[shell]['wall_time_s']:.0f} s")
         document["results"][f"{t}um"] = rows
         if rows:
-            print("wrote", draw(rows, profiles, t, args.out))
+            print("wrote", draw(rows, profiles, t, args.out, args.name))
         finest = by_label["mitc4"].get(f"LM{max(meshes)}")
         if finest is not None:              # a quick look at the finest MITC4 run's contour
             fig, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
@@ -155,8 +234,8 @@ def main(argv=None):
             fig.colorbar(tri, ax=ax, label="w [µm]", extend="both")
             ax.set_aspect("equal")
             ax.set_title(f"{finest.case.label}, t = {t} µm (scale: the interior)", fontsize=9)
-            print("wrote", plotting.save_figure(fig, args.out / f"element_cross_check_contour_{t}um.png"))
-    print("wrote", save_results(args.out / "element_cross_check.json", document))
+            print("wrote", plotting.save_figure(fig, args.out / f"{args.name}_contour_{t}um.png"))
+    print("wrote", save_results(args.out / f"{args.name}.json", document))
 
 
 if __name__ == "__main__":
