@@ -129,8 +129,12 @@ def solve_in_plane_case(settings: dict, solver: str = "auto", progress=None,
                      else None)
     t0 = time.perf_counter()
     global_result = solve_global(CornerMembrane(**settings["problem"]), max_iter=30, solver=linear)
-    model = local_model_in_plane(global_result, LocalOptions(**settings["options"]),
-                                 settings["in_plane"])
+    options = LocalOptions(**settings["options"])
+    check = same_as_library(global_result, options)     # this builder's P1 model is the library's
+    if check > 1e-12:
+        raise RuntimeError(f"the P1 model of local_model_in_plane differs from local_model's by "
+                           f"{check:.3e}: the P2 model would not be the same problem")
+    model = local_model_in_plane(global_result, options, settings["in_plane"])
     t1 = time.perf_counter()
     print(f"LM{settings['density']} DKT {settings['in_plane']}: {model.shell.mesh.nelements} "
           f"triangles, {model.system.ndofs} unknowns" + (f", resuming from {resume}" if resume
@@ -142,7 +146,7 @@ def solve_in_plane_case(settings: dict, solver: str = "auto", progress=None,
     numbers = {"settings": settings, "linear_solver": linear.name,
                "region": {"corner": region.corner, "size_mm": region.size},
                "counts": result.parts.counts(), "unknowns": int(result.parts.ndofs),
-               "free_unknowns": int(model.system.free.size),
+               "free_unknowns": int(model.system.free.size), "p1_build_vs_library": check,
                "seconds": {"global_and_setup": t1 - t0, "solve": t2 - t1,
                            "load_stepping": float(result.path.seconds)},
                "increments": len(result.path.table),
@@ -184,4 +188,5 @@ def in_plane_metrics(numbers: dict, arrays: dict) -> dict:
             "newton_iterations": numbers["newton_iterations"], "stable": numbers["stable"],
             "static_equilibrium": numbers["static_equilibrium"],
             "increments": numbers["increments"], "linear_solver": numbers["linear_solver"],
-            "wall_time_s": numbers["seconds"]["solve"], "peak_memory_mb": numbers["peak_memory_mb"]}
+            "wall_time_s": numbers["seconds"]["solve"], "peak_memory_mb": numbers["peak_memory_mb"],
+            "p1_build_vs_library": numbers["p1_build_vs_library"]}
