@@ -64,7 +64,8 @@ def draw(numbers: dict, profiles: dict, thickness: int, out, name: str) -> str:
                        color=colour, label=f"{shell.upper()} wavelength along AA'")
         axs[1, 0].plot([r[shell]["unknowns"] for r in rows], [r[shell]["wall_time_s"] for r in rows],
                        style, color=colour, label=shell.upper())
-    axs[0, 0].axhline(24.1, color="k", lw=0.8, ls=":", label="paper (S4R5): 24.1 µm")
+    if thickness == 10:
+        axs[0, 0].axhline(24.1, color="k", lw=0.8, ls=":", label="paper (S4R5): 24.1 µm")
     axs[0, 0].set_yscale("log")
     axs[0, 0].set_ylabel("max |w| [µm]")
     axs[0, 1].set_ylabel("wavelength along AA' [mm]")
