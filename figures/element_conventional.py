@@ -28,11 +28,16 @@ __all__ = ["conventional_settings", "solve_conventional_case", "conventional_met
            "cached_conventional", "heights"]
 
 
-def conventional_settings(thickness_um: int, density: int, shell: str) -> dict:
-    """Everything a CMd case depends on (its cache key is their hash)."""
-    return {"kind": "conventional", "density": int(density), "shell": shell,
-            "problem": problem(thickness_um).as_dict(), "imperfection": 1e-4, "seed": 0,
-            "lbc": "LBC1", "corner": 3}
+def conventional_settings(thickness_um: int, density: int, shell: str,
+                          stabilisation=None) -> dict:
+    """Everything a CMd case depends on (its cache key is their hash); ``stabilisation``
+    a Stabilisation replacing the default (kept only when given)."""
+    settings = {"kind": "conventional", "density": int(density), "shell": shell,
+                "problem": problem(thickness_um).as_dict(), "imperfection": 1e-4, "seed": 0,
+                "lbc": "LBC1", "corner": 3}
+    if stabilisation is not None:
+        settings["stabilisation"] = stabilisation.changed()
+    return settings
 
 
 def case_name(settings: dict) -> str:
@@ -47,7 +52,7 @@ def solve_conventional_case(settings: dict, solver: str = "auto", progress=None,
     from skwrinkle.boundaries import region_from_wrinkles
     from skwrinkle.globallocal import conventional_model, solve_conventional
     from skwrinkle.problems.corner import CornerMembrane, solve_global
-    from skwrinkle.solvers import linear_solver
+    from skwrinkle.solvers import Stabilisation, linear_solver
 
     membrane = CornerMembrane(**settings["problem"])
     linear = linear_solver(solver)
@@ -66,8 +71,10 @@ def solve_conventional_case(settings: dict, solver: str = "auto", progress=None,
           f"{counts['dofs']} unknowns" + (f", resuming from {resume}" if resume else ""),
           flush=True)
     t2 = time.perf_counter()
+    stabilisation = (Stabilisation(**settings["stabilisation"]) if "stabilisation" in settings
+                     else None)
     result = solve_conventional(model, region.aa_line(), solver=linear, progress=progress,
-                                checkpoint=checkpoint, resume=resume)
+                                stabilisation=stabilisation, checkpoint=checkpoint, resume=resume)
     t3 = time.perf_counter()
     numbers = {"settings": settings, "linear_solver": linear.name,
                "region": {"corner": region.corner, "size_mm": region.size},
@@ -144,4 +151,5 @@ def conventional_metrics(numbers: dict, arrays: dict) -> dict:
             "increments": numbers["increments"], "linear_solver": numbers["linear_solver"],
             "wall_time_s": numbers["seconds"]["solve"],
             "load_stepping_s": numbers["seconds"]["load_stepping"],
-            "peak_memory_mb": numbers["peak_memory_mb"]}
+            "peak_memory_mb": numbers["peak_memory_mb"],
+            "stabilisation_given": settings.get("stabilisation")}

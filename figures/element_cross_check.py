@@ -104,7 +104,9 @@ def conventional(args):
         for t in (int(t) for t in args.thickness):
             rows = []
             for shell in args.shells:
-                found = cached_conventional(conventional_settings(t, d, shell), args.cache,
+                stabilisation = studies.stabilisation_for(args.stabilisation, t, f"CM{d}")
+                found = cached_conventional(conventional_settings(t, d, shell, stabilisation),
+                                            args.cache,
                                             args.solver, print_progress if args.progress else None,
                                             args.cached_only)
                 if found is None:
