@@ -1,5 +1,5 @@
 """Fig. 6 drawn with both shell families: the interior max height of GM1 x LMi against
-the local mesh density, DKT (``fig06_07.json``) beside MITC4 (the
+the local mesh density (and below it the wrinkles' wavelength along AA'), DKT (``fig06_07.json``) beside MITC4 (the
 ``element_cross_check*.json`` files), the DKT on P2 in-plane elements where solved
 (``element_cross_check_P2.json``), and the conventional models CM3 (both families) and
 CM5 (DKT) as horizontal references; one panel per thickness. Solves nothing.
@@ -35,22 +35,20 @@ def _read(path: Path) -> dict:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def local_curves(folder: Path) -> dict:
-    """{thickness: {family: {density: (interior max [um], source file)}}}."""
+def local_curves(folder: Path, key: str = "interior_max_height_um") -> dict:
+    """{thickness: {family: {density: (the metric ``key``, source file)}}}."""
     curves: dict = {}
-    for row in _read(folder / "fig06_07.json").get("results", {}).items():
-        t, rows = row
+    for t, rows in _read(folder / "fig06_07.json").get("results", {}).items():
         for m in rows:
-            curves.setdefault(t, {}).setdefault("DKT", {})[m["density"]] = (
-                m["interior_max_height_um"], "fig06_07.json")
+            curves.setdefault(t, {}).setdefault("DKT", {})[m["density"]] = (m[key], "fig06_07.json")
     for path in sorted(folder.glob("element_cross_check*.json")):
         for t, rows in _read(path).get("results", {}).items():
             for row in rows:
-                for key, family in (("mitc4", "MITC4"), ("dkt_p2", "DKT, P2 in-plane")):
-                    m = row.get(key) if isinstance(row, dict) else None
+                for entry, family in (("mitc4", "MITC4"), ("dkt_p2", "DKT, P2 in-plane")):
+                    m = row.get(entry) if isinstance(row, dict) else None
                     if m and "density" in m and not str(m.get("label", "")).startswith("CM"):
                         curves.setdefault(t, {}).setdefault(family, {})[m["density"]] = (
-                            m["interior_max_height_um"], path.name)
+                            m[key], path.name)
     return curves
 
 
@@ -71,11 +69,25 @@ def conventional_references(folder: Path) -> dict:
     return refs
 
 
-def draw(curves: dict, refs: dict, out: Path) -> str:
+STYLES = {"DKT": ("o-", "C0"), "MITC4": ("s--", "C1"), "DKT, P2 in-plane": ("^:", "C2")}
+
+
+def draw(curves: dict, refs: dict, wavelengths: dict, out: Path) -> str:
     thicknesses = [t for t in ("10um", "2um") if t in curves]
-    fig, axes = plt.subplots(1, len(thicknesses), figsize=(6.5 * len(thicknesses), 5),
+    fig, axes = plt.subplots(2, len(thicknesses), figsize=(6.5 * len(thicknesses), 9),
                              constrained_layout=True, squeeze=False)
-    styles = {"DKT": ("o-", "C0"), "MITC4": ("s--", "C1"), "DKT, P2 in-plane": ("^:", "C2")}
+    styles = STYLES
+    for ax, t in zip(axes[1], thicknesses):
+        for family, points in wavelengths[t].items():
+            d = sorted(points)
+            style, colour = styles[family]
+            ax.plot(d, [points[i][0] for i in d], style, color=colour, label=f"GM1 × LMi, {family}")
+        ax.set_xticks(LOCAL_DENSITIES)
+        ax.set_xlabel("local mesh density (LMi: element size 6.94/density mm)")
+        ax.set_ylabel("wavelength along AA', interior part [mm]")
+        ax.set_ylim(0, 35)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
     for ax, t in zip(axes[0], thicknesses):
         for family, points in curves[t].items():
             d = sorted(points)
@@ -103,15 +115,20 @@ def main(argv=None):
                         "of the PNG and JSON written")
     args = parser.parse_args(argv)
     curves, refs = local_curves(args.out), conventional_references(args.out)
+    wavelengths = local_curves(args.out, "AA_interior_wavelength_mm")
     for t, families in curves.items():
         for family, points in families.items():
             print(f"{t} {family:>18}: " + ", ".join(f"d{d} {v:.1f}" for d, (v, _) in sorted(points.items())))
         for label, value, source in refs.get(t, []):
             print(f"{t} {label:>18}: {value:.2f} µm ({source})")
-    print("wrote", draw(curves, refs, args.out))
+    print("wrote", draw(curves, refs, wavelengths, args.out))
     document = {"interior_max_height_um": {t: {f: {str(d): {"value": v, "source": s}
                                                      for d, (v, s) in sorted(p.items())}
                                                  for f, p in fam.items()} for t, fam in curves.items()},
+                "AA_interior_wavelength_mm": {t: {f: {str(d): {"value": v, "source": s}
+                                                      for d, (v, s) in sorted(p.items())}
+                                                  for f, p in fam.items()}
+                                              for t, fam in wavelengths.items()},
                 "conventional_interior_um": {t: [{"label": lab, "value": v, "source": s}
                                                  for lab, v, s in r] for t, r in refs.items()}}
     print("wrote", io.save_json(args.out / "element_fig06.json", document))
