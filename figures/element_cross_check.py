@@ -1,17 +1,23 @@
-"""The element cross-check on the paper's problem: GM1 x LMi at t = 10 um (22.5/30 N) with
-the MITC4 shell beside the DKT shell: the interior max height, the wrinkle count and
-wavelength along AA' (away from the free edges), the free-edge flaps (max |w| in the
-edge band) and the run time, against the local mesh density; and the quad element
-counts of the local meshes beside the triangle counts.
+"""The element cross-check on the paper's problem: GM1 x LMi at t = 10 um (22.5/30 N) or
+2 um (4.5/6 N) with the MITC4 shell beside the DKT shell: the interior max height, the
+wrinkle count and wavelength along AA' (away from the free edges), the free-edge flaps
+(max |w| in the edge band) and the run time, against the local mesh density; and the
+quad element counts of the local meshes beside the triangle counts. Also the
+conventional model CMd with either shell (``--conventional``, :mod:`element_conventional`)
+and the DKT on P2 in-plane elements (``--p2``, :mod:`element_p2`).
 
-    python figures/element_cross_check.py [--meshes 1 2 3 4 5] [--cached-only]
-                                          [--dkt-from-cache]
+    python figures/element_cross_check.py [--meshes 1 2 3 4 5] [--thickness 10|2]
+                                          [--cached-only] [--dkt-from-cache] [--name STEM]
+    python figures/element_cross_check.py --conventional 3 [--shells mitc4 dkt] [--solver pardiso]
+    python figures/element_cross_check.py --p2 [--meshes 3 4]
 
 MITC4 runs go through the skwrinkle.studies cache (figures/_cache), one at a time. The
 DKT numbers are read from figures/fig06_07.json (the same cases: GM1, LocalOptions()
 at each LMi), unless --dkt-from-cache, which takes (or solves) them through the cache
-as well, profiles included. Writes element_cross_check.png and element_cross_check.json
-next to this script (or --out).
+as well, profiles included. CMd and P2 cases have caches of their own beside it, with a
+load-stepping checkpoint a re-run resumes from. Writes <name>.png and <name>.json
+(<name>_CM<d>.json, <name>_P2.json) next to this script (or --out); the default name is
+that of the committed LM1-LM4 files, so give a new --name for new runs.
 """
 from __future__ import annotations
 
