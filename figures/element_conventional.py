@@ -25,7 +25,8 @@ from skwrinkle.studies.pairs import (EDGE_WAVE_BAND, checkpoint_path, in_region,
 from common import EDGE_BAND, problem
 
 __all__ = ["conventional_settings", "solve_conventional_case", "conventional_metrics",
-           "cached_conventional", "heights"]
+           "cached_conventional", "heights",
+           "heights_line"]
 
 
 def conventional_settings(thickness_um: int, density: int, shell: str,
@@ -135,6 +136,16 @@ def heights(p, w, line, s, w_line, side: float, size: float) -> dict:
             "AA_interior_max_height_um": m.max_height, "AA_interior_count": m.count,
             "AA_interior_wavelength_mm": m.wavelength,
             "fig04_05_heights_um": fig04_05, "fig04_05_edge_wave_band_mm": EDGE_WAVE_BAND}
+
+
+def heights_line(m: dict) -> str:
+    """One line of the numbers of :func:`heights` and the run's cost."""
+    return (f"interior {m['interior_max_height_um']:.2f} µm (Figs. 4-5 interior "
+            f"{m['fig04_05_heights_um']['interior']:.2f}, region {m['region_max_height_um']:.2f}), "
+            f"AA' {m['AA_interior_max_height_um']:.2f} µm, {m['AA_interior_count']} lobes, "
+            f"λ {m['AA_interior_wavelength_mm']:.2f} mm, edge band "
+            f"{m['edge_band_max_height_um']:.1f} µm, {m['unknowns']} unknowns, "
+            f"{m['wall_time_s']:.0f} s, stable {m['stable']}")
 
 
 def conventional_metrics(numbers: dict, arrays: dict) -> dict:

@@ -103,7 +103,8 @@ def conventional(args):
     """CMd with each of ``args.shells``, beside the committed DKT CMd of Figs. 4-5."""
     from skwrinkle.solvers import print_progress
 
-    from element_conventional import cached_conventional, conventional_metrics, conventional_settings
+    from element_conventional import (cached_conventional, conventional_metrics,
+                                      conventional_settings, heights_line)
 
     for d in args.conventional:
         document = {"edge_band_mm": EDGE_BAND, "density": d, "results": {}}
@@ -119,13 +120,7 @@ def conventional(args):
                     continue
                 row = conventional_metrics(*found)
                 rows.append(row)
-                print(f"CM{d} {shell} t = {t} µm: interior {row['interior_max_height_um']:.2f} µm "
-                      f"(Figs. 4-5 interior {row['fig04_05_heights_um']['interior']:.2f}, region "
-                      f"{row['fig04_05_heights_um']['region']:.2f}), AA' "
-                      f"{row['AA_interior_max_height_um']:.2f} µm, {row['AA_interior_count']} lobes, "
-                      f"λ {row['AA_interior_wavelength_mm']:.2f} mm, edge band "
-                      f"{row['edge_band_max_height_um']:.1f} µm, {row['unknowns']} unknowns, "
-                      f"{row['wall_time_s']:.0f} s, stable {row['stable']}", flush=True)
+                print(f"CM{d} {shell} t = {t} µm: " + heights_line(row), flush=True)
             document["results"][f"{t}um"] = rows
         print("wrote", save_results(args.out / f"{args.name}_CM{d}.json", document))
 
@@ -134,6 +129,7 @@ def in_plane_p2(args):
     """GM1 x LMi with the DKT on P2 in-plane elements, beside the committed P1 DKT rows."""
     from skwrinkle.solvers import print_progress
 
+    from element_conventional import heights_line
     from element_p2 import cached_in_plane, in_plane_metrics, in_plane_settings
 
     meshes = args.meshes or [3, 4]
@@ -154,11 +150,7 @@ def in_plane_p2(args):
                 row["dkt_p1"] = {**p1[label], "source": "figures/fig06_07.json"}
             rows.append(row)
             m = row["dkt_p2"]
-            print(f"{label} DKT P2 t = {t} µm: interior {m['interior_max_height_um']:.2f} µm, AA' "
-                  f"{m['AA_interior_max_height_um']:.2f} µm, {m['AA_interior_count']} lobes, λ "
-                  f"{m['AA_interior_wavelength_mm']:.2f} mm, edge band "
-                  f"{m['edge_band_max_height_um']:.1f} µm, {m['unknowns']} unknowns, "
-                  f"{m['wall_time_s']:.0f} s, stable {m['stable']}", flush=True)
+            print(f"{label} DKT P2 t = {t} µm: " + heights_line(m), flush=True)
         document["results"][f"{t}um"] = rows
     print("wrote", save_results(args.out / f"{args.name}_P2.json", document))
 
