@@ -130,7 +130,7 @@ def _keys(where: str, table, allowed) -> dict:
         _fail(where, f"must be a table, got {type(table).__name__}")
     unknown = [k for k in table if k not in allowed]
     if unknown:
-        _fail(where, f"key {unknown[0]!r} is not known: allowed are {sorted(allowed)}")
+        _fail(where, f"key {unknown[0]!r} is not known: allowed are {sorted(set(allowed))}")
     return table
 
 
