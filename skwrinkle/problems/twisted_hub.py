@@ -44,8 +44,8 @@ from skfem import MeshQuad1
 from ..materials import WRINKLED, check_number, plane_stress, principal
 from .description import EdgeTraction, MembraneProblem, Support
 
-__all__ = ["TwistedHub", "TensionField", "wrinkled_radius", "wrinkled_area_radius",
-           "taut_field_radius", "tension_angle"]
+__all__ = ["TwistedHub", "TensionField", "SpiralEstimate", "thin_hub", "spiral_estimate",
+           "wrinkled_radius", "wrinkled_area_radius", "taut_field_radius", "tension_angle"]
 
 
 @dataclass(frozen=True)
@@ -249,3 +249,69 @@ def tension_angle(result) -> tuple[np.ndarray, np.ndarray]:
     tension = np.arctan2(m.direction[1], m.direction[0])
     angle = (tension - radial + 0.5 * np.pi) % np.pi - 0.5 * np.pi
     return np.hypot(x[0], x[1]), angle
+
+
+def thin_hub(radial_divisions: int = 32, torque_ratio: float = 2.0, **changes) -> TwistedHub:
+    r"""A thin Kapton-like hub that wrinkles visibly (mm, N, MPa): a 50 mm annulus on a
+    10 mm hub (R_in = 5, R_out = 25), t = 25 µm, E = 3530 MPa, ν = 0.3, rim tension
+    N_out = 0.1 N/mm (4 MPa), torque :math:`M = 2\pi m` with
+    :math:`m = ` ``torque_ratio`` :math:`\cdot N_{out} R_{in}^2` (2: the built-in hub's
+    ratio, so the same L/R_in). ``changes`` override any other field of :class:`TwistedHub`."""
+    fields = dict(R_in=5.0, R_out=25.0, N_out=0.1, E=3530.0, nu=0.3, thickness=0.025,
+                  penalty=1e-3, radial_divisions=radial_divisions)
+    fields.update(changes)
+    fields.setdefault("torque", 2 * np.pi * torque_ratio * fields["N_out"] * fields["R_in"]**2)
+    return TwistedHub(**fields)
+
+
+@dataclass(frozen=True)
+class SpiralEstimate:
+    """Our estimate of the spiral wrinkles at radius ``r`` [mm]: half-wavelength
+    ``half_wavelength`` [mm] across them, ``count`` (whole waves round the circle r),
+    ``amplitude`` [mm], the wrinkle length ``ell`` [mm] from the hub to L along the
+    tension direction and the tension angle ``angle`` [rad] from the radius at r."""
+
+    r: float
+    half_wavelength: float
+    count: float
+    amplitude: float
+    ell: float
+    angle: float
+
+
+def spiral_estimate(hub: TwistedHub, r: float | None = None) -> SpiralEstimate:
+    r"""The spiral wrinkles of the tension field at radius ``r`` (default: the middle of
+    the wrinkled ring, :math:`(R_{in} + L)/2`): the strip model of
+    :func:`skwrinkle.problems.sheared_rectangle.wrinkle_estimates` (ours, not a
+    published formula). A wrinkle runs along the tension direction from the hub to L,
+    :math:`\ell = \int_a^L dr/\cos\psi`; out-of-plane equilibrium with the strip's
+    buckling stress gives the half-wavelength across it
+
+    .. math::  \lambda = \left[\frac{\pi^2 E t^2 \ell^2}{12(1-\nu^2)\sigma_1}\right]^{1/4},
+
+    :math:`\sigma_1 = (N_r + N_\theta)/t` at r. The circle r crosses the crests at
+    :math:`\psi` from their normal, so it holds :math:`n = 2\pi r\cos\psi/(2\lambda)`
+    waves (2n sign changes of w). The wrinkles take up the hoop contraction the
+    tension field has beyond Poisson's, :math:`\varepsilon_2 + \nu\varepsilon_1 =
+    -(1-\nu^2)\dots` read from the taut-field compatibility as :math:`-\varepsilon_1
+    \tan^2\psi`-free estimate :math:`A = (2\lambda/\pi)\sqrt{\varepsilon_\perp}`
+    with :math:`\varepsilon_\perp = \varepsilon_1\tan^2\psi` (the strain the
+    uniaxial field gives up across the crests, ours)."""
+    field = hub.tension_field()
+    if field.L <= hub.R_in:
+        raise ValueError(f"torque = {hub.torque:g} N mm does not wrinkle this hub "
+                         f"(onset {hub.onset_torque:g} N mm): no spiral wrinkles to estimate")
+    r = 0.5 * (hub.R_in + field.L) if r is None else float(r)
+    if not hub.R_in <= r <= field.L:
+        raise ValueError(f"r = {r!r} is not allowed: inside the wrinkled ring "
+                         f"[{hub.R_in:g}, {field.L:g}] mm")
+    radii = np.linspace(hub.R_in, field.L, 401)
+    ell = float(np.trapezoid(1.0 / np.cos(field.angle(radii)), radii))
+    N_r, N_t, _ = field.stress(r)
+    sigma1 = float(N_r + N_t) / hub.thickness
+    psi = float(field.angle(r))
+    lam = (np.pi**2 * hub.E * hub.thickness**2 * ell**2
+           / (12 * (1 - hub.nu**2) * sigma1))**0.25
+    count = 2 * np.pi * r * np.cos(psi) / (2 * lam)
+    amplitude = 2 * lam / np.pi * np.sqrt(sigma1 / hub.E * np.tan(psi)**2)
+    return SpiralEstimate(float(r), float(lam), float(count), float(amplitude), ell, psi)
