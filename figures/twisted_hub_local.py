@@ -23,7 +23,8 @@ from skwrinkle import io, plotting
 from skwrinkle.globallocal import LocalOptions, local_model, solve_local
 from skwrinkle.globallocal.region import wrinkled_regions
 from skwrinkle.problems.description_model import solve_description
-from skwrinkle.problems.twisted_hub import spiral_estimate, thin_hub, wrinkled_radius
+from skwrinkle.problems.twisted_hub import (spiral_estimate, thin_hub, transverse_excess,
+                                            wrinkled_radius)
 
 HERE = Path(__file__).parent
 
@@ -65,8 +66,9 @@ def run(hub, density: int, solver=None) -> dict:
     t1 = time.perf_counter()
     local = solve_local(model, solver=solver)
     t2 = time.perf_counter()
-    estimate = spiral_estimate(hub)
-    r = estimate.r
+    r = 0.5 * (hub.R_in + field.L)
+    cell = (hub.R_out - hub.R_in) / hub.radial_divisions
+    estimate = spiral_estimate(hub, r, transverse_excess(result, hub, r, 2 * cell))
     theta, w = w_on_circle(local, r)
     angle = spiral_angle(local, r, 0.1 * (field.L - hub.R_in))
     summary = local.summary()

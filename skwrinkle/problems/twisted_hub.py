@@ -45,6 +45,7 @@ from ..materials import WRINKLED, check_number, plane_stress, principal
 from .description import EdgeTraction, MembraneProblem, Support
 
 __all__ = ["TwistedHub", "TensionField", "SpiralEstimate", "thin_hub", "spiral_estimate",
+           "transverse_excess",
            "wrinkled_radius", "wrinkled_area_radius", "taut_field_radius", "tension_angle"]
 
 
@@ -279,24 +280,22 @@ class SpiralEstimate:
     angle: float
 
 
-def spiral_estimate(hub: TwistedHub, r: float | None = None) -> SpiralEstimate:
+def spiral_estimate(hub: TwistedHub, r: float | None = None,
+                    excess: float | None = None) -> SpiralEstimate:
     r"""The spiral wrinkles of the tension field at radius ``r`` (default: the middle of
-    the wrinkled ring, :math:`(R_{in} + L)/2`): the strip model of
+    the wrinkled ring, :math:`(R_{in} + L)/2`) by the strip model of
     :func:`skwrinkle.problems.sheared_rectangle.wrinkle_estimates` (ours, not a
     published formula). A wrinkle runs along the tension direction from the hub to L,
-    :math:`\ell = \int_a^L dr/\cos\psi`; out-of-plane equilibrium with the strip's
-    buckling stress gives the half-wavelength across it
+    :math:`\ell = \int_a^L dr/\cos\psi`; out-of-plane equilibrium with the buckling
+    stress of a strip :math:`\lambda` wide gives the half-wavelength across it
 
     .. math::  \lambda = \left[\frac{\pi^2 E t^2 \ell^2}{12(1-\nu^2)\sigma_1}\right]^{1/4},
 
     :math:`\sigma_1 = (N_r + N_\theta)/t` at r. The circle r crosses the crests at
     :math:`\psi` from their normal, so it holds :math:`n = 2\pi r\cos\psi/(2\lambda)`
-    waves (2n sign changes of w). The wrinkles take up the hoop contraction the
-    tension field has beyond Poisson's, :math:`\varepsilon_2 + \nu\varepsilon_1 =
-    -(1-\nu^2)\dots` read from the taut-field compatibility as :math:`-\varepsilon_1
-    \tan^2\psi`-free estimate :math:`A = (2\lambda/\pi)\sqrt{\varepsilon_\perp}`
-    with :math:`\varepsilon_\perp = \varepsilon_1\tan^2\psi` (the strain the
-    uniaxial field gives up across the crests, ours)."""
+    waves (2n sign changes of w). With ``excess`` :math:`= -(\varepsilon_2 +
+    \nu\varepsilon_1)`, the transverse strain the wrinkles take up (from a global
+    result), the amplitude is :math:`A = (2\lambda/\pi)\sqrt{excess}` (nan without it)."""
     field = hub.tension_field()
     if field.L <= hub.R_in:
         raise ValueError(f"torque = {hub.torque:g} N mm does not wrinkle this hub "
@@ -313,5 +312,17 @@ def spiral_estimate(hub: TwistedHub, r: float | None = None) -> SpiralEstimate:
     lam = (np.pi**2 * hub.E * hub.thickness**2 * ell**2
            / (12 * (1 - hub.nu**2) * sigma1))**0.25
     count = 2 * np.pi * r * np.cos(psi) / (2 * lam)
-    amplitude = 2 * lam / np.pi * np.sqrt(sigma1 / hub.E * np.tan(psi)**2)
+    amplitude = np.nan if excess is None else 2 * lam / np.pi * np.sqrt(max(excess, 0.0))
     return SpiralEstimate(float(r), float(lam), float(count), float(amplitude), ell, psi)
+
+
+def transverse_excess(result, hub: TwistedHub, r: float, band: float) -> float:
+    r"""Ring mean of :math:`-(\varepsilon_2 + \nu\varepsilon_1)` (principal strains of
+    the global membrane) over quadrature points within ``band``/2 of radius ``r``."""
+    m = result.membrane
+    x = np.asarray(m.basis.global_coordinates())
+    near = np.abs(np.hypot(x[0], x[1]) - r) < 0.5 * band
+    e1, e2, _ = principal(m.strain[0], m.strain[1], 0.5 * m.strain[2])
+    if not near.any():
+        raise ValueError(f"band = {band!r} mm holds no quadrature point round r = {r:g} mm")
+    return float(np.mean(-(e2 + hub.nu * e1)[near]))
