@@ -55,6 +55,14 @@ def spiral_angle(shell, r: float, dr: float, n: int = 2048) -> float:
     return float(np.arctan2(r * shift, dr))
 
 
+def wrinkle_extent(shell, r_in: float, fraction: float = 0.1) -> float:
+    """The largest radius [mm] at which the largest |w| round the circle is above
+    ``fraction`` of the shell's largest |w| (from the hub out to the shell's edge)."""
+    radii = np.linspace(r_in, np.hypot(*shell.shell.mesh.p).max(), 121)[:-1]
+    height = np.array([np.abs(w_on_circle(shell, r, 512)[1]).max() for r in radii])
+    return float(radii[np.flatnonzero(height > fraction * height.max())[-1]])
+
+
 def run(hub, density: int, solver=None) -> dict:
     """Global analysis, the largest wrinkled region's local shell, its spiral numbers."""
     t0 = time.perf_counter()
@@ -68,9 +76,12 @@ def run(hub, density: int, solver=None) -> dict:
     t2 = time.perf_counter()
     r = 0.5 * (hub.R_in + field.L)
     cell = (hub.R_out - hub.R_in) / hub.radial_divisions
-    estimate = spiral_estimate(hub, r, transverse_excess(result, hub, r, 2 * cell))
+    excess = transverse_excess(result, hub, r, 2 * cell)
+    estimate = spiral_estimate(hub, r, excess)
     theta, w = w_on_circle(local, r)
     angle = spiral_angle(local, r, 0.1 * (field.L - hub.R_in))
+    extent = wrinkle_extent(local, hub.R_in)
+    reaching = spiral_estimate(hub, r, excess, outer=extent)
     summary = local.summary()
     return {"hub": asdict(hub), "density": density,
             "wrinkled_radius_mm": {"tension_field": field.L, "global_map": L_global,
@@ -85,7 +96,8 @@ def run(hub, density: int, solver=None) -> dict:
             "max_height_um": summary["max_wrinkle_height_um"],
             "stable": local.path.stable, "increments": len(local.path.table),
             "newton_iterations": local.path.newton_iterations,
-            "estimate": asdict(estimate),
+            "wrinkle_extent_mm": extent,
+            "estimate": asdict(estimate), "estimate_to_the_extent": asdict(reaching),
             "seconds": {"global_and_setup": t1 - t0, "local": t2 - t1},
             "_plot": (local, theta, w, field.L, L_global)}
 
@@ -111,6 +123,10 @@ def main(argv=None):
           f"{numbers['tension_field_angle_deg']:.1f}), height {numbers['max_height_um']:.1f} um "
           f"(on the circle {numbers['max_height_circle_um']:.1f}; estimate "
           f"{e['amplitude'] * 1e3:.1f})", flush=True)
+    x = numbers["estimate_to_the_extent"]
+    print(f"the wrinkles reach r = {numbers['wrinkle_extent_mm']:.2f} mm; the estimate with "
+          f"that length ({x['ell']:.2f} mm): {x['count']:.1f} wrinkles, half-wavelength "
+          f"{x['half_wavelength']:.2f} mm", flush=True)
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 5), constrained_layout=True)
     mesh = local.shell.mesh
     image = ax.tripcolor(mesh.p[0], mesh.p[1], mesh.t.T, local.w * 1e3, shading="gouraud",

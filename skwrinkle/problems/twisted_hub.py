@@ -280,12 +280,13 @@ class SpiralEstimate:
     angle: float
 
 
-def spiral_estimate(hub: TwistedHub, r: float | None = None,
-                    excess: float | None = None) -> SpiralEstimate:
+def spiral_estimate(hub: TwistedHub, r: float | None = None, excess: float | None = None,
+                    outer: float | None = None) -> SpiralEstimate:
     r"""The spiral wrinkles of the tension field at radius ``r`` (default: the middle of
     the wrinkled ring, :math:`(R_{in} + L)/2`) by the strip model of
     :func:`skwrinkle.problems.sheared_rectangle.wrinkle_estimates` (ours, not a
-    published formula). A wrinkle runs along the tension direction from the hub to L,
+    published formula). A wrinkle runs along the tension direction from the hub to L
+    (or to ``outer`` [mm], the radius a shell's wrinkles reach),
     :math:`\ell = \int_a^L dr/\cos\psi`; out-of-plane equilibrium with the buckling
     stress of a strip :math:`\lambda` wide gives the half-wavelength across it
 
@@ -304,7 +305,10 @@ def spiral_estimate(hub: TwistedHub, r: float | None = None,
     if not hub.R_in <= r <= field.L:
         raise ValueError(f"r = {r!r} is not allowed: inside the wrinkled ring "
                          f"[{hub.R_in:g}, {field.L:g}] mm")
-    radii = np.linspace(hub.R_in, field.L, 401)
+    outer = field.L if outer is None else float(outer)
+    if not hub.R_in < outer <= hub.R_out:
+        raise ValueError(f"outer = {outer!r} is not allowed: in ({hub.R_in:g}, {hub.R_out:g}] mm")
+    radii = np.linspace(hub.R_in, outer, 401)
     ell = float(np.trapezoid(1.0 / np.cos(field.angle(radii)), radii))
     N_r, N_t, _ = field.stress(r)
     sigma1 = float(N_r + N_t) / hub.thickness
