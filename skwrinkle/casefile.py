@@ -286,9 +286,10 @@ def case_from_dict(raw: dict, path: Path | None = None, text: str | None = None)
     _string(f"{name}: [output] folder", output["folder"])
     _boolean(f"{name}: [output] vtu", output["vtu"])
     _boolean(f"{name}: [output] figures", output["figures"])
-    if stage == "local" and table.get("builtin") != "corner" and local.coupling != "one-way":
-        _fail(f"{name}: [local] coupling", f"{local.coupling!r} is not allowed for this "
-              "problem: the two-way models take the corner square only; use 'one-way'")
+    if stage == "local" and table.get("element") == "P2" and local.coupling != "one-way":
+        _fail(f"{name}: [local] coupling", f"{local.coupling!r} is not allowed with element "
+              "'P2': the two-way models tie Gamma to the membrane's vertex dofs; use element "
+              "'P1' or coupling 'one-way'")
     if "checkpoint" in solver and stage == "local" and local.region is not None \
             and not isinstance(local.region, int):
         _fail(f"{name}: [solver] checkpoint", f"a checkpoint holds one model, and [local] "

@@ -42,7 +42,7 @@ from .boundary import gamma_global_nodes, transfer_matrix
 from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
-from .mixed import region_membrane
+from .mixed import region_loads, region_membrane
 
 __all__ = ["two_way", "CouplingOptions", "CouplingStep", "CouplingResult", "CouplingError", "ShellLocal",
            "MembraneLocal", "iterative_coupling", "print_coupling_progress"]
@@ -204,7 +204,10 @@ class ShellLocal:
         return res, updates
 
     def reactions(self, x) -> np.ndarray:
+        """What holds the shell on Gamma (2, n): its internal less its external forces
+        there (an edge load of a description on a Gamma node)."""
         f, _ = self.model.parts.coupled.internal(x)
+        f = f - self.model.parts.external
         d, gamma = self.model.shell.dofs, self.boundary.chain
         return np.array([f[d.u[gamma]], f[d.v[gamma]]])
 
@@ -367,9 +370,10 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
                              boundary.region.elements)
     n = gm.membrane.ndofs
     metadata = {"coupling": asdict(options), "transfer": transfer, **(metadata or {})}
+    carried = region_loads(global_result, local)[gamma_dofs].reshape(2, -1)
 
     def region_forces(x_global):
-        return inside.internal(x_global[:n])[0][gamma_dofs].reshape(2, -1)
+        return inside.internal(x_global[:n])[0][gamma_dofs].reshape(2, -1) - carried
 
     def gamma_of(x_global):
         return (Tg @ x_global[gamma_dofs].reshape(2, -1).T).T

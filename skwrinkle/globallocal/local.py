@@ -539,11 +539,6 @@ def global_local(global_result, options: LocalOptions = LocalOptions(), *, solve
     """
     solver = renamed_keyword(solver, solve, new="solver", old="solve", where="global_local")
     if isinstance(options, LocalOptions) and options.coupling != "one-way":
-        from ..problems.description import MembraneProblem
-        if isinstance(getattr(global_result, "problem", None), MembraneProblem):
-            raise ValueError(f"coupling = {options.coupling!r} is not available for this "
-                             "problem: the two-way models are built for the paper's corner "
-                             "square only; use coupling = 'one-way'")
         from .coupling import two_way
         return two_way(global_result, options, solver=solver, **stepping)
     model = local_model(global_result, options)

@@ -3,7 +3,9 @@ r"""The mixed global/local model, the exact reference of the two-way coupling
 
 One nonlinear system: the local shell (:func:`~skwrinkle.globallocal.local.local_model`:
 its pin, cable, imperfection and LBC) inside the region, the wrinkling membrane of the
-global mesh with the other corners' pins and cables outside it. The parent unknowns are
+global mesh with the global model's other pins and cables outside it (those whose edge the
+region does not hold; any description, :mod:`~skwrinkle.globallocal.named`), loaded by the
+description's edge and point loads on its part. The parent unknowns are
 the two models' dof vectors one after the other, :math:`X = [x_G; x_L]`; the shell's
 in-plane dofs on :math:`\Gamma` are not unknowns but follow the membrane's nodes on
 :math:`\Gamma` by the one-way transfer (:func:`~skwrinkle.globallocal.boundary.transfer_matrix`),
@@ -12,15 +14,15 @@ in-plane dofs on :math:`\Gamma` are not unknowns but follow the membrane's nodes
 
 so with :math:`X = P y` (:class:`~skwrinkle.supports.Reduced`) the shell's forces on
 :math:`\Gamma` reach the membrane as :math:`T^T r_L`: the coupling does no spurious
-work. Global nodes inside the region carry no element and are dropped; the rigid-body
-supports of the global model act on whichever model holds their node (the skew one is a
-shell node when it lies inside the region). Solved with the stabilised load stepping of
-the local model (damping on the shell's dofs only).
+work. Global nodes inside the region carry no element and are dropped; the supports and
+prescribed displacements of the global model act on whichever model holds their node (a
+skew one turns a shell node's u, v when it lies inside the region). Solved with the
+stabilised load stepping of the local model (damping on the shell's dofs only).
 """
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -31,17 +33,19 @@ from ..membrane import ELEMENTS, INTORDER, MembraneModel
 from ..solvers import Stabilisation, System, load_stepping
 from ..supports import Reduced, rotation_matrix
 from .boundary import transfer_matrix
+from ..problems.description import MembraneProblem
 from .local import LocalModel, LocalOptions, ShellResult, check_global_result, local_model
 from .pinned import PinAndCable, PinnedField, pins_and_cables, slightly_taut
 
-__all__ = ["MixedModel", "MixedResult", "mixed_model", "solve_mixed", "region_membrane"]
+__all__ = ["MixedModel", "MixedResult", "mixed_model", "solve_mixed", "region_membrane",
+           "outside_loads", "region_loads"]
 
 
 def region_membrane(base, material, element: str, elements) -> MembraneModel:
     """The membrane of ``material`` on the ``elements`` of the mesh ``base`` only, on the
     whole mesh's dof numbering (the other nodes carry no stiffness)."""
     from ..problems.corner import MEMBRANE_ELEMENT
-    name = MEMBRANE_ELEMENT[element]
+    name = MEMBRANE_ELEMENT.get(element, element)
     basis = Basis(base, ElementVector(ELEMENTS[name]()), intorder=INTORDER[name],
                   elements=np.asarray(elements))
     return MembraneModel(basis, material)
@@ -139,18 +143,18 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     local = local_model(global_result, options) if local is None else local
     problem, boundary = global_result.problem, local.boundary
     region, base = boundary.region, global_result.membrane.mesh
-    corner = region.corner
-    others = [c for c in meshes.CORNERS if c != corner]
+    held = {c.corner for c in local.parts.corners}
+    if global_result.model.membrane.ndofs != 2 * base.nvertices:
+        raise ValueError(f"element = {problem.element!r} is not allowed for the two-way models: "
+                         "they tie Gamma to the membrane's vertex dofs; use 'P1' or 'Q1'")
     elements = np.setdiff1d(np.arange(base.nelements), region.elements)
     membrane = region_membrane(base, problem.material, problem.element, elements)
     basis = membrane.basis
     touched = np.unique(base.t[:, elements])
-    if any(f"cut{c}" in (boundary.mesh.boundaries or {}) for c in others):
-        raise ValueError("the local region holds the pin of another corner: the mixed model "
-                         "has one local corner")
-    pins = [PinAndCable(c, lines.membrane_line_nodes(basis, meshes.boundary_chain(base, f"cut{c}")),
-                        meshes.cut_edge_geometry(c, problem.side, problem.cut_edge).outward_normal,
-                        problem.load(c)) for c in others]
+    pins = [PinAndCable(c.corner, lines.membrane_line_nodes(
+        basis, meshes.boundary_chain(base, problem.pins[c.corner - 1].boundary)), c.direction,
+        problem.pins[c.corner - 1].load) for c in global_result.model.corners
+        if c.corner not in held]
     outside = pins_and_cables(membrane, pins, problem.pin, problem.cable, problem.cable_length)
     nG, parts = outside.ndofs, local.parts
     n = nG + parts.ndofs
@@ -176,30 +180,135 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     P = sp.csr_matrix((vals, (rows, cols)), shape=(n, slots.size))
 
     # supports of the global model, on the model that holds each node
-    centre, on_diagonal = problem.support_vertices(base)
+    if isinstance(problem, MembraneProblem):
+        R, supports, fixed, prescribed = _described_supports(
+            global_result, local, touched, column, nG)
+        reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
+        outside = replace(outside, external=outside.external + np.concatenate([
+            outside_loads(global_result, local), np.zeros(nG - membrane.ndofs)]))
+    else:
+        centre, on_diagonal = problem.support_vertices(base)
 
-    def dofs_of(vertex):
-        if vertex in touched:
-            return int(uG[vertex]), int(vG[vertex])
-        local_node = np.flatnonzero(boundary.base_nodes == vertex)
-        return int(nG + d.u[local_node[0]]), int(nG + d.v[local_node[0]])
-    cu, cv = dofs_of(centre)
-    du, dv = dofs_of(on_diagonal)
-    R = rotation_matrix(slots.size, [column[du]], [column[dv]], np.pi / 4)
-    reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
-    supports = {"centre_u": int(column[cu]), "centre_v": int(column[cv]),
-                "diagonal_across": int(column[dv])}
+        def dofs_of(vertex):
+            if vertex in touched:
+                return int(uG[vertex]), int(vG[vertex])
+            local_node = np.flatnonzero(boundary.base_nodes == vertex)
+            return int(nG + d.u[local_node[0]]), int(nG + d.v[local_node[0]])
+        cu, cv = dofs_of(centre)
+        du, dv = dofs_of(on_diagonal)
+        R = rotation_matrix(slots.size, [column[du]], [column[dv]], np.pi / 4)
+        reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
+        supports = {"centre_u": int(column[cu]), "centre_v": int(column[cv]),
+                    "diagonal_across": int(column[dv])}
+        fixed, prescribed = np.array(list(supports.values())), None
 
     w_zero = nG + np.concatenate([d.w[_w_supports(local)], parts.tip_dofs()[2::3]])
-    fixed = np.concatenate([list(supports.values()), reduction.index(w_zero)])
+    w_fixed = reduction.index(w_zero)
+    if prescribed is not None:
+        prescribed = np.concatenate([prescribed, np.zeros(w_fixed.size)])
+    fixed = np.concatenate([fixed, w_fixed])
     external = reduction.reduce(np.concatenate([outside.external, parts.external]))
     mass = np.concatenate([np.zeros(nG), parts.mass()])[slots]
     gradient = reduction.matrix(sp.block_diag((sp.csr_matrix((nG, nG)), parts.gradient())))
     joined = reduction.parent
 
-    system = System(slots.size, reduction.internal, external, fixed, mass=mass,
+    system = System(slots.size, reduction.internal, external, fixed, prescribed, mass=mass,
                     energy=lambda y: joined.strain_energy(reduction.full(y)), gradient=gradient)
     return MixedModel(local, outside, T, reduction, system, supports, R)
+
+
+def _parent_dofs(global_result, local, touched, nG: int):
+    """The mixed model's parent dof (2, nvertices) of u, v at each global vertex: the
+    outside membrane's where an element outside the region holds the vertex, else the
+    local shell node at it (-1 where neither)."""
+    nvertices = global_result.membrane.mesh.nvertices
+    uG, vG = global_result.model.membrane.basis.nodal_dofs
+    d, base_nodes = local.shell.dofs, local.boundary.base_nodes
+    parent = np.full((2, nvertices), -1, dtype=np.int64)
+    parent[0, base_nodes], parent[1, base_nodes] = nG + d.u[:base_nodes.size], \
+        nG + d.v[:base_nodes.size]
+    parent[0, touched], parent[1, touched] = uG[touched], vG[touched]
+    return parent
+
+
+def _described_supports(global_result, local, touched, column, nG: int):
+    """The supports of a description's global model on the mixed unknowns: its rotation
+    (skew supports) and its held and prescribed dofs, each on the model that holds the
+    vertex, and the local shell's held u, v off Gamma (edges refined between vertices).
+    Returns (rotation, supports by name, fixed, prescribed values at full load)."""
+    gm = global_result.model
+    parent = _parent_dofs(global_result, local, touched, nG)
+    uG, vG = gm.membrane.basis.nodal_dofs
+    of_dof = np.full(gm.ndofs, -1, dtype=np.int64)
+    of_dof[uG], of_dof[vG] = column[parent[0]], column[parent[1]]
+    size = int(column.max()) + 1
+    T = gm.T.tocoo()
+    turned = np.unique(T.row[T.row != T.col])
+    keep = ~np.isin(T.row, turned)
+    plain = np.setdiff1d(np.arange(size), of_dof[turned])
+    rows = np.concatenate([plain, of_dof[T.row[~keep]]])
+    cols = np.concatenate([plain, of_dof[T.col[~keep]]])
+    vals = np.concatenate([np.ones(plain.size), T.data[~keep]])
+    R = sp.csr_matrix((vals, (rows, cols)), shape=(size, size))
+    given = gm.system.prescribed
+    values = np.zeros(gm.system.fixed.size) if given is None else np.asarray(given, float)
+    fixed = of_dof[gm.system.fixed]
+    d, gamma, system = local.shell.dofs, local.boundary.chain, local.system
+    shell_values = (np.zeros(system.fixed.size) if system.prescribed is None
+                    else np.asarray(system.prescribed, float))
+    in_plane = np.isin(system.fixed, np.concatenate([d.u, d.v])) & ~np.isin(
+        system.fixed, np.concatenate([d.u[gamma], d.v[gamma]]))
+    fixed = np.concatenate([fixed, column[nG + system.fixed[in_plane]]])
+    values = np.concatenate([values, shell_values[in_plane]])
+    if np.any(fixed < 0):
+        raise ValueError("a support of the global model holds a node that neither the "
+                         "membrane outside the region nor the local shell carries")
+    fixed, first = np.unique(fixed, return_index=True)
+    supports = {name: int(of_dof[dof]) for name, dof in gm.supports.items()}
+    return R, supports, fixed, values[first]
+
+
+def outside_loads(global_result, local) -> np.ndarray:
+    """The global membrane's edge and point loads of a description on the part outside
+    the region of ``local`` (membrane dofs): the edge tractions on the facets of the
+    elements outside it, the
+    point loads at vertices that the local shell does not carry (the shell carries the
+    others, :func:`~skwrinkle.globallocal.named.edge_and_point_loads`)."""
+    from types import SimpleNamespace
+
+    from ..problems.description import EdgeTraction, PointLoad
+    from ..problems.description_model import edge_traction_load
+    from .named import point_vertex
+    problem, basis = global_result.problem, global_result.model.membrane.basis
+    base = basis.mesh
+    outside = np.ones(base.nelements, dtype=bool)
+    outside[np.asarray(local.boundary.region.elements)] = False
+    f = np.zeros(global_result.model.membrane.ndofs)
+    uG, vG = basis.nodal_dofs
+    for load in problem.loads:
+        if isinstance(load, EdgeTraction):
+            facets = np.asarray(base.boundaries[load.boundary])
+            facets = facets[outside[base.f2t[0, facets]]]
+            if facets.size:
+                part = SimpleNamespace(boundary=lambda name, facets=facets: basis.boundary(facets))
+                f += edge_traction_load(part, load)
+        elif isinstance(load, PointLoad):
+            xy = problem.points[load.point]
+            if point_vertex(local.boundary.mesh, xy) is None:
+                i = meshes.nearest_vertex(base, xy)
+                f[[uG[i], vG[i]]] += load.force
+    return f
+
+
+def region_loads(global_result, local) -> np.ndarray:
+    """The part of the global membrane's load (membrane dofs, x-y axes) that the local
+    model carries: the whole less :func:`outside_loads`; zero for the paper's square,
+    which is loaded through its pins only."""
+    gm = global_result.model
+    n = gm.membrane.ndofs
+    if not isinstance(global_result.problem, MembraneProblem):
+        return np.zeros(n)
+    return (gm.T @ gm.system.external)[:n] - outside_loads(global_result, local)
 
 
 def _w_supports(local: LocalModel) -> np.ndarray:
