@@ -248,10 +248,11 @@ REFUSALS += [
     Refusal(CASES, "a load on a boundary the mesh does not have",
             case(STRIP.replace('"right"', '"east"')), CaseFileError,
             r"\[problem\]: EdgeTraction.boundary = 'east' is not a named boundary of the mesh"),
-    Refusal(CASES, "two-way coupling for a user's mesh",
-            case(STRIP + '[analysis]\nstage = "local"\n[local]\ncoupling = "mixed"\n'),
-            CaseFileError, r"\[local\] coupling: 'mixed' is not allowed for this problem: the "
-            r"two-way models take the corner square only"),
+    Refusal(CASES, "two-way coupling on P2 membrane elements",
+            case(STRIP.replace('[problem]\n', '[problem]\nelement = "P2"\n')
+                 + '[analysis]\nstage = "local"\n[local]\ncoupling = "mixed"\n'),
+            CaseFileError, r"\[local\] coupling: 'mixed' is not allowed with element 'P2': "
+            r"the two-way models tie Gamma to the membrane's vertex dofs"),
     Refusal(CASES, "--vary of an unknown table",
             lambda: varied(case(CORNER)(), "mesh.density", 2), CaseFileError,
             r"--vary mesh.density: table 'mesh' is not allowed"),

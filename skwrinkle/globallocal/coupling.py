@@ -42,7 +42,8 @@ from .boundary import gamma_global_nodes, transfer_matrix
 from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
-from .mixed import region_loads, region_membrane
+from .named import pins_on
+from .mixed import check_vertex_dofs, region_loads, region_membrane
 
 __all__ = ["two_way", "CouplingOptions", "CouplingStep", "CouplingResult", "CouplingError", "ShellLocal",
            "MembraneLocal", "iterative_coupling", "print_coupling_progress"]
@@ -355,6 +356,7 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
         When ``max_iterations`` pass or a re-solve fails; it carries the last iterate.
     """
     check_global_result(global_result, "iterative_coupling")
+    check_vertex_dofs(global_result)
     if not isinstance(options, CouplingOptions):
         raise TypeError(f"options must be a CouplingOptions, got {type(options).__name__}")
     if isinstance(local, LocalModel):
@@ -371,9 +373,15 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
     n = gm.membrane.ndofs
     metadata = {"coupling": asdict(options), "transfer": transfer, **(metadata or {})}
     carried = region_loads(global_result, local)[gamma_dofs].reshape(2, -1)
+    held = {number for number, _ in pins_on(boundary.mesh, problem)}
+    lines = [part for c in gm.corners if c.corner in held and np.isin(c.pin.u, gamma_dofs).any()
+             for part in (c.pin, c.cable)]        # the region's pins that reach Gamma
 
     def region_forces(x_global):
-        return inside.internal(x_global[:n])[0][gamma_dofs].reshape(2, -1) - carried
+        f = inside.internal(x_global[:n])[0][gamma_dofs]
+        for part in lines:
+            f = f + part.internal(x_global[:part.ndofs])[0][gamma_dofs]
+        return f.reshape(2, -1) - carried
 
     def gamma_of(x_global):
         return (Tg @ x_global[gamma_dofs].reshape(2, -1).T).T

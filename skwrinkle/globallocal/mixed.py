@@ -41,6 +41,16 @@ __all__ = ["MixedModel", "MixedResult", "mixed_model", "solve_mixed", "region_me
            "outside_loads", "region_loads"]
 
 
+def check_vertex_dofs(global_result) -> None:
+    """A ValueError unless the global membrane's dofs are its vertices' u, v (P1, Q1):
+    the two-way models tie Gamma to them."""
+    membrane, mesh = global_result.model.membrane, global_result.membrane.mesh
+    if membrane.ndofs != 2 * mesh.nvertices:
+        raise ValueError(f"element = {global_result.problem.element!r} is not allowed for the "
+                         "two-way models: they tie Gamma to the membrane's vertex dofs; use "
+                         "'P1' or 'Q1', or coupling = 'one-way'")
+
+
 def region_membrane(base, material, element: str, elements) -> MembraneModel:
     """The membrane of ``material`` on the ``elements`` of the mesh ``base`` only, on the
     whole mesh's dof numbering (the other nodes carry no stiffness)."""
@@ -144,9 +154,7 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     problem, boundary = global_result.problem, local.boundary
     region, base = boundary.region, global_result.membrane.mesh
     held = {c.corner for c in local.parts.corners}
-    if global_result.model.membrane.ndofs != 2 * base.nvertices:
-        raise ValueError(f"element = {problem.element!r} is not allowed for the two-way models: "
-                         "they tie Gamma to the membrane's vertex dofs; use 'P1' or 'Q1'")
+    check_vertex_dofs(global_result)
     elements = np.setdiff1d(np.arange(base.nelements), region.elements)
     membrane = region_membrane(base, problem.material, problem.element, elements)
     basis = membrane.basis
