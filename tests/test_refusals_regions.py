@@ -1,13 +1,13 @@
 """What the local model of any membrane refuses (issue 19): regions by index, sections,
 a region that cuts a pin, several regions where one model is built, and the two-way
-coupling on a description; each one clear error before any solve."""
+coupling on P2 membrane elements; each one clear error before any solve."""
 import argparse
 import functools
 
 import numpy as np
 import pytest
 from refusals import Refusal
-from skfem import MeshQuad
+from skfem import MeshQuad, MeshTri
 from test_refusals_cli import CLIError, cli
 
 from skwrinkle.casefile import CaseFileError, case_from_dict
@@ -34,6 +34,15 @@ def pinned_panel():
                               loads=(EdgeTraction("top", normal=0.1),),
                               supports=(Support("left", ("u",)), Support("bottom", ("v",))))
     return solve_description(problem)
+
+
+@functools.lru_cache(maxsize=None)
+def p2_panel():
+    """A taut 100 x 50 mm panel of P2 triangles, pulled on its right edge."""
+    mesh = MeshTri.init_tensor(np.linspace(0, 100, 5), np.linspace(0, 50, 3)).with_defaults()
+    return solve_description(MembraneProblem(
+        mesh, thickness=0.05, element="P2", loads=(EdgeTraction("right", normal=0.1),),
+        supports=(Support("left", ("u",)), Support("bottom", ("v",)))))
 
 
 def _options(**fields):
@@ -71,10 +80,10 @@ REFUSALS = [
             ValueError, r"section = \(\(0.0, 0.0\), \(100.0, 100.0\)\) leaves the local region"),
     Refusal(CATEGORY, "a region that cuts a pin", _cut_pin, ValueError,
             r"the local region cuts the pin on 'right': it holds 2 of the pin's 4 edge facets"),
-    Refusal(CATEGORY, "two-way coupling on a description",
-            lambda: global_local(pinned_panel(), LocalOptions(density=1, coupling="mixed")),
-            ValueError, r"coupling = 'mixed' is not available for this problem: the two-way "
-            r"models are built for the paper's corner square only"),
+    Refusal(CATEGORY, "two-way coupling on P2 membrane elements",
+            lambda: global_local(p2_panel(), LocalOptions(density=1, coupling="mixed")),
+            ValueError, r"element = 'P2' is not allowed for the two-way models: they tie "
+            r"Gamma to the membrane's vertex dofs; use 'P1' or 'Q1'"),
     Refusal(CATEGORY, "a checkpoint for several regions",
             lambda: global_local_regions(square(), LocalOptions(density=1), checkpoint="c.npz"),
             ValueError, r"checkpoint is not available for several regions"),

@@ -500,6 +500,7 @@ def two_way(global_result, options, *, model: LocalModel | None = None, solver=N
     ``stepping``: the other options of the load stepping."""
     from .local import GlobalLocalResult, local_model
     from .mixed import mixed_model, solve_mixed
+    check_vertex_dofs(global_result)
     model = local_model(global_result, options) if model is None else model
     if options.coupling == "mixed":
         mixed = solve_mixed(mixed_model(global_result, options, model), solver=solver,

@@ -43,7 +43,11 @@ __all__ = ["MixedModel", "MixedResult", "mixed_model", "solve_mixed", "region_me
 
 def check_vertex_dofs(global_result) -> None:
     """A ValueError unless the global membrane's dofs are its vertices' u, v (P1, Q1):
-    the two-way models tie Gamma to them."""
+    the two-way models tie Gamma to them. (Anything but a global result is left to
+    :func:`~skwrinkle.globallocal.local.check_global_result`.)"""
+    from ..problems.corner import GlobalResult
+    if not isinstance(global_result, GlobalResult):
+        return
     membrane, mesh = global_result.model.membrane, global_result.membrane.mesh
     if membrane.ndofs != 2 * mesh.nvertices:
         raise ValueError(f"element = {global_result.problem.element!r} is not allowed for the "
