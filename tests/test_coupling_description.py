@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from skfem import MeshQuad
 
-from skwrinkle.globallocal import LocalOptions, global_local, local_model
-from skwrinkle.globallocal.coupling import CouplingOptions, iterative_coupling, two_way
+from skwrinkle.globallocal import LocalOptions, global_local, local_boundary, local_model
+from skwrinkle.globallocal.coupling import (CouplingOptions, MembraneLocal, iterative_coupling,
+                                            two_way)
 from skwrinkle.globallocal.mixed import mixed_model, solve_mixed
 from skwrinkle.globallocal.region import region_from_polygon, region_from_wrinkles
 from skwrinkle.problems.corner import CornerMembrane, solve_global
@@ -105,3 +106,14 @@ def test_two_way_runs_both_models_on_a_description(panel):
         results["mixed"]["gamma_shift_um"], rel=1e-4)
     with pytest.raises(ValueError, match="several regions"):
         global_local(panel, LocalOptions(coupling="mixed", region="all"))
+
+
+def test_the_global_elements_as_local_model_converge_in_one_iteration_on_a_description(panel):
+    """MembraneLocal on the described panel (its loads, prescribed edge and clamp in the
+    region, the pin outside): the first mismatch is at round-off and the global state
+    stays the plain global solution."""
+    region = region_from_polygon(panel.membrane.mesh, REGION)
+    boundary = local_boundary(region, panel.membrane.element_class, 1)
+    result = iterative_coupling(panel, MembraneLocal(panel, boundary), CouplingOptions())
+    assert result.iterations == 1 and result.history[0].mismatch < 1e-10
+    assert np.array_equal(result.global_x, panel.x)

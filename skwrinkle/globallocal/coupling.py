@@ -219,39 +219,53 @@ class ShellLocal:
 
 
 class MembraneLocal:
-    """The global membrane's own elements on the region, with the corner's pin, cable
-    and load, as a local model (density-1 boundary: Gamma's chain is the global nodes):
-    driven by the global state it returns exactly the global model's Gamma forces, so
-    the iteration must stop at once (a test of the coupling)."""
+    """The global membrane's own elements on the region, with the global model's pins
+    (cables, loads) whose edges the region holds and, on a description, its supports,
+    prescribed displacements and loads there, as a local model (density-1 boundary:
+    Gamma's chain is the global nodes): driven by the global state it returns exactly
+    the global model's Gamma forces, so the iteration must stop at once (a test of the
+    coupling)."""
 
     def __init__(self, global_result, boundary):
         from ..lines import membrane_line_nodes
         from .. import meshes
+        from ..problems.description import MembraneProblem
         from ..solvers import System
         from .pinned import PinAndCable, pins_and_cables
         problem, base = global_result.problem, global_result.membrane.mesh
-        region, corner = boundary.region, boundary.region.corner
+        gm, region = global_result.model, boundary.region
         self.boundary, self.global_result = boundary, global_result
         membrane = region_membrane(base, problem.material, problem.element, region.elements)
-        chain = meshes.boundary_chain(base, f"cut{corner}")
-        pin = PinAndCable(corner, membrane_line_nodes(membrane.basis, chain),
-                          meshes.cut_edge_geometry(corner, problem.side,
-                                                   problem.cut_edge).outward_normal,
-                          problem.load(corner))
-        self.parts = pins_and_cables(membrane, [pin], problem.pin, problem.cable,
+        held = {number for number, _ in pins_on(boundary.mesh, problem)}
+        pins = [PinAndCable(c.corner, membrane_line_nodes(membrane.basis, meshes.boundary_chain(
+                    base, problem.pins[c.corner - 1].boundary)), c.direction,
+                    problem.pins[c.corner - 1].load) for c in gm.corners if c.corner in held]
+        self.parts = pins_and_cables(membrane, pins, problem.pin, problem.cable,
                                      problem.cable_length)
         u, v = membrane.basis.nodal_dofs
         self.g_nodes = gamma_global_nodes(boundary)[0]
         outside = np.setdiff1d(np.arange(base.nvertices), np.unique(base.t[:, region.elements]))
         self.gamma = np.concatenate([u[self.g_nodes], v[self.g_nodes]])
         fixed = np.concatenate([self.gamma, u[outside], v[outside]])
-        self.system = System(self.parts.ndofs, self.parts.coupled.internal, self.parts.external,
-                             fixed)
         n = membrane.ndofs
+        if isinstance(problem, MembraneProblem):
+            external = self.parts.external.copy()
+            external[:n] += region_loads(global_result, self)
+            T = gm.T.tocoo()
+            given = gm.system.prescribed
+            values = np.zeros(gm.system.fixed.size) if given is None else np.asarray(given)
+            keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
+            self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
+                                 np.concatenate([fixed, gm.system.fixed[keep]]),
+                                 np.concatenate([np.zeros(fixed.size), values[keep]]))
+        else:
+            self.system = System(self.parts.ndofs, self.parts.coupled.internal,
+                                 self.parts.external, fixed)
         self.x0 = self.parts.initial_state()
         self.x0[:n] = global_result.x[:n]
         self.x0[n:] = 0.0
-        self.x0[self.parts.tip_dofs()] = global_result.x[global_result.model.corners[corner - 1].tip]
+        self.x0[self.parts.tip_dofs()] = global_result.x[np.concatenate(
+            [gm.corners[c.corner - 1].tip for c in self.parts.corners] or [np.zeros(0, int)])]
 
     def first(self) -> np.ndarray:
         uv = self.global_result.membrane.displacement[:, self.g_nodes]
@@ -265,7 +279,7 @@ class MembraneLocal:
 
     def reactions(self, x) -> np.ndarray:
         f, _ = self.parts.coupled.internal(x)
-        return f[self.gamma].reshape(2, -1)
+        return (f - self.system.external)[self.gamma].reshape(2, -1)
 
 
 @dataclass(frozen=True)
