@@ -13,13 +13,15 @@ each iteration
 
 .. math::  R = r_C(u_G) - \lambda - T^T r_L ,
 
-:math:`r_L` the local model's internal forces at its :math:`\Gamma` nodes (what holds
-it there), :math:`r_C` those of the global model's own elements inside the region at
-the same state (a membrane model of the region's elements, built aside). The global
-equilibrium :math:`f_{out} + r_C = f + \lambda` makes R the residual of the mixed
-model :math:`f - f_{out} - T^T r_L`, so the fixed point is the mixed model
-(:mod:`~skwrinkle.globallocal.mixed`). The update is :math:`\lambda \leftarrow
-\lambda + \omega R` with Aitken's relaxation (Küttler & Wall 2008),
+:math:`r_L` what holds the local model at its :math:`\Gamma` nodes (its internal less
+its external forces there), :math:`r_C` the same of the global model's own parts inside
+the region at the same state (a membrane model of the region's elements, built aside,
+the global pins the region holds where they reach :math:`\Gamma`, less the part of the
+global load the region carries, :func:`~skwrinkle.globallocal.mixed.region_loads`). The
+global equilibrium :math:`f_{out} + r_C = f_{out}^{ext} + \lambda` makes R the residual
+of the mixed model :math:`f^{ext}_{out} - f_{out} - T^T r_L`, so the fixed point is the
+mixed model (:mod:`~skwrinkle.globallocal.mixed`). The update is
+:math:`\lambda \leftarrow \lambda + \omega R` with Aitken's relaxation (Küttler & Wall 2008),
 
 .. math::  \omega_{k} = -\omega_{k-1}\,
            \frac{R_{k-1}\cdot(R_k - R_{k-1})}{\|R_k - R_{k-1}\|^2},
@@ -343,7 +345,9 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
     Parameters
     ----------
     global_result : GlobalResult
-        The one-way global analysis (:func:`skwrinkle.problems.corner.solve_global`).
+        The one-way global analysis of any membrane
+        (:func:`skwrinkle.problems.description_model.solve_description`,
+        :func:`skwrinkle.problems.corner.solve_global`).
     local : ShellLocal, MembraneLocal or LocalModel
         The local model as a black box: ``first()``, ``resolve(uv, x, rtol)``,
         ``reactions(x)`` and its ``boundary`` (a LocalModel is wrapped in

@@ -135,13 +135,15 @@ class MixedModel:
 
 def mixed_model(global_result, options: LocalOptions = LocalOptions(),
                 local: LocalModel | None = None) -> MixedModel:
-    r"""The mixed model of ``options.corner`` on a global result.
+    r"""The mixed model of a local region on a global result of any membrane.
 
     Parameters
     ----------
     global_result : GlobalResult
-        The global analysis: its mesh, problem and wrinkle map (which places the region
-        and splits :math:`\Gamma` as for the one-way analysis).
+        The global analysis (of a description,
+        :func:`~skwrinkle.problems.description_model.solve_description`, or of the paper's
+        square): its mesh, problem and wrinkle map (which places the region and splits
+        :math:`\Gamma` as for the one-way analysis), its pins and supports.
     options : LocalOptions
         Density, LBC, transfer, imperfection and region of the local shell.
     local : LocalModel, optional
