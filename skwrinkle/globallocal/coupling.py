@@ -13,13 +13,15 @@ each iteration
 
 .. math::  R = r_C(u_G) - \lambda - T^T r_L ,
 
-:math:`r_L` the local model's internal forces at its :math:`\Gamma` nodes (what holds
-it there), :math:`r_C` those of the global model's own elements inside the region at
-the same state (a membrane model of the region's elements, built aside). The global
-equilibrium :math:`f_{out} + r_C = f + \lambda` makes R the residual of the mixed
-model :math:`f - f_{out} - T^T r_L`, so the fixed point is the mixed model
-(:mod:`~skwrinkle.globallocal.mixed`). The update is :math:`\lambda \leftarrow
-\lambda + \omega R` with Aitken's relaxation (Küttler & Wall 2008),
+:math:`r_L` what holds the local model at its :math:`\Gamma` nodes (its internal less
+its external forces there), :math:`r_C` the same of the global model's own parts inside
+the region at the same state (a membrane model of the region's elements, built aside,
+the global pins the region holds where they reach :math:`\Gamma`, less the part of the
+global load the region carries, :func:`~skwrinkle.globallocal.mixed.region_loads`). The
+global equilibrium :math:`f_{out} + r_C = f_{out}^{ext} + \lambda` makes R the residual
+of the mixed model :math:`f^{ext}_{out} - f_{out} - T^T r_L`, so the fixed point is the
+mixed model (:mod:`~skwrinkle.globallocal.mixed`). The update is
+:math:`\lambda \leftarrow \lambda + \omega R` with Aitken's relaxation (Küttler & Wall 2008),
 
 .. math::  \omega_{k} = -\omega_{k-1}\,
            \frac{R_{k-1}\cdot(R_k - R_{k-1})}{\|R_k - R_{k-1}\|^2},
@@ -42,7 +44,8 @@ from .boundary import gamma_global_nodes, transfer_matrix
 from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
-from .mixed import region_membrane
+from .named import pins_on
+from .mixed import check_vertex_dofs, region_loads, region_membrane
 
 __all__ = ["two_way", "CouplingOptions", "CouplingStep", "CouplingResult", "CouplingError", "ShellLocal",
            "MembraneLocal", "iterative_coupling", "print_coupling_progress"]
@@ -204,7 +207,10 @@ class ShellLocal:
         return res, updates
 
     def reactions(self, x) -> np.ndarray:
+        """What holds the shell on Gamma (2, n): its internal less its external forces
+        there (an edge load of a description on a Gamma node)."""
         f, _ = self.model.parts.coupled.internal(x)
+        f = f - self.model.parts.external
         d, gamma = self.model.shell.dofs, self.boundary.chain
         return np.array([f[d.u[gamma]], f[d.v[gamma]]])
 
@@ -215,39 +221,53 @@ class ShellLocal:
 
 
 class MembraneLocal:
-    """The global membrane's own elements on the region, with the corner's pin, cable
-    and load, as a local model (density-1 boundary: Gamma's chain is the global nodes):
-    driven by the global state it returns exactly the global model's Gamma forces, so
-    the iteration must stop at once (a test of the coupling)."""
+    """The global membrane's own elements on the region, with the global model's pins
+    (cables, loads) whose edges the region holds and, on a description, its supports,
+    prescribed displacements and loads there, as a local model (density-1 boundary:
+    Gamma's chain is the global nodes): driven by the global state it returns exactly
+    the global model's Gamma forces, so the iteration must stop at once (a test of the
+    coupling)."""
 
     def __init__(self, global_result, boundary):
         from ..lines import membrane_line_nodes
         from .. import meshes
+        from ..problems.description import MembraneProblem
         from ..solvers import System
         from .pinned import PinAndCable, pins_and_cables
         problem, base = global_result.problem, global_result.membrane.mesh
-        region, corner = boundary.region, boundary.region.corner
+        gm, region = global_result.model, boundary.region
         self.boundary, self.global_result = boundary, global_result
         membrane = region_membrane(base, problem.material, problem.element, region.elements)
-        chain = meshes.boundary_chain(base, f"cut{corner}")
-        pin = PinAndCable(corner, membrane_line_nodes(membrane.basis, chain),
-                          meshes.cut_edge_geometry(corner, problem.side,
-                                                   problem.cut_edge).outward_normal,
-                          problem.load(corner))
-        self.parts = pins_and_cables(membrane, [pin], problem.pin, problem.cable,
+        held = {number for number, _ in pins_on(boundary.mesh, problem)}
+        pins = [PinAndCable(c.corner, membrane_line_nodes(membrane.basis, meshes.boundary_chain(
+                    base, problem.pins[c.corner - 1].boundary)), c.direction,
+                    problem.pins[c.corner - 1].load) for c in gm.corners if c.corner in held]
+        self.parts = pins_and_cables(membrane, pins, problem.pin, problem.cable,
                                      problem.cable_length)
         u, v = membrane.basis.nodal_dofs
         self.g_nodes = gamma_global_nodes(boundary)[0]
         outside = np.setdiff1d(np.arange(base.nvertices), np.unique(base.t[:, region.elements]))
         self.gamma = np.concatenate([u[self.g_nodes], v[self.g_nodes]])
         fixed = np.concatenate([self.gamma, u[outside], v[outside]])
-        self.system = System(self.parts.ndofs, self.parts.coupled.internal, self.parts.external,
-                             fixed)
         n = membrane.ndofs
+        if isinstance(problem, MembraneProblem):
+            external = self.parts.external.copy()
+            external[:n] += region_loads(global_result, self)
+            T = gm.T.tocoo()
+            given = gm.system.prescribed
+            values = np.zeros(gm.system.fixed.size) if given is None else np.asarray(given)
+            keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
+            self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
+                                 np.concatenate([fixed, gm.system.fixed[keep]]),
+                                 np.concatenate([np.zeros(fixed.size), values[keep]]))
+        else:
+            self.system = System(self.parts.ndofs, self.parts.coupled.internal,
+                                 self.parts.external, fixed)
         self.x0 = self.parts.initial_state()
         self.x0[:n] = global_result.x[:n]
         self.x0[n:] = 0.0
-        self.x0[self.parts.tip_dofs()] = global_result.x[global_result.model.corners[corner - 1].tip]
+        self.x0[self.parts.tip_dofs()] = global_result.x[np.concatenate(
+            [gm.corners[c.corner - 1].tip for c in self.parts.corners] or [np.zeros(0, int)])]
 
     def first(self) -> np.ndarray:
         uv = self.global_result.membrane.displacement[:, self.g_nodes]
@@ -261,7 +281,7 @@ class MembraneLocal:
 
     def reactions(self, x) -> np.ndarray:
         f, _ = self.parts.coupled.internal(x)
-        return f[self.gamma].reshape(2, -1)
+        return (f - self.system.external)[self.gamma].reshape(2, -1)
 
 
 @dataclass(frozen=True)
@@ -325,7 +345,9 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
     Parameters
     ----------
     global_result : GlobalResult
-        The one-way global analysis (:func:`skwrinkle.problems.corner.solve_global`).
+        The one-way global analysis of any membrane
+        (:func:`skwrinkle.problems.description_model.solve_description`,
+        :func:`skwrinkle.problems.corner.solve_global`).
     local : ShellLocal, MembraneLocal or LocalModel
         The local model as a black box: ``first()``, ``resolve(uv, x, rtol)``,
         ``reactions(x)`` and its ``boundary`` (a LocalModel is wrapped in
@@ -352,6 +374,7 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
         When ``max_iterations`` pass or a re-solve fails; it carries the last iterate.
     """
     check_global_result(global_result, "iterative_coupling")
+    check_vertex_dofs(global_result)
     if not isinstance(options, CouplingOptions):
         raise TypeError(f"options must be a CouplingOptions, got {type(options).__name__}")
     if isinstance(local, LocalModel):
@@ -367,9 +390,16 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
                              boundary.region.elements)
     n = gm.membrane.ndofs
     metadata = {"coupling": asdict(options), "transfer": transfer, **(metadata or {})}
+    carried = region_loads(global_result, local)[gamma_dofs].reshape(2, -1)
+    held = {number for number, _ in pins_on(boundary.mesh, problem)}
+    lines = [part for c in gm.corners if c.corner in held and np.isin(c.pin.u, gamma_dofs).any()
+             for part in (c.pin, c.cable)]        # the region's pins that reach Gamma
 
     def region_forces(x_global):
-        return inside.internal(x_global[:n])[0][gamma_dofs].reshape(2, -1)
+        f = inside.internal(x_global[:n])[0][gamma_dofs]
+        for part in lines:
+            f = f + part.internal(x_global[:part.ndofs])[0][gamma_dofs]
+        return f.reshape(2, -1) - carried
 
     def gamma_of(x_global):
         return (Tg @ x_global[gamma_dofs].reshape(2, -1).T).T
@@ -488,6 +518,7 @@ def two_way(global_result, options, *, model: LocalModel | None = None, solver=N
     ``stepping``: the other options of the load stepping."""
     from .local import GlobalLocalResult, local_model
     from .mixed import mixed_model, solve_mixed
+    check_vertex_dofs(global_result)
     model = local_model(global_result, options) if model is None else model
     if options.coupling == "mixed":
         mixed = solve_mixed(mixed_model(global_result, options, model), solver=solver,
