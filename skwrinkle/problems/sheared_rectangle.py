@@ -35,6 +35,7 @@ from ..materials import Wrinkling, check_number, principal, wrinkle_state
 from .description import EdgeDisplacement, MembraneProblem, Support
 
 __all__ = ["ShearedRectangle", "MiddleState", "WrinkleEstimate", "wrinkle_estimates",
+           "strip_half_wavelength",
            "tension_direction_degrees"]
 
 
@@ -117,6 +118,15 @@ class ShearedRectangle:
                            float(self.E * e1), stress)
 
 
+def strip_half_wavelength(E: float, nu: float, thickness: float, ell: float,
+                          sigma1: float) -> float:
+    r"""The strip model's wrinkle half-wavelength :math:`\lambda` [mm] for wrinkles
+    :math:`\ell` long under the tension :math:`\sigma_1` [MPa]:
+    :math:`[\pi^2 E t^2 \ell^2 / (12(1-\nu^2)\sigma_1)]^{1/4}` (see
+    :func:`wrinkle_estimates`)."""
+    return (np.pi**2 * E * thickness**2 * ell**2 / (12 * (1 - nu**2) * sigma1))**0.25
+
+
 def wrinkle_estimates(panel: ShearedRectangle) -> WrinkleEstimate:
     r"""Wavelength, count and amplitude of the wrinkles across the middle of ``panel``.
 
@@ -140,8 +150,7 @@ def wrinkle_estimates(panel: ShearedRectangle) -> WrinkleEstimate:
     state = panel.middle_state()
     theta = np.radians(state.angle)
     ell = panel.height / abs(np.sin(theta))
-    lam = (np.pi**2 * panel.E * panel.thickness**2 * ell**2
-           / (12 * (1 - panel.nu**2) * state.sigma1))**0.25
+    lam = strip_half_wavelength(panel.E, panel.nu, panel.thickness, ell, state.sigma1)
     excess = -(state.eps2 + panel.nu * state.eps1)
     if not excess > 0:
         raise ValueError("the middle of the panel does not wrinkle (its transverse strain "

@@ -43,6 +43,7 @@ from skfem import MeshQuad1
 
 from ..materials import WRINKLED, check_number, plane_stress, principal
 from .description import EdgeTraction, MembraneProblem, Support
+from .sheared_rectangle import strip_half_wavelength
 
 __all__ = ["TwistedHub", "TensionField", "SpiralEstimate", "thin_hub", "spiral_estimate",
            "transverse_excess",
@@ -314,8 +315,7 @@ def spiral_estimate(hub: TwistedHub, r: float | None = None, excess: float | Non
     N_r, N_t, _ = field.stress(r)
     sigma1 = float(N_r + N_t) / hub.thickness
     psi = float(field.angle(r))
-    lam = (np.pi**2 * hub.E * hub.thickness**2 * ell**2
-           / (12 * (1 - hub.nu**2) * sigma1))**0.25
+    lam = strip_half_wavelength(hub.E, hub.nu, hub.thickness, ell, sigma1)
     count = 2 * np.pi * r * np.cos(psi) / (2 * lam)
     amplitude = np.nan if excess is None else 2 * lam / np.pi * np.sqrt(max(excess, 0.0))
     return SpiralEstimate(float(r), float(lam), float(count), float(amplitude), ell, psi)
