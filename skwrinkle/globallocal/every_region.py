@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .._compat import renamed_keyword
 from .local import GlobalLocalResult, LocalOptions, check_global_result, local_model, solve_local
 from .region import wrinkled_regions
 
@@ -55,7 +54,7 @@ class RegionsResult:
 
 
 def global_local_regions(global_result, options: LocalOptions = LocalOptions(), *,
-                         solver=None, solve=None, progress=None, **stepping) -> RegionsResult:
+                         solver=None, progress=None, **stepping) -> RegionsResult:
     """The local model of every wrinkled region ``options.region`` names (None or "all":
     every one) of ``global_result``, each solved by :func:`solve_local`.
 
@@ -66,7 +65,7 @@ def global_local_regions(global_result, options: LocalOptions = LocalOptions(), 
     options : LocalOptions
         The local analysis of each region (``margin`` grows the regions).
     solver : LinearSolver, str or None
-        The linear solver (see :func:`solve_local`); ``solve=`` is its old name.
+        The linear solver (see :func:`solve_local`).
     progress : callable, optional
         Called with every increment of every region's load stepping.
     **stepping
@@ -77,8 +76,6 @@ def global_local_regions(global_result, options: LocalOptions = LocalOptions(), 
     -------
     RegionsResult
     """
-    solver = renamed_keyword(solver, solve, new="solver", old="solve",
-                             where="global_local_regions")
     check_global_result(global_result, "global_local_regions")
     if not isinstance(options, LocalOptions):
         raise TypeError(f"options must be a LocalOptions, got {type(options).__name__}")
