@@ -24,10 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pins_on", "held_edges", "edge_and_point_loads", "point_vertex", "outward_normals"]
+from ..problems.description import POINT_TOLERANCE
 
-#: a named point lies on a mesh when a vertex is this close, as a fraction of the mesh size
-POINT_TOLERANCE = 1e-9
+__all__ = ["pins_on", "held_edges", "edge_and_point_loads", "point_vertex", "outward_normals"]
 
 
 def pins_on(mesh, problem, expected: dict | None = None) -> tuple:
