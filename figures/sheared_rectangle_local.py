@@ -6,9 +6,11 @@ field's direction, against the wrinkle estimates of
 :func:`skwrinkle.problems.sheared_rectangle.wrinkle_estimates`.
 
     python figures/sheared_rectangle_local.py [--quick] [--density K] [--out DIR]
+                                              [--checkpoints DIR] [--progress]
 
-Writes sheared_rectangle_local.json and sheared_rectangle_local.png (next to this script
-unless --out). The full size wants PARDISO (the fast extra): scipy's SuperLU reports no
+Writes sheared_rectangle_local[_quick][_dK].json and .png (next to this script unless
+--out; ``_dK`` for densities above 1). With ``--checkpoints`` each shell's load stepping
+writes a checkpoint there and a second call resumes from it. The full size wants PARDISO (the fast extra): scipy's SuperLU reports no
 inertia for these tangents beyond a few hundred unknowns.
 """
 from __future__ import annotations
@@ -26,6 +28,7 @@ from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model
                                    region_from_polygon, solve_conventional, solve_local)
 from skwrinkle.problems.description_model import solve_description
 from skwrinkle.problems.sheared_rectangle import ShearedRectangle, wrinkle_estimates
+from skwrinkle.solvers.loadpath import print_progress
 
 HERE = Path(__file__).parent
 
@@ -48,17 +51,29 @@ def middle_region(result, panel: ShearedRectangle):
                                                       [0.75 * L, H + 1.0], [0.25 * L, H + 1.0]])
 
 
-def run(panel: ShearedRectangle, density: int, solver=None) -> dict:
+def _checkpoint(folder: Path | None, name: str) -> dict:
+    """The checkpoint and resume arguments of one shell's solve (none without a folder)."""
+    if folder is None:
+        return {}
+    path = folder / f"{name}.npz"
+    return {"checkpoint": path, "resume": path if path.exists() else None}
+
+
+def run(panel: ShearedRectangle, density: int, solver=None, checkpoints: Path | None = None,
+        progress=None) -> dict:
     t0 = time.perf_counter()
     result = solve_description(panel.description())
     section = middle_section(panel)
     options = LocalOptions(density=density, section=section)
     model = local_model(result, options, region=middle_region(result, panel))
     t1 = time.perf_counter()
-    local = solve_local(model, solver=solver)
+    tag = f"{panel.cells_x}x{panel.cells_y}_d{density}"
+    local = solve_local(model, solver=solver, progress=progress,
+                        **_checkpoint(checkpoints, f"sheared_local_{tag}"))
     t2 = time.perf_counter()
     conventional = solve_conventional(conventional_model(panel, density), model.boundary.region
-                                      .aa_line(), solver=solver)
+                                      .aa_line(), solver=solver, progress=progress,
+                                      **_checkpoint(checkpoints, f"sheared_conventional_{tag}"))
     t3 = time.perf_counter()
     rows = {}
     for name, shell in (("local", local), ("conventional", conventional)):
@@ -83,9 +98,17 @@ def main(argv=None):
     parser.add_argument("--density", type=int, default=1, help="local and conventional density")
     parser.add_argument("--solver", default=None, help="linear solver: auto, pardiso, scipy")
     parser.add_argument("--out", type=Path, default=HERE)
+    parser.add_argument("--checkpoints", type=Path, default=None,
+                        help="folder of the shells' checkpoints (resumed when present)")
+    parser.add_argument("--progress", action="store_true", help="print each increment")
     args = parser.parse_args(argv)
+    if args.density < 1:
+        parser.error(f"--density must be an integer >= 1, got {args.density}")
+    if args.checkpoints is not None:
+        args.checkpoints.mkdir(parents=True, exist_ok=True)
     panel = ShearedRectangle(cells_x=24, cells_y=8) if args.quick else ShearedRectangle()
-    numbers = run(panel, args.density, args.solver)
+    numbers = run(panel, args.density, args.solver, args.checkpoints,
+                  print_progress if args.progress else None)
     local, conventional = numbers.pop("_profiles")
     for name in ("local", "conventional"):
         r = numbers[name]
@@ -103,7 +126,7 @@ def main(argv=None):
     ax.set_title(f"sheared rectangle, {panel.cells_x} x {panel.cells_y} cells, density "
                  f"{args.density}")
     ax.legend()
-    suffix = "_quick" if args.quick else ""
+    suffix = ("_quick" if args.quick else "") + (f"_d{args.density}" if args.density > 1 else "")
     plotting.save_figure(fig, args.out / f"sheared_rectangle_local{suffix}.png")
     io.save_json(args.out / f"sheared_rectangle_local{suffix}.json", numbers)
 
