@@ -7,6 +7,7 @@ field's direction, against the wrinkle estimates of
 
     python figures/sheared_rectangle_local.py [--quick] [--density K] [--out DIR]
                                               [--checkpoints DIR] [--progress]
+                                              [--stabilisation NAME=VALUE ...]
 
 Writes sheared_rectangle_local[_quick][_dK].json and .png (next to this script unless
 --out; ``_dK`` for densities above 1). With ``--checkpoints`` each shell's load stepping
@@ -28,6 +29,7 @@ from skwrinkle.globallocal import (LocalOptions, conventional_model, local_model
                                    region_from_polygon, solve_conventional, solve_local)
 from skwrinkle.problems.description_model import solve_description
 from skwrinkle.problems.sheared_rectangle import ShearedRectangle, wrinkle_estimates
+from skwrinkle.solvers import Stabilisation
 from skwrinkle.solvers.loadpath import print_progress
 
 HERE = Path(__file__).parent
@@ -60,7 +62,7 @@ def _checkpoint(folder: Path | None, name: str) -> dict:
 
 
 def run(panel: ShearedRectangle, density: int, solver=None, checkpoints: Path | None = None,
-        progress=None) -> dict:
+        progress=None, stabilisation: Stabilisation | None = None) -> dict:
     t0 = time.perf_counter()
     result = solve_description(panel.description())
     section = middle_section(panel)
@@ -68,11 +70,12 @@ def run(panel: ShearedRectangle, density: int, solver=None, checkpoints: Path | 
     model = local_model(result, options, region=middle_region(result, panel))
     t1 = time.perf_counter()
     tag = f"{panel.cells_x}x{panel.cells_y}_d{density}"
-    local = solve_local(model, solver=solver, progress=progress,
+    local = solve_local(model, solver=solver, progress=progress, stabilisation=stabilisation,
                         **_checkpoint(checkpoints, f"sheared_local_{tag}"))
     t2 = time.perf_counter()
     conventional = solve_conventional(conventional_model(panel, density), model.boundary.region
                                       .aa_line(), solver=solver, progress=progress,
+                                      stabilisation=stabilisation,
                                       **_checkpoint(checkpoints, f"sheared_conventional_{tag}"))
     t3 = time.perf_counter()
     rows = {}
@@ -85,6 +88,7 @@ def run(panel: ShearedRectangle, density: int, solver=None, checkpoints: Path | 
                       "increments": len(shell.path.table)}
     estimate = wrinkle_estimates(panel)
     return {"panel": asdict(panel), "density": density, "section_mm": [list(e) for e in section],
+            "stabilisation": (stabilisation or Stabilisation()).changed(),
             "region_elements": int(len(model.boundary.region.elements)),
             "gamma_pieces": len(model.boundary.parts), **rows,
             "estimate": asdict(estimate),
@@ -101,6 +105,8 @@ def main(argv=None):
     parser.add_argument("--checkpoints", type=Path, default=None,
                         help="folder of the shells' checkpoints (resumed when present)")
     parser.add_argument("--progress", action="store_true", help="print each increment")
+    parser.add_argument("--stabilisation", nargs="+", default=None, metavar="NAME=VALUE",
+                        help="settings of the shells' Stabilisation (default: its defaults)")
     args = parser.parse_args(argv)
     if args.density < 1:
         parser.error(f"--density must be an integer >= 1, got {args.density}")
@@ -108,7 +114,9 @@ def main(argv=None):
         args.checkpoints.mkdir(parents=True, exist_ok=True)
     panel = ShearedRectangle(cells_x=24, cells_y=8) if args.quick else ShearedRectangle()
     numbers = run(panel, args.density, args.solver, args.checkpoints,
-                  print_progress if args.progress else None)
+                  print_progress if args.progress else None,
+                  None if args.stabilisation is None
+                  else Stabilisation.from_strings(args.stabilisation))
     local, conventional = numbers.pop("_profiles")
     for name in ("local", "conventional"):
         r = numbers[name]
@@ -127,6 +135,8 @@ def main(argv=None):
                  f"{args.density}")
     ax.legend()
     suffix = ("_quick" if args.quick else "") + (f"_d{args.density}" if args.density > 1 else "")
+    if args.stabilisation is not None:
+        suffix += f"-stabilisation-{Stabilisation.from_strings(args.stabilisation).key()}"
     plotting.save_figure(fig, args.out / f"sheared_rectangle_local{suffix}.png")
     io.save_json(args.out / f"sheared_rectangle_local{suffix}.json", numbers)
 
