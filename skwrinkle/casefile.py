@@ -56,7 +56,8 @@ STEPPING = {"increment": "a number > 0", "min_increment": "a number > 0",
             "max_iter": "an integer >= 1", "easy_iterations": "an integer >= 1"}
 CONVENTIONAL = {"density": "an integer >= 1", "imperfection": "a number in (0, 1]",
                 "seed": "an integer >= 0", "distribution": "'uniform' or 'gaussian'"}
-SOLVER = {"linear": "'auto', 'pardiso' or 'scipy'", "checkpoint": "a file name (.npz)",
+SOLVER = {"linear": "'auto', 'pardiso' or 'scipy'",
+          "checkpoint": "a file name (.npz); with several [local] regions, a folder",
           "resume": "true or false"}
 OUTPUT = {"folder": "a folder name", "vtu": "true or false", "figures": "true or false"}
 DESCRIPTION = ("mesh", "name", "element", "E", "nu", "thickness", "penalty", "cable_length",
@@ -290,10 +291,6 @@ def case_from_dict(raw: dict, path: Path | None = None, text: str | None = None)
         _fail(f"{name}: [local] coupling", f"{local.coupling!r} is not allowed with element "
               "'P2': the two-way models tie Gamma to the membrane's vertex dofs; use element "
               "'P1' or coupling 'one-way'")
-    if "checkpoint" in solver and stage == "local" and local.region is not None \
-            and not isinstance(local.region, int):
-        _fail(f"{name}: [solver] checkpoint", f"a checkpoint holds one model, and [local] "
-              f"region = {local.region!r} names several: give one region or no checkpoint")
     if table.get("builtin") == "corner":
         for key, value in stepping.items():
             if value != CORNER_STEPPING.get(key):
@@ -424,7 +421,8 @@ def run_case(case: CaseFile, out: Path, progress=None) -> dict:
         stepping = None if corner else case.stepping
         if cli.several_regions(case.local):
             summary = cli.run_local_regions(described, case.local, out, progress, solver,
-                                            stepping)
+                                            stepping, checkpoints=checkpoint,
+                                            resume=case.solver["resume"])
         else:
             summary = cli.run_local(described, case.local, out, progress, solver, checkpoint,
                                     case.solver["resume"], stepping)
@@ -566,7 +564,13 @@ def plan_run(path, out=None, progress=None, force: bool = False, stage: str | No
             raise CaseFileError(f"{path}: [output] folder: {str(error)[len('--out '):]}") from None
     out = checked_out(out)
     checkpoint = _checkpoint(case)
-    if checkpoint is not None:
+    if checkpoint is not None and case.stage == "local" and cli.several_regions(case.local):
+        from .globallocal.every_region import check_region_checkpoints
+        try:
+            check_region_checkpoints(checkpoint, case.solver["resume"])
+        except ValueError as error:
+            raise CaseFileError(f"{path}: [solver] checkpoint: {error}") from None
+    elif checkpoint is not None:
         problem = case.problem if isinstance(case.problem, CornerMembrane) \
             else case.description()
         if case.stage == "local":

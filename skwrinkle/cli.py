@@ -140,7 +140,8 @@ def _add_shell_options(p):
     _add_shell_family_option(p)
     p.add_argument("--solver", default="auto", help="linear solver: auto, pardiso, scipy")
     p.add_argument("--checkpoint", type=Path, default=None,
-                   help="checkpoint file (.npz) the shell solve writes (default: none)")
+                   help="checkpoint file (.npz) the shell solve writes (default: none); with "
+                        "several --region, a folder of one file per region")
     p.add_argument("--resume", action="store_true",
                    help="go on from --checkpoint (written with the same options)")
 
@@ -512,10 +513,14 @@ def plan(args):
         check_size(problem, "local", args.density, local_area_fraction(problem, options),
                    args.force)
         if several_regions(options):
-            if args.checkpoint is not None:
-                raise ValueError(f"--checkpoint is not available with --region "
-                                 f"{options.region}: one file holds one model; give one region")
-            return out, lambda: run_local_regions(problem, options, out, _progress(args), solver)
+            if args.resume and args.checkpoint is None:
+                raise ValueError("--resume needs --checkpoint FOLDER: the regions' checkpoints "
+                                 "to go on from")
+            from .globallocal.every_region import check_region_checkpoints
+            folder = (None if args.checkpoint is None
+                      else check_region_checkpoints(args.checkpoint, args.resume))
+            return out, lambda: run_local_regions(problem, options, out, _progress(args), solver,
+                                                  checkpoints=folder, resume=args.resume)
         checkpoint, resume = checkpoint_plan(args.checkpoint, args.resume,
                                              local_metadata(problem, options))
         return out, lambda: run_local(problem, options, out, _progress(args), solver,

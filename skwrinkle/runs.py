@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 __all__ = ["REGION", "run_description_global", "global_stage", "several_regions",
@@ -77,17 +77,22 @@ def region_title(region, density) -> str:
 
 
 def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
-                      stepping=None) -> dict:
+                      stepping=None, checkpoints=None, resume: bool = False) -> dict:
     """The global analysis, then a local model on each wrinkled region ``options.region``
     names ("all" or indices): per region its figures and VTU (``region<i>_...``) and
-    ``region<i>_summary.json``; the combined summary in summary.json."""
+    ``region<i>_summary.json``; the combined summary in summary.json. With a
+    ``checkpoints`` folder each region's shell solve writes ``region<i>.npz`` there, and
+    ``resume`` goes on from them (:func:`~skwrinkle.globallocal.every_region.solve_region`)."""
     import matplotlib.pyplot as plt
 
     from . import io, plotting
     from .cli import _finish, write_shell_figures
-    from .globallocal import GlobalLocalResult, local_model, solve_local, wrinkled_regions
-    from .globallocal.every_region import RegionsResult, region_indices
+    from .globallocal import GlobalLocalResult, wrinkled_regions
+    from .globallocal.every_region import (RegionsResult, check_region_checkpoints,
+                                           region_indices, region_models, solve_region)
 
+    if checkpoints is not None:
+        checkpoints = check_region_checkpoints(checkpoints, resume)
     t0 = time.perf_counter()
     global_result, written = global_stage(problem, out, progress, solver, stepping)
     regions = wrinkled_regions(global_result, options.margin)
@@ -96,10 +101,11 @@ def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
                          "is no wrinkled region to put a local model on")
     indices = region_indices(options, len(regions))
     print(f"{len(regions)} wrinkled region(s); local models of {list(indices)}", flush=True)
+    if checkpoints is not None:
+        checkpoints.mkdir(parents=True, exist_ok=True)
     pairs = []
-    for i in indices:
-        t1 = time.perf_counter()
-        model = local_model(global_result, replace(options, region=i), region=regions[i])
+    t1 = time.perf_counter()
+    for i, model in region_models(global_result, options):
         region = model.boundary.region
         fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
         plotting.local_boundaries(global_result.membrane, model.boundary, ax, region.aa_line())
@@ -108,7 +114,8 @@ def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
         counts = model.parts.counts()
         print(f"region {i}: {len(region.elements)} global elements, {counts['shell_elements']} "
               f"shells, {counts['dofs']} dofs", flush=True)
-        result = solve_local(model, progress=progress, solver=solver)
+        result = solve_region(model, i, checkpoints=checkpoints, resume=resume,
+                              progress=progress, solver=solver)
         t2 = time.perf_counter()
         written += write_shell_figures(result, out, f"region{i}_local_",
                                        f"region {i}, local density {options.density}")
@@ -120,6 +127,7 @@ def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
         print(f"region {i}: max wrinkle height {m['max_wrinkle_height_um']:.2f} µm, "
               f"{m['wrinkle_count_AA']} wrinkles along AA', stable: {m['stable']}", flush=True)
         pairs.append(pair)
+        t1 = time.perf_counter()
     combined = RegionsResult(global_result, indices, tuple(pairs)).summary()
     combined["local_options"] = asdict(options)
     _finish(out, combined, written, t0)

@@ -2,7 +2,9 @@
 corners are four regions, each the connected-set version of its corner patch (inside it,
 holding every wrinkled element of its quadrant and its pin); with no margin they are the
 connected wrinkled sets themselves; a twisted hub's wrinkled ring is one region with a
-closed Gamma; each is solved, one after the other, from a case file's region = "all"."""
+closed Gamma; each is solved, one after the other, from a case file's region = "all"; a
+run of several regions stopped part way goes on from its folder of checkpoints to the
+numbers of an uninterrupted run."""
 import json
 from pathlib import Path
 
@@ -12,7 +14,8 @@ from scipy.sparse.csgraph import connected_components
 
 from skwrinkle.casefile import case_from_dict, run_case
 from skwrinkle.globallocal import LocalOptions, local_boundary, local_model, wrinkled_regions
-from skwrinkle.globallocal.every_region import global_local_regions
+from skwrinkle.cli import main
+from skwrinkle.globallocal.every_region import global_local_regions, region_checkpoint
 from skwrinkle.globallocal.region import element_graph, region_from_wrinkles
 from skwrinkle.membrane import ELEMENT_WRINKLED
 from skwrinkle.problems.corner import CornerMembrane, quadrant_of, solve_global
@@ -104,6 +107,48 @@ def test_two_regions_are_each_solved_with_their_own_pin(square):
     assert row["wrinkles along AA'"] == sum(r["wrinkle_count_AA"] for r in summary["regions"])
     with pytest.raises(ValueError, match="region = 7 is not allowed: the global map has 4"):
         global_local_regions(square, LocalOptions(density=1, region=(0, 7)))
+
+
+def steps(table):
+    """What a path's rows did (not their seconds)."""
+    return [(r.load_factor, r.increment, r.iterations, r.residual, r.accepted, r.note)
+            for r in table]
+
+
+def test_a_stopped_run_of_several_regions_goes_on_from_its_checkpoints(square, tmp_path):
+    options = LocalOptions(density=1, region=(0, 1))
+    whole = global_local_regions(square, options)
+    folder = tmp_path / "checkpoints"
+    first = global_local_regions(square, LocalOptions(density=1, region=(0,)),
+                                 checkpoints=folder)          # stopped after region 0
+    assert sorted(p.name for p in folder.iterdir()) == ["region0.npz"]
+    written = region_checkpoint(folder, 0).stat().st_mtime_ns
+    resumed = global_local_regions(square, options, checkpoints=folder, resume=True)
+    assert region_checkpoint(folder, 0).stat().st_mtime_ns == written     # read, not redone
+    assert region_checkpoint(folder, 1).is_file()
+    assert np.array_equal(first.results[0].result.x, whole.results[0].result.x)
+    for a, b in zip(whole.results, resumed.results):
+        assert np.array_equal(a.result.x, b.result.x)
+        assert steps(a.result.path.table) == steps(b.result.path.table)
+    assert resumed.summary()["regions"] == whole.summary()["regions"]
+
+
+def test_a_case_of_every_region_resumes_from_its_checkpoint_folder(tmp_path):
+    def case(resume, out):
+        path = tmp_path / f"{out}.toml"
+        path.write_text('[problem]\nbuiltin = "corner"\nvariant = "small_wrinkling"\n'
+                        '[analysis]\nstage = "local"\n[local]\ndensity = 1\n'
+                        f'region = [0, 1]\n[solver]\ncheckpoint = "ck"\nresume = {resume}\n'
+                        f'[output]\nfolder = "{tmp_path / out}"\n')
+        return str(path)
+
+    assert main(["run", case("false", "a"), "--quiet"]) == 0
+    assert sorted(p.name for p in (tmp_path / "ck").iterdir()) == ["region0.npz", "region1.npz"]
+    with pytest.raises(SystemExit):                       # a second new run would overwrite
+        main(["run", case("false", "c"), "--quiet"])
+    assert main(["run", case("true", "b"), "--quiet"]) == 0
+    a, b = (json.loads(Path(tmp_path, run, "summary.json").read_text()) for run in "ab")
+    assert a["regions"] == b["regions"] and len(a["regions"]) == 2
 
 
 def test_a_case_with_every_region_writes_a_summary_for_each(tmp_path):

@@ -1,8 +1,11 @@
 """What the local model of any membrane refuses (issue 19): regions by index, sections,
-a region that cuts a pin, several regions where one model is built, and the two-way
-coupling on P2 membrane elements; each one clear error before any solve."""
+a region that cuts a pin, several regions where one model is built, checkpoints of several
+regions that a new run would overwrite, and the two-way coupling on P2 membrane elements;
+each one clear error before any solve."""
 import argparse
 import functools
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,7 +13,7 @@ from refusals import Refusal
 from skfem import MeshQuad, MeshTri
 from test_refusals_cli import CLIError, cli
 
-from skwrinkle.casefile import CaseFileError, case_from_dict
+from skwrinkle.casefile import CaseFileError, plan_run
 from skwrinkle.cli import REGION
 from skwrinkle.globallocal import LocalOptions, global_local, local_model, region_from_polygon
 from skwrinkle.globallocal.every_region import global_local_regions
@@ -34,6 +37,24 @@ def pinned_panel():
                               loads=(EdgeTraction("top", normal=0.1),),
                               supports=(Support("left", ("u",)), Support("bottom", ("v",))))
     return solve_description(problem)
+
+
+def _held_checkpoints() -> Path:
+    """A new folder ``ck`` that already holds a region's checkpoint file."""
+    folder = Path(tempfile.mkdtemp()) / "ck"
+    folder.mkdir()
+    (folder / "region0.npz").write_bytes(b"")
+    return folder
+
+
+def _case_with_held_checkpoints() -> Path:
+    """A case file of every region of the small square whose checkpoint folder holds one."""
+    folder = _held_checkpoints()
+    case = folder.parent / "case.toml"
+    case.write_text('[problem]\nbuiltin = "corner"\nvariant = "small_wrinkling"\n'
+                    '[analysis]\nstage = "local"\n[local]\ndensity = 1\nregion = "all"\n'
+                    f'[solver]\ncheckpoint = "ck"\n[output]\nfolder = "{folder.parent / "out"}"\n')
+    return case
 
 
 @functools.lru_cache(maxsize=None)
@@ -87,18 +108,31 @@ REFUSALS = [
     Refusal(CATEGORY, "a checkpoint for several regions",
             lambda: global_local_regions(square(), LocalOptions(density=1), checkpoint="c.npz"),
             ValueError, r"checkpoint is not available for several regions"),
-    Refusal(CATEGORY, "a case's checkpoint for several regions",
-            lambda: case_from_dict({"problem": {"builtin": "corner"},
-                                    "analysis": {"stage": "local"},
-                                    "local": {"region": "all"},
-                                    "solver": {"checkpoint": "c.npz"}}),
-            CaseFileError, r"\[solver\] checkpoint: a checkpoint holds one model, and \[local\] "
-            r"region = 'all' names several"),
+    Refusal(CATEGORY, "checkpoints of several regions that a new run would overwrite",
+            lambda: global_local_regions(square(), LocalOptions(density=1),
+                                         checkpoints=_held_checkpoints()),
+            ValueError, r"checkpoints = '.*ck' already holds region0.npz: resume to go on from "
+            r"them, or give another folder"),
+    Refusal(CATEGORY, "checkpoints of several regions in a file",
+            lambda: global_local_regions(square(), LocalOptions(density=1),
+                                         checkpoints=_held_checkpoints() / "region0.npz"),
+            ValueError, r"region0.npz' is a file: the checkpoints of several regions go in a "
+            r"folder, one file per region"),
+    Refusal(CATEGORY, "resume of several regions without checkpoints",
+            lambda: global_local_regions(square(), LocalOptions(density=1), resume=True),
+            ValueError, r"resume needs checkpoints=FOLDER: the checkpoints to go on from"),
+    Refusal(CATEGORY, "a case's checkpoints of several regions that it would overwrite",
+            lambda: plan_run(_case_with_held_checkpoints()), CaseFileError,
+            r"case.toml: \[solver\] checkpoint: checkpoints = '.*ck' already holds region0.npz"),
     Refusal(CATEGORY, "skwrinkle local --region with a word", lambda: REGION("most"),
             argparse.ArgumentTypeError, r"'most' is not allowed: all, or region indices >= 0"),
-    Refusal(CATEGORY, "skwrinkle local --region all --checkpoint",
-            cli("local", "--region", "all", "--checkpoint", "c.npz"), CLIError,
-            r"exit 2: skwrinkle local: error: --checkpoint is not available with --region all"),
+    Refusal(CATEGORY, "skwrinkle local --region all --resume without --checkpoint",
+            cli("local", "--region", "all", "--resume"), CLIError,
+            r"exit 2: skwrinkle local: error: --resume needs --checkpoint FOLDER"),
+    Refusal(CATEGORY, "skwrinkle local --region all --checkpoint a folder that holds one",
+            lambda: cli("local", "--region", "all", "--checkpoint",
+                        str(_held_checkpoints()))(), CLIError,
+            r"exit 2: skwrinkle local: error: checkpoints = '.*ck' already holds region0.npz"),
 ]
 
 

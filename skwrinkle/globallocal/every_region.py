@@ -1,15 +1,20 @@
 """Steps 2-4 on every wrinkled region: a local model for each connected wrinkled set of the
 global map (:func:`~skwrinkle.globallocal.region.wrinkled_regions`), solved one after the
 other, and a combined summary (``skwrinkle local --region all``, ``[local] region = "all"``).
+A folder of checkpoints, one file per region, lets a run of several regions go on where it
+stopped.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 from .local import GlobalLocalResult, LocalOptions, check_global_result, local_model, solve_local
 from .region import wrinkled_regions
 
-__all__ = ["RegionsResult", "global_local_regions", "region_indices"]
+__all__ = ["RegionsResult", "global_local_regions", "region_indices", "region_models",
+           "region_checkpoint", "check_region_checkpoints", "solve_region"]
 
 
 def region_indices(options: LocalOptions, count: int) -> tuple:
@@ -53,8 +58,59 @@ class RegionsResult:
                 "max_wrinkle_height_um": max(r["max_wrinkle_height_um"] for r in rows)}
 
 
+def region_checkpoint(folder, index: int) -> Path:
+    """The checkpoint file of region ``index`` in ``folder``: ``region<index>.npz``."""
+    return Path(folder) / f"region{index}.npz"
+
+
+def check_region_checkpoints(folder, resume: bool) -> Path:
+    """``folder`` as the checkpoints of a run of several regions, checked before any
+    solve: a folder that exists or can be made, and written; without ``resume`` it must
+    hold no region checkpoint yet (a new run would overwrite it)."""
+    from .. import io
+    if not isinstance(folder, (str, os.PathLike)):
+        raise TypeError(f"checkpoints must be the path of a folder, got {type(folder).__name__}")
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"checkpoints = {str(folder)!r} is a file: the checkpoints of several "
+                         "regions go in a folder, one file per region")
+    try:
+        io.check_output_folder(folder)
+    except ValueError as err:
+        raise ValueError(f"checkpoints = {str(folder)!r}: {err}") from None
+    old = sorted(p.name for p in folder.glob("region*.npz")) if folder.is_dir() else []
+    if old and not resume:
+        raise ValueError(f"checkpoints = {str(folder)!r} already holds {', '.join(old)}: "
+                         "resume to go on from them, or give another folder")
+    return folder
+
+
+def region_models(global_result, options: LocalOptions):
+    """(index, local model) of each region ``options.region`` names, built one at a
+    time as they are asked for (a large model is not held while another is solved)."""
+    regions = wrinkled_regions(global_result, options.margin)
+    if not regions:
+        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
+                         "region to put a local model on")
+    for index in region_indices(options, len(regions)):
+        yield index, local_model(global_result, replace(options, region=index),
+                                 region=regions[index])
+
+
+def solve_region(model, index: int, *, checkpoints=None, resume: bool = False, solver=None,
+                 progress=None, **stepping):
+    """:func:`solve_local` of region ``index``'s model; with a ``checkpoints`` folder
+    its checkpoint is :func:`region_checkpoint` there, and with ``resume`` a region
+    whose checkpoint exists goes on from it (a finished one is read back)."""
+    if checkpoints is not None:
+        path = region_checkpoint(checkpoints, index)
+        stepping.update(checkpoint=path, resume=path if resume and path.exists() else None)
+    return solve_local(model, solver=solver, progress=progress, **stepping)
+
+
 def global_local_regions(global_result, options: LocalOptions = LocalOptions(), *,
-                         solver=None, progress=None, **stepping) -> RegionsResult:
+                         solver=None, progress=None, checkpoints=None, resume: bool = False,
+                         **stepping) -> RegionsResult:
     """The local model of every wrinkled region ``options.region`` names (None or "all":
     every one) of ``global_result``, each solved by :func:`solve_local`.
 
@@ -68,9 +124,16 @@ def global_local_regions(global_result, options: LocalOptions = LocalOptions(), 
         The linear solver (see :func:`solve_local`).
     progress : callable, optional
         Called with every increment of every region's load stepping.
+    checkpoints : path, optional
+        A folder for the regions' checkpoints, ``region<i>.npz`` each
+        (:func:`region_checkpoint`); checked before any solve
+        (:func:`check_region_checkpoints`).
+    resume : bool
+        Go on from the checkpoints in ``checkpoints``: finished regions are read back,
+        the one that was stopped goes on, the others are solved.
     **stepping
-        The other options of :func:`solve_local` but ``checkpoint``/``resume`` (one file
-        cannot hold several regions).
+        The other options of :func:`solve_local` but ``checkpoint`` (one file cannot
+        hold several regions: give ``checkpoints``).
 
     Returns
     -------
@@ -83,19 +146,18 @@ def global_local_regions(global_result, options: LocalOptions = LocalOptions(), 
         raise ValueError(f"coupling = {options.coupling!r} is not available for several "
                          "regions: the two-way models take one region; use coupling = "
                          "'one-way' or one region")
-    for key in ("checkpoint", "resume"):
-        if stepping.get(key) is not None:
-            raise ValueError(f"{key} is not available for several regions (one checkpoint "
-                             "file holds one model): solve one region to checkpoint it")
-    regions = wrinkled_regions(global_result, options.margin)
-    if not regions:
-        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
-                         "region to put a local model on")
-    indices = region_indices(options, len(regions))
-    results = []
-    for index in indices:
-        model = local_model(global_result, replace(options, region=index), region=regions[index])
-        results.append(GlobalLocalResult(global_result, model,
-                                         solve_local(model, solver=solver, progress=progress,
-                                                     **stepping)))
-    return RegionsResult(global_result, indices, tuple(results))
+    if stepping.get("checkpoint") is not None:
+        raise ValueError("checkpoint is not available for several regions (one checkpoint "
+                         "file holds one model): give checkpoints=FOLDER, one file per region")
+    if resume and checkpoints is None:
+        raise ValueError("resume needs checkpoints=FOLDER: the checkpoints to go on from")
+    if checkpoints is not None:
+        checkpoints = check_region_checkpoints(checkpoints, resume)
+        checkpoints.mkdir(parents=True, exist_ok=True)
+    indices, results = [], []
+    for index, model in region_models(global_result, options):
+        result = solve_region(model, index, checkpoints=checkpoints, resume=resume,
+                              solver=solver, progress=progress, **stepping)
+        indices.append(index)
+        results.append(GlobalLocalResult(global_result, model, result))
+    return RegionsResult(global_result, tuple(indices), tuple(results))
