@@ -371,6 +371,25 @@ class _ScipyBackend:
                              negative_pivots if symmetric else None)
 
 
+#: PARDISO's iparm (zero-based) for symmetric matrices on more than one thread: MKL's
+#: defaults (nested dissection, pivot perturbation 1e-8 or 1e-7, Bunch-Kaufman pivots,
+#: the fill reported) with the two-level factorisation, iparm(24) = 1, which on two
+#: threads solves about 3x faster and keeps the count of negative pivots (iparm(24) = 10
+#: does not report it) (``benchmarks/pardiso_threads.py``)
+SYMMETRIC_IPARM = {-2: {1: 2, 9: 8, 17: -1, 20: 1, 23: 1},
+                   2: {1: 2, 9: 7, 17: -1, 20: 1, 23: 1}}
+
+
+def _mkl_threads(handle) -> int:
+    """The threads MKL runs PARDISO on (1 when it cannot say)."""
+    try:
+        threads = handle.libmkl.MKL_Get_Max_Threads
+    except AttributeError:
+        return 1
+    threads.restype = ctypes.c_int
+    return int(threads())
+
+
 class _PardisoBackend:
     """pypardiso's PyPardisoSolver driven phase by phase: 11 analysis, 22 numerical
     factorisation, 33 solve (iparm(23): number of negative pivots of LDL^T). The
@@ -393,6 +412,10 @@ class _PardisoBackend:
             # pypardiso searches the whole environment for mkl_rt (slow) unless told
             # where it is, through its documented variable: tell the next solvers
             os.environ.setdefault("PYPARDISO_MKL_RT", handle.libmkl._name)
+            if mtype in SYMMETRIC_IPARM and _mkl_threads(handle) > 1:
+                handle.iparm[0] = 1                      # iparm given, not MKL's defaults
+                for index, value in SYMMETRIC_IPARM[mtype].items():
+                    handle.iparm[index] = value
             self._handles[mtype] = (handle, None)
         return self._handles[mtype]
 
