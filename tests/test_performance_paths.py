@@ -143,8 +143,9 @@ def test_a_missing_diagonal_entry_is_stored_and_the_pattern_kept_apart():
 
 def test_free_block_and_sums_on_a_fixed_pattern_equal_scipy():
     """System.free_matrix equals K[free][:, free] for every matrix of a pattern (and
-    after the pattern changes); plus_on_pattern equals A + D and falls back to the
-    sparse sum where D leaves A's pattern."""
+    after the pattern changes); plus_on_pattern equals A + D, keeps its positions for
+    every matrix of the pattern, and falls back to the sparse sum where D leaves A's
+    pattern."""
     rng = np.random.default_rng(3)
     n = 120
     K = _random_symmetric(n, 0.05, rng)
@@ -163,6 +164,9 @@ def test_free_block_and_sums_on_a_fixed_pattern_equal_scipy():
     assert positions is not None and (total != A + D).nnz == 0
     again, same = plus_on_pattern(A, D, positions)
     assert same is positions and (again != A + D).nnz == 0
+    B = system.free_matrix(-2.0 * K)              # a new matrix of the pattern: no search
+    later, kept = plus_on_pattern(B, D, positions)
+    assert kept is positions and (later != B + D).nnz == 0
     assert np.array_equal(A.data, system.free_matrix(K).data)          # A itself unchanged
     outside = sp.csr_matrix(([1.0], ([0], [A.shape[0] - 1])), shape=A.shape)
     if A[0, A.shape[0] - 1] == 0:

@@ -139,7 +139,7 @@ def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
     a copy of A's data with D's added at their positions, which are returned for the
     next call on the same patterns (pass them back; None: find them). Where D has an
     entry outside A's pattern, the sparse sum, and positions None."""
-    if positions is None or positions[0] is not A.indices or positions[1] is not D.indices:
+    if positions is None or not (_same_pattern(A, positions[0]) and _same_pattern(D, positions[1])):
         n = A.shape[1]
         a_rows = np.repeat(np.arange(A.shape[0], dtype=np.int64), np.diff(A.indptr))
         d_rows = np.repeat(np.arange(D.shape[0], dtype=np.int64), np.diff(D.indptr))
@@ -148,10 +148,19 @@ def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
         where = np.minimum(np.searchsorted(a_keys, d_keys), a_keys.size - 1)
         if a_keys.size == 0 or not np.array_equal(a_keys[where], d_keys):
             return (A + D).tocsr(), None
-        positions = (A.indices, D.indices, where)
+        positions = ((A.indptr, A.indices), (D.indptr, D.indices), where)
     data = A.data.copy()
     data[positions[2]] += D.data            # canonical D: its keys, so its positions, differ
     return sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape), positions
+
+
+def _same_pattern(M: sp.csr_matrix, pattern) -> bool:
+    """Whether M's CSR structure is ``pattern`` (indptr, indices): the same arrays, or
+    equal ones (scipy copies the index arrays of a matrix made from them)."""
+    indptr, indices = pattern
+    return ((M.indices is indices or (M.indices.size == indices.size
+                                      and np.array_equal(M.indices, indices)))
+            and (M.indptr is indptr or np.array_equal(M.indptr, indptr)))
 
 
 def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:
