@@ -372,12 +372,11 @@ class _ScipyBackend:
 
 
 #: PARDISO's iparm (zero-based) for symmetric matrices on more than one thread: MKL's
-#: defaults (nested dissection, pivot perturbation 1e-8 or 1e-7, Bunch-Kaufman pivots,
-#: the fill reported) with the two-level factorisation, iparm(24) = 1, which on two
-#: threads solves about 3x faster and keeps the count of negative pivots (iparm(24) = 10
-#: does not report it) (``benchmarks/pardiso_threads.py``)
-SYMMETRIC_IPARM = {-2: {1: 2, 9: 8, 17: -1, 20: 1, 23: 1},
-                   2: {1: 2, 9: 7, 17: -1, 20: 1, 23: 1}}
+#: defaults for them (nested dissection, pivot perturbation 1e-8, which Cholesky does not
+#: use, Bunch-Kaufman pivots, the fill reported) with the two-level factorisation,
+#: iparm(24) = 1, which on two threads solves about 3x faster and keeps the count of
+#: negative pivots (iparm(24) = 10 does not report it) (``benchmarks/pardiso_threads.py``)
+SYMMETRIC_IPARM = {mtype: {1: 2, 9: 8, 17: -1, 20: 1, 23: 1} for mtype in (-2, 2)}
 
 
 def _mkl_threads(handle) -> int:
