@@ -174,6 +174,48 @@ def test_free_block_and_sums_on_a_fixed_pattern_equal_scipy():
         assert none is None and (summed != A + outside).nnz == 0
 
 
+def test_a_declared_symmetric_matrix_is_checked_once_per_pattern(monkeypatch):
+    """factorise(A, symmetric=True) (System.symmetric) checks the values of the first
+    matrix of each sparsity pattern only and solves as the checked path does; a declared
+    matrix that is not symmetric is refused."""
+    rng = np.random.default_rng(5)
+    A = _random_symmetric(200, 0.05, rng) + 20 * sp.eye(200)
+    A = sp.csr_matrix(A)
+    b = rng.standard_normal(200)
+    checked = LinearSolver("scipy").solve(A, b)                       # the checked path
+    solver = LinearSolver("scipy")
+    checks = []
+    original = LinearSolver._symmetric_values
+    monkeypatch.setattr(LinearSolver, "_symmetric_values",
+                        lambda self, M, pattern: checks.append(1) or original(self, M, pattern))
+    x = solver.factorise(A, symmetric=True).solve(b)
+    again = solver.factorise(2.0 * A, symmetric=True).solve(b)        # the same pattern
+    assert len(checks) == 1
+    assert np.allclose(again, 0.5 * x) and np.allclose(A @ x, b)
+    assert np.array_equal(x, checked)
+    other = sp.csr_matrix(A + sp.diags(np.ones(199), 1) + sp.diags(np.ones(199), -1))
+    solver.factorise(other, symmetric=True)                           # a new pattern
+    assert len(checks) == 2
+    lopsided = A.copy()
+    off = np.flatnonzero(lopsided.indices[:lopsided.indptr[1]] != 0)[0]
+    lopsided.data[off] += 1.0                        # A[0, j], j > 0, and not A[j, 0]
+    with pytest.raises(ValueError, match=r"a matrix declared symmetric \(System.symmetric\) "
+                       r"is not"):
+        LinearSolver("scipy").factorise(lopsided, symmetric=True)
+
+
+def test_the_models_declare_their_tangents_symmetric():
+    from skwrinkle.globallocal import LocalOptions, local_model
+    from skwrinkle.problems.corner import CornerMembrane, solve_global
+    square = solve_global(CornerMembrane.small_wrinkling(), max_iter=30)
+    model = local_model(square, LocalOptions(density=1))
+    assert square.model.system.symmetric and model.system.symmetric
+    for system in (square.model.system, model.system):
+        x = model.parts.initial_state() if system is model.system else square.x
+        K = system.free_matrix(system.internal(x)[1])
+        assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
+
+
 # ---------------------------------------------------------------------------- inertia
 
 @pytest.mark.parametrize("shift", [-0.01, 0.0, 0.01])

@@ -44,7 +44,7 @@ def gamma_ramp(model: LocalModel, x0: np.ndarray, uv: np.ndarray) -> System:
     return System(system.ndofs, internal, np.zeros(system.ndofs), system.fixed,
                   system.prescribed - x0[system.fixed], mass=system.mass,
                   energy=None if system.energy is None else potential,
-                  gradient=system.gradient)
+                  gradient=system.gradient, symmetric=system.symmetric)
 
 
 def continue_to(model: LocalModel, x0: np.ndarray, uv: np.ndarray, *, increment: float = 1.0,

@@ -142,7 +142,7 @@ def described_conventional(problem, density: int, imperfection: float = 1e-4, se
          else sp.identity(parts.ndofs, format="csr"))
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, values,
                     mass=parts.mass(), energy=parts.coupled.strain_energy,
-                    gradient=parts.gradient())
+                    gradient=parts.gradient(), symmetric=True)
     if skew_u:
         system = in_rotated_frame(system, T)
     return ConventionalModel(problem, density, parts, system, T, imperfection, seed,

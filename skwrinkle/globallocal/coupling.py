@@ -259,10 +259,11 @@ class MembraneLocal:
             keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
             self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
                                  np.concatenate([fixed, gm.system.fixed[keep]]),
-                                 np.concatenate([np.zeros(fixed.size), values[keep]]))
+                                 np.concatenate([np.zeros(fixed.size), values[keep]]),
+                                 symmetric=True)
         else:
             self.system = System(self.parts.ndofs, self.parts.coupled.internal,
-                                 self.parts.external, fixed)
+                                 self.parts.external, fixed, symmetric=True)
         self.x0 = self.parts.initial_state()
         self.x0[:n] = global_result.x[:n]
         self.x0[n:] = 0.0

@@ -354,7 +354,7 @@ def local_model(global_result, options: LocalOptions = LocalOptions(),
         values = np.concatenate([values, held_values[extra]])
     system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed, values,
                     mass=parts.mass(), energy=parts.coupled.strain_energy,
-                    gradient=parts.gradient())
+                    gradient=parts.gradient(), symmetric=True)
     return LocalModel(options, boundary, parts, system, uv)
 
 

@@ -227,7 +227,8 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     joined = reduction.parent
 
     system = System(slots.size, reduction.internal, external, fixed, prescribed, mass=mass,
-                    energy=lambda y: joined.strain_energy(reduction.full(y)), gradient=gradient)
+                    energy=lambda y: joined.strain_energy(reduction.full(y)), gradient=gradient,
+                    symmetric=True)
     return MixedModel(local, outside, T, reduction, system, supports, R)
 
 

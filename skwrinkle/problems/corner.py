@@ -175,7 +175,7 @@ class CornerMembrane:
                                 parts.tip_dofs()[2::3]])
         system = System(parts.ndofs, parts.coupled.internal, parts.external, fixed,
                         mass=parts.mass(), energy=parts.coupled.strain_energy,
-                        gradient=parts.gradient())
+                        gradient=parts.gradient(), symmetric=True)
         return ConventionalModel(self, density, parts, in_rotated_frame(system, T), T,
                                  imperfection, seed, distribution, shell)
 
@@ -248,7 +248,8 @@ def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
     supports = {"centre_u": int(u[centre]), "centre_v": int(v[centre]),
                 "diagonal_across": int(v[on_diagonal])}
     system = in_rotated_frame(System(ndofs, pinned.coupled.internal, pinned.external,
-                                     list(supports.values()), energy=pinned.coupled.strain_energy), T)
+                                     list(supports.values()), energy=pinned.coupled.strain_energy,
+                                     symmetric=True), T)
     return GlobalModel(problem, membrane, pinned.corners, pinned.coupled, system, T, supports)
 
 

@@ -208,7 +208,7 @@ def described_model(problem: MembraneProblem) -> DescribedModel:
         if groups else np.zeros(0)
     _check_rigid_motion(basis, T, fixed, ndofs)
     system = System(ndofs, pinned.coupled.internal, external, fixed, prescribed,
-                    energy=pinned.coupled.strain_energy)
+                    energy=pinned.coupled.strain_energy, symmetric=True)
     if skew_u:
         system = in_rotated_frame(system, T)
     supports = {n: int(d[0]) for n, d in groups.items() if d.size == 1}

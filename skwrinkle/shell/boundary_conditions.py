@@ -190,12 +190,14 @@ class Supports:
 
     def system(self, internal, external, **options):
         """The :class:`~skwrinkle.solvers.System` of ``internal`` and ``external`` (and
-        its ``options``: mass, energy, gradient) with these supports, in the frame
+        its ``options``: mass, energy, gradient, symmetric, by default True as the shell
+        models' tangents are) with these supports, in the frame
         (:func:`~skwrinkle.supports.in_rotated_frame`): its solutions are y, the dof
         vector is :meth:`full`. Without rotation it is the plain System."""
         external = np.asarray(external, dtype=float)
         ndofs = external.shape[0]
-        system = System(ndofs, internal, external, self.fixed, self.values, **options)
+        system = System(ndofs, internal, external, self.fixed, self.values,
+                        **{"symmetric": True, **options})
         return in_rotated_frame(system, self.frame(ndofs)) if self.rotated.size else system
 
     def solve(self, K, f) -> np.ndarray:

@@ -189,15 +189,26 @@ class LinearSolver:
             last = self._pattern = _Pattern(A.indptr, A.indices, A.shape[0])
         return last
 
-    def factorise(self, A) -> Factorisation:
-        """Factorise the square sparse matrix A (any scipy format)."""
+    def factorise(self, A, symmetric: bool | None = None) -> Factorisation:
+        """Factorise the square sparse matrix A (any scipy format). ``symmetric=True``:
+        A is symmetric by construction (``System.symmetric``): its values are checked
+        on the first matrix of each sparsity pattern only, and a ValueError says so if
+        they are not; None: the solver's ``symmetric`` setting."""
         A = _canonical(A)
         if A.shape[0] != A.shape[1]:
             raise ValueError(f"A must be square, got shape {A.shape}")
         if A.nnz and not self._pattern_of(A).full_diagonal:
             A = _with_full_diagonal(A)
         pattern = self._pattern_of(A) if A.nnz else None
-        if self.symmetric != "auto":
+        if symmetric is True and pattern is not None and not pattern.symmetric_checked:
+            if not self._symmetric_values(A, pattern):
+                raise ValueError("a matrix declared symmetric (System.symmetric) is not: "
+                                 f"max|A - A^T| > {self.symmetry_tolerance:g} max|A|; give "
+                                 "System(symmetric=False)")
+            pattern.symmetric_checked = True
+        if symmetric is True:
+            pass
+        elif self.symmetric != "auto":
             symmetric = bool(self.symmetric)
         else:
             symmetric = A.nnz == 0 or self._symmetric_values(A, pattern)
@@ -208,9 +219,9 @@ class LinearSolver:
     #: old spelling
     factorize = factorise
 
-    def solve(self, A, b: np.ndarray) -> np.ndarray:
-        """x with A x = b."""
-        return self.factorise(A).solve(b)
+    def solve(self, A, b: np.ndarray, symmetric: bool | None = None) -> np.ndarray:
+        """x with A x = b (``symmetric`` as in :meth:`factorise`)."""
+        return self.factorise(A, symmetric).solve(b)
 
     __call__ = solve
 
@@ -302,6 +313,7 @@ class _Pattern:
         symmetric = (np.array_equal(np.bincount(indices, minlength=n), np.diff(indptr))
                      and np.array_equal(rows[order], indices))
         self.transpose = order if symmetric else None
+        self.symmetric_checked = False      # the values of a declared-symmetric matrix
         self.id = _Pattern.count = getattr(_Pattern, "count", 0) + 1
 
     def matches(self, A: sp.csr_matrix) -> bool:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._compat import renamed_keyword
-from .linear import as_linear_solver
+from .linear import LinearSolver, as_linear_solver
 from .system import System, free_damping, plus_on_pattern
 
 #: iterations without the residual halving after which Newton accepts its floor
@@ -206,7 +206,8 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         if viscosity is not None:
             A, damped_positions = plus_on_pattern(A, damped, damped_positions)
         try:
-            dx = solver(A, -r_free)
+            dx = (solver.solve(A, -r_free, symmetric=True)
+                  if system.symmetric and isinstance(solver, LinearSolver) else solver(A, -r_free))
         except np.linalg.LinAlgError as err:
             return NewtonResult(x, False, residuals, f"singular tangent ({err})")
         if not np.all(np.isfinite(dx)):

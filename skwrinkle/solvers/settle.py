@@ -168,7 +168,8 @@ def _undamped(run, lam) -> tuple[int | None, float]:
     if not isinstance(run.solver, LinearSolver):
         return None, residual
     try:
-        return run.solver.factorise(system.free_matrix(K)).negative_pivots, residual
+        return (run.solver.factorise(system.free_matrix(K), True if system.symmetric else None)
+                .negative_pivots, residual)
     except np.linalg.LinAlgError:
         return None, residual
 

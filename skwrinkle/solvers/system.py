@@ -32,7 +32,10 @@ class System:
     positive semi-definite matrix G (e.g. :math:`t\int\nabla w\cdot\nabla\hat w\,dA` of
     the deflections, :meth:`skwrinkle.shell.ShellModel.deflection_gradient`) for a
     damping :math:`M^* + \ell^2 G` that weighs short waves more
-    (``Stabilisation.gradient_length`` :math:`\ell`)."""
+    (``Stabilisation.gradient_length`` :math:`\ell`). ``symmetric``: the tangent is
+    symmetric by construction (every skwrinkle model's is); a
+    :class:`~skwrinkle.solvers.linear.LinearSolver` then checks its values once per
+    sparsity pattern instead of at every factorisation, and refuses one that is not."""
 
     ndofs: int
     internal: Callable[[np.ndarray], tuple[np.ndarray, sp.spmatrix]]
@@ -42,6 +45,7 @@ class System:
     mass: np.ndarray | None = None
     energy: Callable[[np.ndarray], float] | None = None
     gradient: sp.spmatrix | None = None
+    symmetric: bool = False
     _free_block: "FreeBlock | None" = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
