@@ -254,11 +254,11 @@ def child_breakdown(density: int, factorisations: int, solver_name: str, out: Pa
     name = "factorise" if hasattr(LinearSolver, "factorise") else "factorize"
     original = getattr(LinearSolver, name)
 
-    def factorise(self, A):
+    def factorise(self, A, *args, **kwargs):
         if counts["factorisations"] >= factorisations:
             raise _Enough
         counts["factorisations"] += 1
-        return original(self, A)
+        return original(self, A, *args, **kwargs)
     setattr(LinearSolver, name, factorise)
     t0 = time.perf_counter()
     import inspect
