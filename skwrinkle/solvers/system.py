@@ -80,6 +80,8 @@ class System:
                                  f"got {self.gradient.shape}")
             if abs(self.gradient - self.gradient.T).max() > 1e-12 * abs(self.gradient).max():
                 raise ValueError("gradient must be symmetric")
+        if not isinstance(self.symmetric, (bool, np.bool_)):
+            raise ValueError(f"symmetric must be True or False, got {self.symmetric!r}")
         if self.energy is not None and not callable(self.energy):
             raise TypeError(f"energy must be a function energy(x) -> float, got "
                             f"{type(self.energy).__name__}")
