@@ -2,6 +2,7 @@
 stepping on small systems with closed forms (snap-through truss, buckling column),
 stability check, reproducibility, checkpoints, errors."""
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -956,3 +957,33 @@ def test_a_resume_with_another_linear_solver_only_warns(tmp_path):
         again = load_stepping(system, resume=tmp_path / "run.npz",
                               solver=lambda A, b: sp.linalg.spsolve(A.tocsc(), b), **settings)
     assert np.array_equal(again.x, full.x)
+
+
+def test_pypardiso_is_told_where_mkl_rt_is(monkeypatch, tmp_path):
+    """The mkl_rt that the installed mkl distribution lists goes to PYPARDISO_MKL_RT
+    (pypardiso would search the whole environment for it); a value already set stays."""
+    import importlib.metadata
+
+    from skwrinkle.solvers import linear
+
+    library = tmp_path / "lib" / "libmkl_rt.so.3"
+    library.parent.mkdir()
+    library.write_bytes(b"")
+
+    class Listed(str):
+        @property
+        def name(self):
+            return self.rsplit("/", 1)[-1]
+
+        def locate(self):
+            return tmp_path / "site-packages" / ".." / self.replace("../../", "")
+
+    monkeypatch.setattr(importlib.metadata, "files",
+                        lambda name: [Listed("README"), Listed("../../lib/libmkl_rt.so.3")]
+                        if name == "mkl" else None)
+    monkeypatch.delenv("PYPARDISO_MKL_RT", raising=False)
+    linear._tell_pypardiso_where_mkl_is()
+    assert os.environ["PYPARDISO_MKL_RT"] == str(library.resolve())
+    monkeypatch.setenv("PYPARDISO_MKL_RT", "/elsewhere/libmkl_rt.so")
+    linear._tell_pypardiso_where_mkl_is()
+    assert os.environ["PYPARDISO_MKL_RT"] == "/elsewhere/libmkl_rt.so"

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import importlib.metadata
 import importlib.util
 import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -391,6 +393,24 @@ class _ScipyBackend:
 SYMMETRIC_IPARM = {mtype: {1: 2, 9: 8, 17: -1, 20: 1, 23: 1} for mtype in (-2, 2)}
 
 
+def _tell_pypardiso_where_mkl_is() -> None:
+    """Set ``PYPARDISO_MKL_RT`` (pypardiso's documented variable) to the mkl_rt library
+    of the installed ``mkl`` distribution, when it is unset and the distribution lists
+    it: pypardiso otherwise searches the whole environment for it at import."""
+    if "PYPARDISO_MKL_RT" in os.environ:
+        return
+    try:
+        files = importlib.metadata.files("mkl") or []
+    except importlib.metadata.PackageNotFoundError:
+        return
+    for path in files:
+        if path.name.startswith("libmkl_rt") or path.name.startswith("mkl_rt"):
+            located = Path(path.locate()).resolve()
+            if located.is_file():
+                os.environ["PYPARDISO_MKL_RT"] = str(located)
+                return
+
+
 def _mkl_threads(handle) -> int:
     """The threads MKL runs PARDISO on (1 when it cannot say)."""
     try:
@@ -409,6 +429,7 @@ class _PardisoBackend:
     name = "pardiso"
 
     def __init__(self, positive_definite: bool, reuse_analysis: bool):
+        _tell_pypardiso_where_mkl_is()
         import pypardiso
         self._pypardiso = pypardiso
         self.positive_definite, self.reuse_analysis = positive_definite, reuse_analysis
