@@ -164,8 +164,8 @@ def wrinkle_section(membrane, elements, wrinkled=None, n: int = 401) -> Line:
     wrinkled element nearest it), perpendicular to the mean tension (wrinkle) direction
     round that point, between the region's edges.
 
-    The mean direction of the axial field :math:`\mathbf d = (\cos	heta, \sin	heta)`
-    is that of the doubled angle, :math:`ar	heta = 	frac12rg\sum_q w_q e^{2i	heta_q}`,
+    The mean direction of the axial field :math:`\mathbf d = (\cos\theta, \sin\theta)`
+    is that of the doubled angle, :math:`\bar\theta = \tfrac12\arg\sum_q w_q e^{2i\theta_q}`,
     weighted by area over the wrinkled points within half the wrinkled set's extent of
     the anchor."""
     mesh = membrane.mesh
