@@ -87,25 +87,23 @@ def run_local_regions(problem, options, out: Path, progress=None, solver="auto",
 
     from . import io, plotting
     from .cli import _finish, write_shell_figures
-    from .globallocal import GlobalLocalResult, wrinkled_regions
+    from .globallocal import GlobalLocalResult
     from .globallocal.every_region import (RegionsResult, check_region_checkpoints,
-                                           region_indices, region_models, solve_region)
+                                           region_models, solve_region)
+    from .globallocal.region import chosen_regions
 
     if checkpoints is not None:
         checkpoints = check_region_checkpoints(checkpoints, resume)
     t0 = time.perf_counter()
     global_result, written = global_stage(problem, out, progress, solver, stepping)
-    regions = wrinkled_regions(global_result, options.margin)
-    if not regions:
-        raise ValueError("--region: the global analysis predicts no wrinkled element, there "
-                         "is no wrinkled region to put a local model on")
-    indices = region_indices(options, len(regions))
-    print(f"{len(regions)} wrinkled region(s); local models of {list(indices)}", flush=True)
+    chosen = chosen_regions(global_result, options.margin, options.regions)
+    indices = tuple(i for i, _ in chosen)
+    print(f"local models of the wrinkled regions {list(indices)}", flush=True)
     if checkpoints is not None:
         checkpoints.mkdir(parents=True, exist_ok=True)
     pairs = []
     t1 = time.perf_counter()
-    for i, model in region_models(global_result, options):
+    for i, model in region_models(global_result, options, chosen):
         region = model.boundary.region
         fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
         plotting.local_boundaries(global_result.membrane, model.boundary, ax, region.aa_line())

@@ -11,23 +11,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .local import GlobalLocalResult, LocalOptions, check_global_result, local_model, solve_local
-from .region import wrinkled_regions
+from .region import chosen_regions
 
-__all__ = ["RegionsResult", "global_local_regions", "region_indices", "region_models",
+__all__ = ["RegionsResult", "global_local_regions", "region_models",
            "region_checkpoint", "check_region_checkpoints", "solve_region"]
-
-
-def region_indices(options: LocalOptions, count: int) -> tuple:
-    """The indices of the regions ``options.region`` asks for out of ``count``: all of
-    them for None or "all", else the given ones (each checked to exist)."""
-    wanted = options.regions
-    if wanted is None:
-        return tuple(range(count))
-    missing = [i for i in wanted if i >= count]
-    if missing:
-        raise ValueError(f"region = {missing[0]} is not allowed: the global map has {count} "
-                         f"wrinkled region(s), numbered 0 to {count - 1}")
-    return tuple(wanted)
 
 
 @dataclass(frozen=True)
@@ -85,16 +72,14 @@ def check_region_checkpoints(folder, resume: bool) -> Path:
     return folder
 
 
-def region_models(global_result, options: LocalOptions):
-    """(index, local model) of each region ``options.region`` names, built one at a
-    time as they are asked for (a large model is not held while another is solved)."""
-    regions = wrinkled_regions(global_result, options.margin)
-    if not regions:
-        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
-                         "region to put a local model on")
-    for index in region_indices(options, len(regions)):
-        yield index, local_model(global_result, replace(options, region=index),
-                                 region=regions[index])
+def region_models(global_result, options: LocalOptions, chosen=None):
+    """(index, local model) of each region ``options.region`` names (or of ``chosen``,
+    :func:`~skwrinkle.globallocal.region.chosen_regions`), built one at a time as they
+    are asked for (a large model is not held while another is solved)."""
+    if chosen is None:
+        chosen = chosen_regions(global_result, options.margin, options.regions)
+    for index, region in chosen:
+        yield index, local_model(global_result, replace(options, region=index), region=region)
 
 
 def solve_region(model, index: int, *, checkpoints=None, resume: bool = False, solver=None,

@@ -30,7 +30,7 @@ from ..solvers import LoadPath, Stabilisation, System, load_stepping
 from .boundary import LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary, w_supports
 from .named import edge_and_point_loads, held_edges, pins_on
 from .pinned import PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables
-from .region import LocalRegion, wrinkle_section, wrinkled_regions
+from .region import LocalRegion, chosen_regions, wrinkle_section
 
 
 #: how the local model talks to the global one: the paper's one-way transfer, the mixed
@@ -265,15 +265,7 @@ def local_region(global_result, options: LocalOptions = LocalOptions()) -> Local
     if len(index) != 1 or options.region == "all":
         raise ValueError(f"region = {options.region!r} names several regions and a local model "
                          "is of one: give one index, or use global_local_regions")
-    regions = wrinkled_regions(global_result, options.margin)
-    if not regions:
-        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
-                         "region to put a local model on (give a region, e.g. "
-                         "region_from_polygon)")
-    if index[0] >= len(regions):
-        raise ValueError(f"region = {index[0]} is not allowed: the global map has "
-                         f"{len(regions)} wrinkled region(s), numbered 0 to {len(regions) - 1}")
-    return regions[index[0]]
+    return chosen_regions(global_result, options.margin, index)[0][1]
 
 
 def local_model(global_result, options: LocalOptions = LocalOptions(),

@@ -259,6 +259,23 @@ def wrinkled_regions(global_result, margin: float | None = None, keep_whole=None
     return tuple(out)
 
 
+def chosen_regions(global_result, margin: float | None = None, wanted=None) -> tuple:
+    """(index, region) of the wrinkled regions ``wanted`` (indices into
+    :func:`wrinkled_regions`; None: every one), each checked to exist; a ValueError when
+    nothing wrinkles."""
+    regions = wrinkled_regions(global_result, margin)
+    if not regions:
+        raise ValueError("no wrinkled element in the global result: there is no wrinkled "
+                         "region to put a local model on (give a region, e.g. "
+                         "region_from_polygon)")
+    wanted = range(len(regions)) if wanted is None else wanted
+    missing = [i for i in wanted if i >= len(regions)]
+    if missing:
+        raise ValueError(f"region = {missing[0]} is not allowed: the global map has "
+                         f"{len(regions)} wrinkled region(s), numbered 0 to {len(regions) - 1}")
+    return tuple((i, regions[i]) for i in wanted)
+
+
 #: names of the paper's square's patches, kept importable from here
 _MOVED = ("region_from_wrinkles", "corner_patch")
 
