@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..problems.description import POINT_TOLERANCE
+from ..meshes import nearest_vertex
+from ..problems.description import POINT_TOLERANCE, prescribed_values
 
 __all__ = ["pins_on", "held_edges", "edge_and_point_loads", "point_vertex", "outward_normals"]
 
@@ -51,23 +52,14 @@ def pins_on(mesh, problem, expected: dict | None = None) -> tuple:
 
 def point_vertex(mesh, xy) -> int | None:
     """The vertex of ``mesh`` at the point ``xy``, or None if no vertex is there."""
-    distance = np.linalg.norm(mesh.p - np.asarray(xy, dtype=float)[:, None], axis=0)
-    i = int(np.argmin(distance))
+    i = nearest_vertex(mesh, xy)
     scale = float(np.linalg.norm(np.ptp(mesh.p, axis=1)))
-    return i if distance[i] <= POINT_TOLERANCE * scale else None
+    near = np.linalg.norm(mesh.p[:, i] - np.asarray(xy, dtype=float)) <= POINT_TOLERANCE * scale
+    return i if near else None
 
 
 def _vertices(mesh, name: str) -> np.ndarray:
     return np.unique(mesh.facets[:, np.asarray(mesh.boundaries[name])])
-
-
-def _value(value, points: np.ndarray, where: str) -> np.ndarray:
-    if callable(value):
-        values = np.asarray(value(points), dtype=float)
-        if values.shape != (points.shape[1],) or not np.all(np.isfinite(values)):
-            raise ValueError(f"{where} must give one finite value per node ({points.shape[1]},)")
-        return values
-    return np.full(points.shape[1], float(value))
 
 
 def held_edges(dofs, mesh, problem) -> tuple[np.ndarray, np.ndarray]:
@@ -86,10 +78,11 @@ def held_edges(dofs, mesh, problem) -> tuple[np.ndarray, np.ndarray]:
     for item in tuple(getattr(problem, "supports", ())) + tuple(getattr(problem, "loads", ())):
         kind = type(item).__name__
         if kind == "Support":
+            at = point_vertex(mesh, points[item.where]) if item.where in points else None
             if item.where in boundaries and len(boundaries[item.where]):
                 vertices = _vertices(mesh, item.where)
-            elif item.where in points and point_vertex(mesh, points[item.where]) is not None:
-                vertices = np.array([point_vertex(mesh, points[item.where])])
+            elif at is not None:
+                vertices = np.array([at])
             else:
                 continue
             for c in item.components:
@@ -102,8 +95,8 @@ def held_edges(dofs, mesh, problem) -> tuple[np.ndarray, np.ndarray]:
             for c in ("u", "v"):
                 value = getattr(item, c)
                 if value is not None:
-                    hold(vertices, c, _value(value, mesh.p[:, vertices],
-                                             f"EdgeDisplacement.{c} on {item.boundary!r}"))
+                    hold(vertices, c, prescribed_values(
+                        f"EdgeDisplacement.{c} on {item.boundary!r}", value, mesh.p[:, vertices]))
             hold(vertices, "w", np.zeros(vertices.size))
     order = sorted(held)
     return np.array(order, dtype=np.int64), np.array([held[d] for d in order], dtype=float)

@@ -35,7 +35,7 @@ from ..materials import Wrinkling, check_number, is_real_number
 from ..meshes import boundary_chain
 
 __all__ = ["EdgeTraction", "EdgeDisplacement", "PointLoad", "Pin", "Support", "SkewSupport",
-           "FreeFloating", "MembraneProblem", "rigid_rotation", "POINT_TOLERANCE",
+           "FreeFloating", "MembraneProblem", "rigid_rotation", "prescribed_values", "POINT_TOLERANCE",
            "MESH_ELEMENTS"]
 
 #: the membrane elements each mesh type allows, the first the default
@@ -118,6 +118,21 @@ class EdgeDisplacement:
         if self.u is None and self.v is None:
             raise ValueError(f"EdgeDisplacement on {self.boundary!r} prescribes nothing: "
                              "give u, v or both (mm)")
+
+
+def prescribed_values(where: str, value, points: np.ndarray) -> np.ndarray:
+    """A prescribed displacement component (a number, or a callable of the reference
+    coordinates) at ``points`` (2, n): (n,) finite values; ``where`` names it in the
+    error."""
+    if callable(value):
+        values = np.asarray(value(points), dtype=float)
+        if values.shape != (points.shape[1],):
+            raise ValueError(f"{where} returned shape {values.shape}: one value per node "
+                             f"({points.shape[1]},) of the reference coordinates (2, n)")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{where} returned NaN or inf")
+        return values
+    return np.full(points.shape[1], float(value))
 
 
 def rigid_rotation(angle: float, centre=(0.0, 0.0)) -> tuple:

@@ -35,7 +35,7 @@ from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
 from .corner import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
 from .description import (EdgeTraction, MembraneProblem, PointLoad,
-                          SkewSupport)
+                          SkewSupport, prescribed_values)
 
 __all__ = ["DescribedModel", "described_model", "DescribedResult", "solve_description",
            "edge_traction_load", "rigid_body_modes"]
@@ -69,18 +69,6 @@ def edge_traction_load(basis, load: EdgeTraction) -> np.ndarray:
         return T[0] * v[0] + T[1] * v[1]
 
     return form.assemble(fb)
-
-
-def _prescribed(where, value, points):
-    if callable(value):
-        values = np.asarray(value(points), dtype=float)
-        if values.shape != (points.shape[1],):
-            raise ValueError(f"{where} returned shape {values.shape}: one value per node "
-                             f"({points.shape[1]},) of the reference coordinates (2, n)")
-        if not np.all(np.isfinite(values)):
-            raise ValueError(f"{where} returned NaN or inf")
-        return values
-    return np.full(points.shape[1], float(value))
 
 
 def rigid_body_modes(basis, ndofs: int) -> np.ndarray:
@@ -178,7 +166,7 @@ def described_model(problem: MembraneProblem) -> DescribedModel:
                 if value is not None:
                     dofs = boundary_dofs(basis, load.boundary, (c,))
                     _add_group(groups, f"{load.boundary}_{c}", dofs)
-                    values[f"{load.boundary}_{c}"] = _prescribed(
+                    values[f"{load.boundary}_{c}"] = prescribed_values(
                         f"EdgeDisplacement.{c} on {load.boundary!r}", value, basis.doflocs[:, dofs])
     skew_u, skew_v, angles = [], [], []
     for support in problem.expanded_supports():
