@@ -45,7 +45,7 @@ from .continuation import continue_to
 from .local import (LocalModel, ShellResult, check_global_result, solve_local,
                     with_gamma_displacements)
 from .named import pins_on
-from .mixed import check_vertex_dofs, region_loads, region_membrane
+from .mixed import check_vertex_dofs, global_pins, region_loads, region_membrane
 
 __all__ = ["two_way", "CouplingOptions", "CouplingStep", "CouplingResult", "CouplingError", "ShellLocal",
            "MembraneLocal", "iterative_coupling", "print_coupling_progress"]
@@ -229,21 +229,16 @@ class MembraneLocal:
     coupling)."""
 
     def __init__(self, global_result, boundary):
-        from ..lines import membrane_line_nodes
-        from .. import meshes
         from ..problems.description import MembraneProblem
         from ..solvers import System
-        from .pinned import PinAndCable, pins_and_cables
+        from .pinned import pins_and_cables
         problem, base = global_result.problem, global_result.membrane.mesh
         gm, region = global_result.model, boundary.region
         self.boundary, self.global_result = boundary, global_result
         membrane = region_membrane(base, problem.material, problem.element, region.elements)
         held = {number for number, _ in pins_on(boundary.mesh, problem)}
-        pins = [PinAndCable(c.corner, membrane_line_nodes(membrane.basis, meshes.boundary_chain(
-                    base, problem.pins[c.corner - 1].boundary)), c.direction,
-                    problem.pins[c.corner - 1].load) for c in gm.corners if c.corner in held]
-        self.parts = pins_and_cables(membrane, pins, problem.pin, problem.cable,
-                                     problem.cable_length)
+        self.parts = pins_and_cables(membrane, global_pins(global_result, membrane.basis, held),
+                                     problem.pin, problem.cable, problem.cable_length)
         u, v = membrane.basis.nodal_dofs
         self.g_nodes = gamma_global_nodes(boundary)[0]
         outside = np.setdiff1d(np.arange(base.nvertices), np.unique(base.t[:, region.elements]))
@@ -254,8 +249,7 @@ class MembraneLocal:
             external = self.parts.external.copy()
             external[:n] += region_loads(global_result, self)
             T = gm.T.tocoo()
-            given = gm.system.prescribed
-            values = np.zeros(gm.system.fixed.size) if given is None else np.asarray(given)
+            values = gm.system.prescribed
             keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
             self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
                                  np.concatenate([fixed, gm.system.fixed[keep]]),

@@ -55,6 +55,17 @@ def check_vertex_dofs(global_result) -> None:
                          "'P1' or 'Q1', or coupling = 'one-way'")
 
 
+def global_pins(global_result, basis, numbers) -> list:
+    """The global model's pins ``numbers`` as :class:`PinAndCable` lines on the membrane
+    ``basis`` (a part of the global mesh): each along its edge, with the global model's
+    cable direction and the pin's tip load."""
+    problem, base = global_result.problem, global_result.membrane.mesh
+    return [PinAndCable(c.corner, lines.membrane_line_nodes(
+        basis, meshes.boundary_chain(base, problem.pins[c.corner - 1].boundary)), c.direction,
+        problem.pins[c.corner - 1].load) for c in global_result.model.corners
+        if c.corner in numbers]
+
+
 def region_membrane(base, material, element: str, elements) -> MembraneModel:
     """The membrane of ``material`` on the ``elements`` of the mesh ``base`` only, on the
     whole mesh's dof numbering (the other nodes carry no stiffness)."""
@@ -165,11 +176,8 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     membrane = region_membrane(base, problem.material, problem.element, elements)
     basis = membrane.basis
     touched = np.unique(base.t[:, elements])
-    pins = [PinAndCable(c.corner, lines.membrane_line_nodes(
-        basis, meshes.boundary_chain(base, problem.pins[c.corner - 1].boundary)), c.direction,
-        problem.pins[c.corner - 1].load) for c in global_result.model.corners
-        if c.corner not in held]
-    outside = pins_and_cables(membrane, pins, problem.pin, problem.cable, problem.cable_length)
+    others = {c.corner for c in global_result.model.corners} - held
+    outside = pins_and_cables(membrane, global_pins(global_result, basis, others), problem.pin, problem.cable, problem.cable_length)
     nG, parts = outside.ndofs, local.parts
     n = nG + parts.ndofs
     T = transfer_matrix(boundary, options.transfer if local is None else local.options.transfer,
@@ -265,12 +273,10 @@ def _described_supports(global_result, local, touched, column, nG: int):
     cols = np.concatenate([plain, of_dof[T.col[~keep]]])
     vals = np.concatenate([np.ones(plain.size), T.data[~keep]])
     R = sp.csr_matrix((vals, (rows, cols)), shape=(size, size))
-    given = gm.system.prescribed
-    values = np.zeros(gm.system.fixed.size) if given is None else np.asarray(given, float)
+    values = gm.system.prescribed
     fixed = of_dof[gm.system.fixed]
     d, gamma, system = local.shell.dofs, local.boundary.chain, local.system
-    shell_values = (np.zeros(system.fixed.size) if system.prescribed is None
-                    else np.asarray(system.prescribed, float))
+    shell_values = system.prescribed
     in_plane = np.isin(system.fixed, np.concatenate([d.u, d.v])) & ~np.isin(
         system.fixed, np.concatenate([d.u[gamma], d.v[gamma]]))
     fixed = np.concatenate([fixed, column[nG + system.fixed[in_plane]]])
@@ -289,8 +295,6 @@ def outside_loads(global_result, local) -> np.ndarray:
     elements outside it, the
     point loads at vertices that the local shell does not carry (the shell carries the
     others, :func:`~skwrinkle.globallocal.named.edge_and_point_loads`)."""
-    from types import SimpleNamespace
-
     from ..problems.description import EdgeTraction, PointLoad
     from ..problems.description_model import edge_traction_load
     from .named import point_vertex
@@ -305,8 +309,7 @@ def outside_loads(global_result, local) -> np.ndarray:
             facets = np.asarray(base.boundaries[load.boundary])
             facets = facets[outside[base.f2t[0, facets]]]
             if facets.size:
-                part = SimpleNamespace(boundary=lambda name, facets=facets: basis.boundary(facets))
-                f += edge_traction_load(part, load)
+                f += edge_traction_load(basis, load, facets)
         elif isinstance(load, PointLoad):
             xy = problem.points[load.point]
             if point_vertex(local.boundary.mesh, xy) is None:

@@ -50,11 +50,11 @@ class DescribedModel(GlobalModel):
     groups: dict = field(default_factory=dict)
 
 
-def edge_traction_load(basis, load: EdgeTraction) -> np.ndarray:
+def edge_traction_load(basis, load: EdgeTraction, facets=None) -> np.ndarray:
     r"""The load vector :math:`\int_\Gamma (t + t_n n + t_t \tau)\cdot\delta u\,ds` of an
     :class:`EdgeTraction` on the membrane ``basis`` (n the outward normal,
-    :math:`\tau = z \times n`)."""
-    fb = basis.boundary(load.boundary)
+    :math:`\tau = z \times n`), on the facets of its boundary, or on ``facets`` of it."""
+    fb = basis.boundary(load.boundary if facets is None else facets)
     traction, normal, tangential = load.traction, load.normal, load.tangential
 
     @LinearForm
