@@ -202,14 +202,13 @@ class LinearSolver:
         if A.nnz and not self._pattern_of(A).full_diagonal:
             A = _with_full_diagonal(A)
         pattern = self._pattern_of(A) if A.nnz else None
-        if symmetric is True and pattern is not None and not pattern.symmetric_checked:
-            if not self._symmetric_values(A, pattern):
-                raise ValueError("a matrix declared symmetric (System.symmetric) is not: "
-                                 f"max|A - A^T| > {self.symmetry_tolerance:g} max|A|; give "
-                                 "System(symmetric=False)")
-            pattern.symmetric_checked = True
         if symmetric is True:
-            pass
+            if pattern is not None and not pattern.symmetric_checked:
+                if not self._symmetric_values(A, pattern):
+                    raise ValueError("a matrix declared symmetric (System.symmetric) is not: "
+                                     f"max|A - A^T| > {self.symmetry_tolerance:g} max|A|; give "
+                                     "System(symmetric=False)")
+                pattern.symmetric_checked = True
         elif self.symmetric != "auto":
             symmetric = bool(self.symmetric)
         else:
@@ -295,6 +294,14 @@ def _max_abs(a: np.ndarray, b: np.ndarray | None = None, order: np.ndarray | Non
                default=0.0)
 
 
+def same_pattern(M: sp.csr_matrix, indptr: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether the CSR matrix M has the structure (``indptr``, ``indices``): the same
+    arrays, or equal ones (scipy copies the index arrays of a matrix made from them)."""
+    return (M.indptr.size == indptr.size and M.indices.size == indices.size
+            and (M.indices is indices or np.array_equal(M.indices, indices))
+            and (M.indptr is indptr or np.array_equal(M.indptr, indptr)))
+
+
 class _Pattern:
     """What a factorisation needs of a sparsity pattern (CSR, sorted indices), found once
     per pattern: whether every diagonal entry is stored, the permutation of the stored
@@ -319,9 +326,7 @@ class _Pattern:
         self.id = _Pattern.count = getattr(_Pattern, "count", 0) + 1
 
     def matches(self, A: sp.csr_matrix) -> bool:
-        return (A.shape == (self.n, self.n) and A.nnz == self.indices.size
-                and (A.indices is self.indices or np.array_equal(A.indices, self.indices))
-                and np.array_equal(A.indptr, self.indptr))
+        return A.shape == (self.n, self.n) and same_pattern(A, self.indptr, self.indices)
 
     def upper_triangle(self, A: sp.csr_matrix) -> sp.csr_matrix:
         return sp.csr_matrix((A.data[self.upper], self.upper_indices, self.upper_indptr),

@@ -168,7 +168,7 @@ def _undamped(run, lam) -> tuple[int | None, float]:
     if not isinstance(run.solver, LinearSolver):
         return None, residual
     try:
-        return (run.solver.factorise(system.free_matrix(K), True if system.symmetric else None)
+        return (run.solver.factorise(system.free_matrix(K), system.symmetric or None)
                 .negative_pivots, residual)
     except np.linalg.LinAlgError:
         return None, residual

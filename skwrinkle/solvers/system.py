@@ -18,6 +18,8 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from .linear import same_pattern
+
 
 @dataclass
 class System:
@@ -129,9 +131,7 @@ class FreeBlock:
         np.cumsum(np.bincount(number[rows[keep]], minlength=free.size), out=self.block_indptr[1:])
 
     def matches(self, K: sp.csr_matrix) -> bool:
-        return (K.shape == self.shape and K.nnz == self.indices.size
-                and (K.indices is self.indices or np.array_equal(K.indices, self.indices))
-                and np.array_equal(K.indptr, self.indptr))
+        return K.shape == self.shape and same_pattern(K, self.indptr, self.indices)
 
     def of(self, K: sp.csr_matrix) -> sp.csr_matrix:
         n = self.block_indptr.size - 1
@@ -145,7 +145,7 @@ def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
     a copy of A's data with D's added at their positions, which are returned for the
     next call on the same patterns (pass them back; None: find them). Where D has an
     entry outside A's pattern, the sparse sum, and positions None."""
-    if positions is None or not (_same_pattern(A, positions[0]) and _same_pattern(D, positions[1])):
+    if positions is None or not (same_pattern(A, *positions[0]) and same_pattern(D, *positions[1])):
         n = A.shape[1]
         a_rows = np.repeat(np.arange(A.shape[0], dtype=np.int64), np.diff(A.indptr))
         d_rows = np.repeat(np.arange(D.shape[0], dtype=np.int64), np.diff(D.indptr))
@@ -158,15 +158,6 @@ def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
     data = A.data.copy()
     data[positions[2]] += D.data            # canonical D: its keys, so its positions, differ
     return sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape), positions
-
-
-def _same_pattern(M: sp.csr_matrix, pattern) -> bool:
-    """Whether M's CSR structure is ``pattern`` (indptr, indices): the same arrays, or
-    equal ones (scipy copies the index arrays of a matrix made from them)."""
-    indptr, indices = pattern
-    return ((M.indices is indices or (M.indices.size == indices.size
-                                      and np.array_equal(M.indices, indices)))
-            and (M.indptr is indptr or np.array_equal(M.indptr, indptr)))
 
 
 def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:

@@ -116,7 +116,7 @@ def trust_region_newton(system: System, x: np.ndarray, lam: float = 1.0, *, damp
 
     def factorise(A):
         try:
-            factors = solver.factorise(A, True if system.symmetric else None)
+            factors = solver.factorise(A, system.symmetric or None)
         except np.linalg.LinAlgError:
             return None, -1
         negative = factors.negative_pivots
