@@ -247,14 +247,10 @@ def find_elements(mesh: MeshTri1, points: np.ndarray, tol: float = 1e-10):
     if not np.all(np.isfinite(points)):
         raise ValueError("points contain NaN or inf")
     npts = points.shape[1]
-    centroids = mesh.p[:, mesh.t].mean(axis=1)
-    k = min(8, mesh.nelements)
-    _, cand = cKDTree(centroids.T).query(points.T, k=k)
-    cand = cand.reshape(npts, k)
-    cells, lam_min = _best_candidate(mesh, points, cand)
+    cells, lam_min = nearest_triangles(mesh.p, mesh.t, points)
     lost = np.nonzero(lam_min < -tol)[0]
     for p in lost:                                      # rare: search every element
-        c, m = _best_candidate(mesh, points[:, [p]], np.arange(mesh.nelements)[None, :])
+        c, m = _best_candidate(mesh.p, mesh.t, points[:, [p]], np.arange(mesh.nelements)[None, :])
         cells[p], lam_min[p] = c[0], m[0]
     outside = np.nonzero(lam_min < -tol)[0]
     if outside.size:
@@ -268,10 +264,19 @@ def find_elements(mesh: MeshTri1, points: np.ndarray, tol: float = 1e-10):
     return cells, X
 
 
-def _best_candidate(mesh, points, cand):
+def nearest_triangles(p: np.ndarray, t: np.ndarray, points: np.ndarray, k: int = 8):
+    """For each of ``points`` (2, n), the triangle of ``t`` (3, nt) on the vertices ``p``
+    that holds it best among the ``k`` whose centroids are nearest, and its smallest
+    barycentric coordinate there (>= 0 inside it, < 0 outside)."""
+    k = min(k, t.shape[1])
+    _, cand = cKDTree(p[:, t].mean(axis=1).T).query(points.T, k=k)
+    return _best_candidate(p, t, points, cand.reshape(points.shape[1], k))
+
+
+def _best_candidate(p, t, points, cand):
     """Among candidate elements (npts, k), the one maximising the smallest barycentric
     coordinate of each point."""
-    v = mesh.p[:, mesh.t[:, cand]]                        # (2, 3, npts, k)
+    v = p[:, t[:, cand]]                                  # (2, 3, npts, k)
     d1, d2 = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
     r = points[:, :, None] - v[:, 0]
     det = d1[0] * d2[1] - d1[1] * d2[0]

@@ -20,6 +20,7 @@ from scipy.spatial import cKDTree
 from skfem import MeshQuad1
 
 from .. import meshes
+from ..elements import nearest_triangles
 from ..membrane import ELEMENT_WRINKLED
 from ..postprocess import Line
 
@@ -143,19 +144,7 @@ def _in_elements(mesh, elements, points) -> np.ndarray:
     t = mesh.t[:, elements]
     if isinstance(mesh, MeshQuad1):
         t = np.hstack([t[[0, 1, 2]], t[[0, 2, 3]]])
-    a, b, c = (mesh.p[:, t[k]] for k in range(3))
-    k = min(8, t.shape[1])
-    _, candidates = cKDTree(((a + b + c) / 3).T).query(points.T, k=k)
-    candidates = candidates.reshape(points.shape[1], k)
-    inside = np.zeros(points.shape[1], bool)
-    for j in range(k):
-        e = candidates[:, j]
-        v0, v1, x = b[:, e] - a[:, e], c[:, e] - a[:, e], points - a[:, e]
-        det = v0[0] * v1[1] - v0[1] * v1[0]
-        l1 = (x[0] * v1[1] - x[1] * v1[0]) / det
-        l2 = (v0[0] * x[1] - v0[1] * x[0]) / det
-        inside |= (l1 >= -1e-9) & (l2 >= -1e-9) & (l1 + l2 <= 1 + 1e-9)
-    return inside
+    return nearest_triangles(mesh.p, t, points)[1] >= -1e-9
 
 
 def wrinkle_section(membrane, elements, wrinkled=None, n: int = 401) -> Line:
