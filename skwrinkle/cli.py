@@ -80,7 +80,6 @@ FRACTION = _checked(float, "a fraction of the thickness, >= 0",
 LENGTH = _checked(float, "a length in mm, > 0", lambda v: math.isfinite(v) and v > 0)
 
 
-
 def _is_negative_number(text: str) -> bool:
     if not text.startswith("-"):
         return False

@@ -117,10 +117,13 @@ def described_conventional(problem, density: int, imperfection: float = 1e-4, se
         parts = dataclasses.replace(parts, external=external)
     fixed, values = held_edges(d, mesh, problem)
     skew_u, skew_v, angles, point_held = [], [], [], []
-    for support in problem.supports:
-        expanded = support.expand(problem.points) if isinstance(support, FreeFloating) else ()
-        if isinstance(support, SkewSupport):
+    for support in problem.supports:         # in-plane only (held_edges has the others)
+        if isinstance(support, FreeFloating):
+            expanded = support.expand(problem.points)
+        elif isinstance(support, SkewSupport):
             expanded = (support,)
+        else:
+            continue
         for item in expanded:
             i = point_vertex(mesh, problem.points[item.where if isinstance(item, Support)
                                                   else item.point])

@@ -335,7 +335,7 @@ def boundary_pieces(mesh, name: str, start=None) -> tuple:
         try:                                            # one open path: boundary_chain's
             return (boundary_chain(mesh, name, start),)
         except ValueError as error:
-            if "closed or in several pieces" not in str(error) and "several pieces" not in str(error):
+            if "several pieces" not in str(error):
                 raise
     incident = {}
     for k, (i, j) in enumerate(ends.T):
