@@ -70,7 +70,7 @@ def local_model_in_plane(global_result, options: LocalOptions, in_plane: str) ->
     pin = PinAndCable(corner, shell_line_nodes(shell.dofs, chain),
                       outward_normal(chain.points, mesh.p.mean(axis=1)), problem.load(corner))
     pinned = pins_and_cables(shell, [pin], problem.pin, problem.cable, problem.cable_length)
-    parts = ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
+    parts = ShellParts(pinned.field, pinned.lines, pinned.coupled, pinned.external)
     uv = boundary_displacements(boundary, global_result.membrane.displacement, options.transfer)
     d, gamma = shell.dofs, boundary.chain
     w_zero = np.concatenate([d.w[w_supports(boundary, options.lbc)], parts.tip_dofs()[2::3]])

@@ -32,7 +32,7 @@ from .materials import (SLACK, TAUT, WRINKLED, Elastic, MaterialResponse, Wrinkl
                         voigt_to_tensor)
 from .meshes import check_element_geometry
 
-__all__ = ["ELEMENTS", "INTORDER", "ELEMENT_CLASS_NAMES", "membrane_basis", "green_strain",
+__all__ = ["ELEMENTS", "INTORDER", "MEMBRANE_ELEMENT", "ELEMENT_CLASS_NAMES", "membrane_basis", "green_strain",
            "respond", "membrane_fields", "membrane_residual", "membrane_tangent", "MembraneResult",
            "element_classes", "MembraneModel", "membrane_model", "COMPONENTS", "boundary_dofs",
            "edge_load", "ELEMENT_TAUT", "ELEMENT_PARTLY_WRINKLED", "ELEMENT_WRINKLED",
@@ -41,6 +41,8 @@ __all__ = ["ELEMENTS", "INTORDER", "ELEMENT_CLASS_NAMES", "membrane_basis", "gre
 ELEMENTS = {"P1": ElementTriP1, "P2": ElementTriP2, "Q1": ElementQuad1}
 #: default quadrature orders: exact for the (linear part of the) stiffness
 INTORDER = {"P1": 2, "P2": 4, "Q1": 2}
+#: the element of each kind of mesh cell (the paper's square names its meshes so)
+MEMBRANE_ELEMENT = {"quad": "Q1", "tri": "P1"}
 
 # element classes of the wrinkle map (paper Fig. 1a)
 ELEMENT_TAUT, ELEMENT_PARTLY_WRINKLED, ELEMENT_WRINKLED, ELEMENT_SLACK = 0, 1, 2, 3

@@ -73,7 +73,7 @@ def test_the_iteration_converges_to_the_mixed_model_on_a_described_panel(panel):
     region = region_from_polygon(panel.membrane.mesh, REGION)
     local = local_model(panel, options, region=region)
     mixed = solve_mixed(mixed_model(panel, options, local), rtol=1e-11)
-    assert [c.corner for c in mixed.model.outside.corners] == [1]
+    assert [c.number for c in mixed.model.outside.lines] == [1]
     assert mixed.local.path.stable and np.abs(mixed.local.w).max() < 1e-3 * T      # flat: taut
     mesh, d = local.shell.mesh, local.shell.dofs
     right = np.unique(mesh.facets[:, mesh.boundaries["right"]])

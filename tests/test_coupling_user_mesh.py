@@ -21,7 +21,7 @@ def test_the_iterate_is_an_equilibrium_of_the_mixed_model_on_a_user_mesh(tmp_pat
     options = LocalOptions(density=1, region=0, coupling="iterative")
     run = global_local(result, options)
     coupled = run.two_way
-    assert [c.corner for c in run.local.parts.corners] == [1]        # the pin is local
+    assert [c.number for c in run.local.parts.lines] == [1]        # the pin is local
     assert coupled.history[-1].mismatch < 1e-8 and coupled.iterations < 40
     model = mixed_model(result, options, run.local)
     y = model.state_of(result.model, coupled.global_x, coupled.local_x)

@@ -84,7 +84,7 @@ def test_a_twisted_hub_wrinkles_in_one_ring_with_a_closed_gamma():
     r = np.hypot(*boundary.mesh.p[:, boundary.chain])
     assert np.ptp(r) < 1e-9 * r.max() and r[0] > hub.tension_field().L
     model = local_model(result, LocalOptions(density=1))
-    assert model.parts.corners == () and "hub" in model.shell.mesh.boundaries
+    assert model.parts.lines == () and "hub" in model.shell.mesh.boundaries
     hub_nodes = np.unique(model.shell.mesh.facets[:, model.shell.mesh.boundaries["hub"]])
     held = set(model.system.fixed.tolist())
     d = model.shell.dofs
@@ -95,7 +95,7 @@ def test_two_regions_are_each_solved_with_their_own_pin(square):
     both = global_local_regions(square, LocalOptions(density=1, region=(0, 1)))
     assert both.indices == (0, 1)
     summary = both.summary()
-    pins = [pair.local.parts.corners[0].corner for pair in both.results]
+    pins = [pair.local.parts.lines[0].number for pair in both.results]
     assert sorted(pins) == [1, 3]
     for row, pair in zip(summary["regions"], both.results):
         assert row["max_wrinkle_height_um"] == pair.result.summary()["max_wrinkle_height_um"]

@@ -9,17 +9,21 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "skwrinkle"
-PROCEDURE = ["globallocal/region.py", "globallocal/boundary.py", "globallocal/named.py",
-             "globallocal/every_region.py", "globallocal/pinned.py",
-             "globallocal/conventional.py", "globallocal/local.py", "postprocess.py"]
+PROCEDURE = ["problems/description.py", "problems/description_model.py",
+             "problems/global_model.py", "globallocal/region.py", "globallocal/boundary.py",
+             "globallocal/named.py", "globallocal/every_region.py", "globallocal/pinned.py",
+             "globallocal/conventional.py", "globallocal/local.py", "globallocal/mixed.py",
+             "globallocal/coupling.py", "postprocess.py"]
 #: notions of the paper's square
 SQUARE = ("cut1", "cut2", "cut3", "cut4", "cut{", "cut_edge", "CORNERS", "corner_point",
           "quadrant_of", "global_mesh", "support_vertices", "corner_region_elements",
-          "corner_patch", "region_from_wrinkles", "CornerMembrane", "T2_CORNERS")
+          "corner_patch", "region_from_wrinkles", "Corner", "T2_CORNERS", "problems.corner")
 #: what is kept on purpose: the LocalOptions.corner field's check; the old import paths
-#: of the square's patches (names only, reached lazily)
-KEPT = {"globallocal/local.py": {"check_corner"},
-        "globallocal/region.py": {"corner_patch", "region_from_wrinkles"}}
+#: of the square's patches and pinned shell (reached lazily), and the AA' of a corner
+#: patch made by hand
+KEPT = {"globallocal/local.py": {"check_corner", "problems.corner.shell_with_lines"},
+        "globallocal/region.py": {"corner_patch", "region_from_wrinkles",
+                                  "problems.corner_region", "problems.corner_region.corner_aa_line"}}
 
 
 def code_words(path: Path) -> set:
@@ -36,6 +40,8 @@ def code_words(path: Path) -> set:
             words.add(node.attr)
         elif isinstance(node, ast.alias):
             words.add(node.name)
+        elif isinstance(node, ast.ImportFrom):
+            words.update(f"{node.module}.{alias.name}" for alias in node.names)
         elif isinstance(node, ast.Constant) and isinstance(node.value, str) \
                 and id(node) not in docstrings:
             words.add(node.value)

@@ -35,7 +35,7 @@ def test_the_corner_through_its_description_is_the_same_local_model(corner_pair)
     assert np.array_equal(a.fixed, b.fixed)
     assert np.allclose(b.prescribed, a.prescribed, rtol=0, atol=1e-12 * np.abs(a.prescribed).max())
     assert np.allclose(b.external, a.external, rtol=0, atol=1e-12 * np.abs(a.external).max())
-    assert [c.corner for c in model.parts.corners] == [3]
+    assert [c.number for c in model.parts.lines] == [3]
     first, second = solve_local(today), solve_local(model)
     heights = first.summary()["max_wrinkle_height_um"], second.summary()["max_wrinkle_height_um"]
     assert heights[0] > 2 * SMALL.thickness * 1e3                    # it buckled (um)
@@ -79,7 +79,7 @@ def test_a_taut_region_reproduces_the_global_field(pulled, polygon, section, clo
     region = region_from_polygon(membrane.mesh, polygon)
     model = local_model(pulled, LocalOptions(density=2, section=section), region=region)
     assert model.boundary.parts[0][2] is closed
-    assert model.parts.corners == ()                                  # no pin: Gamma only
+    assert model.parts.lines == ()                                  # no pin: Gamma only
     if not closed:
         assert "right" in model.shell.mesh.boundaries
         assert np.abs(model.system.external).sum() == pytest.approx(N_X * 30.0, rel=1e-12)

@@ -55,7 +55,7 @@ def test_the_pin_twists_with_the_shell_rotations(lm1):
     of that shell node."""
     _, mitc4, _ = lm1
     parts, d = mitc4.parts, mitc4.shell.dofs
-    pin = parts.corners[0].pin
+    pin = parts.lines[0].pin
     assert np.all(np.isin(pin.w_x, d.w_x)) and np.all(np.isin(pin.w_y, d.w_y))
     chord = pin.points[:, -1] - pin.points[:, -2]
     L = np.linalg.norm(chord)

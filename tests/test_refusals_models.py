@@ -17,6 +17,7 @@ from skwrinkle.globallocal import (LocalOptions, boundary_displacements, convent
 from skwrinkle.materials import Elastic, LargeStrainWarning, Wrinkling, elastic_response
 from skwrinkle.membrane import membrane_model
 from skwrinkle.problems import corner
+from skwrinkle.problems import global_model as global_model_module
 from skwrinkle.problems.corner import CornerMembrane, global_model, solve_global
 from skwrinkle.solvers import NonConvergenceError
 
@@ -282,7 +283,7 @@ def test_solve_global_defaults_to_the_clis_30_newton_iterations(monkeypatch):
         seen.update(options)
         raise Seen
 
-    monkeypatch.setattr(corner, "load_stepping", spy)
+    monkeypatch.setattr(global_model_module, "load_stepping", spy)
     with pytest.raises(Seen):
         solve_global(SMALL)
     assert seen["max_iter"] == 30

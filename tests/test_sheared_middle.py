@@ -35,7 +35,7 @@ def test_the_middle_region_holds_the_clamps_by_name():
     assert inner.size and all(value[k] == PANEL.shear for k in d.u[inner])
     assert all(value[k] == PANEL.prestretch for k in d.v[inner])
     assert all(value[k] == 0.0 for k in np.concatenate([d.u[bottom], d.v[bottom], d.w[top]]))
-    assert model.parts.corners == ()
+    assert model.parts.lines == ()
 
 
 def test_the_local_and_the_conventional_middle_both_wrinkle():

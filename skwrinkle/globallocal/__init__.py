@@ -33,8 +33,8 @@ from .conventional import ConventionalModel, conventional_model, solve_conventio
 from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
                     global_local, imperfect_shell, local_model, local_region, shell_with_pins, solve_local, solve_shell, with_gamma_displacements)
 from .mixed import MixedModel, MixedResult, mixed_model, solve_mixed
-from .pinned import (Corner, PinAndCable, PinnedField, line_counts, outward_normal, pins_and_cables,
-                     slightly_taut)
+from .pinned import (PinAndCable, PinnedField, PinnedLine, line_counts, outward_normal,
+                     pins_and_cables, slightly_taut)
 from .named import edge_and_point_loads, held_edges, pins_on
 from .region import LocalRegion, region_from_polygon, wrinkle_section, wrinkled_regions
 
@@ -42,7 +42,7 @@ __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displace
            "local_boundary", "transfer_matrix", "w_supports", "ConventionalModel", "conventional_model",
            "solve_conventional", "GlobalLocalResult", "LocalModel", "LocalOptions", "ShellParts",
            "ShellResult", "global_local", "imperfect_shell", "local_model", "shell_with_lines",
-           "solve_local", "solve_shell", "with_gamma_displacements", "Corner", "PinAndCable",
+           "solve_local", "solve_shell", "with_gamma_displacements", "PinnedLine", "PinAndCable",
            "PinnedField", "line_counts", "outward_normal", "pins_and_cables", "slightly_taut",
            "LocalRegion", "corner_patch", "region_from_polygon", "region_from_wrinkles",
            "CouplingError", "CouplingOptions", "CouplingResult", "CouplingStep", "MembraneLocal",
@@ -53,7 +53,10 @@ __all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displace
 
 def __getattr__(name):
     """The paper's square's patches (:mod:`skwrinkle.problems.corner_region`) and pinned
-    shell (:func:`skwrinkle.problems.corner.shell_with_lines`), by their old names."""
+    shell (:func:`skwrinkle.problems.corner.shell_with_lines`), and
+    :class:`~skwrinkle.globallocal.pinned.PinnedLine` by their old names."""
+    if name == "Corner":
+        return PinnedLine
     if name in ("region_from_wrinkles", "corner_patch"):
         from ..problems import corner_region
         return getattr(corner_region, name)

@@ -222,20 +222,19 @@ class ShellLocal:
 
 class MembraneLocal:
     """The global membrane's own elements on the region, with the global model's pins
-    (cables, loads) whose edges the region holds and, on a description, its supports,
-    prescribed displacements and loads there, as a local model (density-1 boundary:
+    (cables, loads) whose edges the region holds and its supports, prescribed
+    displacements and loads there, as a local model (density-1 boundary:
     Gamma's chain is the global nodes): driven by the global state it returns exactly
     the global model's Gamma forces, so the iteration must stop at once (a test of the
     coupling)."""
 
     def __init__(self, global_result, boundary):
-        from ..problems.description import MembraneProblem
         from ..solvers import System
         from .pinned import pins_and_cables
         problem, base = global_result.problem, global_result.membrane.mesh
         gm, region = global_result.model, boundary.region
         self.boundary, self.global_result = boundary, global_result
-        membrane = region_membrane(base, problem.material, problem.element, region.elements)
+        membrane = region_membrane(gm.membrane, region.elements)
         held = {number for number, _ in pins_on(boundary.mesh, problem)}
         self.parts = pins_and_cables(membrane, global_pins(global_result, membrane.basis, held),
                                      problem.pin, problem.cable, problem.cable_length)
@@ -245,24 +244,19 @@ class MembraneLocal:
         self.gamma = np.concatenate([u[self.g_nodes], v[self.g_nodes]])
         fixed = np.concatenate([self.gamma, u[outside], v[outside]])
         n = membrane.ndofs
-        if isinstance(problem, MembraneProblem):
-            external = self.parts.external.copy()
-            external[:n] += region_loads(global_result, self)
-            T = gm.T.tocoo()
-            values = gm.system.prescribed
-            keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
-            self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
-                                 np.concatenate([fixed, gm.system.fixed[keep]]),
-                                 np.concatenate([np.zeros(fixed.size), values[keep]]),
-                                 symmetric=True)
-        else:
-            self.system = System(self.parts.ndofs, self.parts.coupled.internal,
-                                 self.parts.external, fixed, symmetric=True)
+        external = self.parts.external.copy()
+        external[:n] += region_loads(global_result, self)
+        T = gm.T.tocoo()
+        keep = ~np.isin(gm.system.fixed, np.concatenate([fixed, T.row[T.row != T.col]]))
+        self.system = System(self.parts.ndofs, self.parts.coupled.internal, external,
+                             np.concatenate([fixed, gm.system.fixed[keep]]),
+                             np.concatenate([np.zeros(fixed.size), gm.system.prescribed[keep]]),
+                             symmetric=True)
         self.x0 = self.parts.initial_state()
         self.x0[:n] = global_result.x[:n]
         self.x0[n:] = 0.0
         self.x0[self.parts.tip_dofs()] = global_result.x[np.concatenate(
-            [gm.corners[c.corner - 1].tip for c in self.parts.corners] or [np.zeros(0, int)])]
+            [gm.lines[c.number - 1].tip for c in self.parts.lines] or [np.zeros(0, int)])]
 
     def first(self) -> np.ndarray:
         uv = self.global_result.membrane.displacement[:, self.g_nodes]
@@ -381,18 +375,17 @@ def iterative_coupling(global_result, local, options: CouplingOptions = Coupling
     g_nodes = gamma_global_nodes(boundary)[0]
     gamma_dofs = np.concatenate([u_dofs[g_nodes], v_dofs[g_nodes]])
     Tg = transfer_matrix(boundary, transfer, gm.membrane.basis.mesh.nvertices)[:, g_nodes]
-    inside = region_membrane(gm.membrane.basis.mesh, problem.material, problem.element,
-                             boundary.region.elements)
+    inside = region_membrane(gm.membrane, boundary.region.elements)
     n = gm.membrane.ndofs
     metadata = {"coupling": asdict(options), "transfer": transfer, **(metadata or {})}
     carried = region_loads(global_result, local)[gamma_dofs].reshape(2, -1)
     held = {number for number, _ in pins_on(boundary.mesh, problem)}
-    lines = [part for c in gm.corners if c.corner in held and np.isin(c.pin.u, gamma_dofs).any()
-             for part in (c.pin, c.cable)]        # the region's pins that reach Gamma
+    reaching = [part for c in gm.lines if c.number in held and np.isin(c.pin.u, gamma_dofs).any()
+                for part in (c.pin, c.cable)]       # the region's pins that reach Gamma
 
     def region_forces(x_global):
         f = inside.internal(x_global[:n])[0][gamma_dofs]
-        for part in lines:
+        for part in reaching:
             f = f + part.internal(x_global[:part.ndofs])[0][gamma_dofs]
         return f.reshape(2, -1) - carried
 

@@ -164,7 +164,7 @@ class ShellParts(PinnedField):
     def counts(self) -> dict:
         return {"shell_elements": int(self.shell.mesh.nelements),
                 "nodes": int(self.shell.mesh.nvertices),
-                **line_counts(self.corners), "dofs": int(self.ndofs)}
+                **line_counts(self.lines), "dofs": int(self.ndofs)}
 
     def mass(self) -> np.ndarray:
         """Lumped unit-density mass (zero on slopes, pin rotations and cable tips)."""
@@ -197,13 +197,13 @@ def shell_with_pins(mesh, material: Elastic, pins, pin, cable, cable_length: flo
             direction = outward_normal(chain.points, inside)
         hung.append(PinAndCable(number, shell_line_nodes(shell.dofs, chain), direction, p.load))
     pinned = pins_and_cables(shell, hung, pin, cable, cable_length)
-    return ShellParts(pinned.field, pinned.corners, pinned.coupled, pinned.external)
+    return ShellParts(pinned.field, pinned.lines, pinned.coupled, pinned.external)
 
 
-def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: int = 0,
+def imperfect_shell(problem, mesh, numbers, imperfection: float = 1e-4, seed: int = 0,
                     distribution: str = "uniform", shell: str = "dkt") -> ShellParts:
     """The shell of ``problem`` (its E, nu, t, pins and cables) on ``mesh`` with the pin,
-    cable and tip load of each of its pins numbered in ``corners`` (1, 2, ... in the
+    cable and tip load of each of its pins numbered in ``numbers`` (1, 2, ... in the
     order of ``problem.pins``), seeded with a random imperfection of amplitude
     ``imperfection`` t (:func:`random_imperfection`)."""
     check_imperfection(imperfection)
@@ -212,7 +212,7 @@ def imperfect_shell(problem, mesh, corners, imperfection: float = 1e-4, seed: in
     w0 = random_imperfection(mesh, imperfection * problem.thickness,
                              np.random.default_rng(seed), distribution)
     pins = problem.pins
-    return shell_with_pins(mesh, material, [(c, pins[c - 1]) for c in corners], problem.pin,
+    return shell_with_pins(mesh, material, [(c, pins[c - 1]) for c in numbers], problem.pin,
                            problem.cable, problem.cable_length, w0, shell)
 
 
@@ -221,13 +221,13 @@ def check_global_result(global_result, where: str) -> None:
     solves), a ValueError unless it is at the full load: the local model carries the
     problem's full tip load on its pin, so its boundary must come from the global state
     under that load, not from one part way (``target=`` of the load stepping)."""
-    from ..problems.corner import GlobalResult
+    from ..problems.global_model import GlobalResult
     if not isinstance(global_result, GlobalResult):
         hint = (": solve it first, solve_global(problem)"
                 if hasattr(global_result, "material") and hasattr(global_result, "load") else "")
-        raise TypeError(f"{where} needs a GlobalResult (from skwrinkle.problems.corner."
-                        f"solve_global, or skwrinkle.problems.description_model."
-                        f"solve_description), got {type(global_result).__name__}{hint}")
+        raise TypeError(f"{where} needs a GlobalResult (the result of a global analysis: "
+                        f"solve_description, or solve_global for the paper's square), got "
+                        f"{type(global_result).__name__}{hint}")
     factors = global_result.path.load_factors
     final = float(factors[-1]) if factors.size else 0.0
     if abs(final - 1.0) > FULL_LOAD_TOLERANCE:

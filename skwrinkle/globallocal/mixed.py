@@ -26,14 +26,13 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, ElementVector
+from skfem import Basis
 
 from .. import lines, meshes
-from ..membrane import ELEMENTS, INTORDER, MembraneModel
+from ..membrane import MembraneModel
 from ..solvers import Stabilisation, System, load_stepping
-from ..supports import Reduced, rotation_matrix
+from ..supports import Reduced
 from .boundary import transfer_matrix
-from ..problems.description import MembraneProblem
 from .local import LocalModel, LocalOptions, ShellResult, check_global_result, local_model
 from .pinned import PinAndCable, PinnedField, pins_and_cables, slightly_taut
 
@@ -45,7 +44,7 @@ def check_vertex_dofs(global_result) -> None:
     """A ValueError unless the global membrane's dofs are its vertices' u, v (P1, Q1):
     the two-way models tie Gamma to them. (Anything but a global result is left to
     :func:`~skwrinkle.globallocal.local.check_global_result`.)"""
-    from ..problems.corner import GlobalResult
+    from ..problems.global_model import GlobalResult
     if not isinstance(global_result, GlobalResult):
         return
     membrane, mesh = global_result.model.membrane, global_result.membrane.mesh
@@ -60,20 +59,18 @@ def global_pins(global_result, basis, numbers) -> list:
     ``basis`` (a part of the global mesh): each along its edge, with the global model's
     cable direction and the pin's tip load."""
     problem, base = global_result.problem, global_result.membrane.mesh
-    return [PinAndCable(c.corner, lines.membrane_line_nodes(
-        basis, meshes.boundary_chain(base, problem.pins[c.corner - 1].boundary)), c.direction,
-        problem.pins[c.corner - 1].load) for c in global_result.model.corners
-        if c.corner in numbers]
+    return [PinAndCable(c.number, lines.membrane_line_nodes(
+        basis, meshes.boundary_chain(base, problem.pins[c.number - 1].boundary)), c.direction,
+        problem.pins[c.number - 1].load) for c in global_result.model.lines
+        if c.number in numbers]
 
 
-def region_membrane(base, material, element: str, elements) -> MembraneModel:
-    """The membrane of ``material`` on the ``elements`` of the mesh ``base`` only, on the
+def region_membrane(membrane: MembraneModel, elements) -> MembraneModel:
+    """``membrane`` (element, quadrature, material) on its mesh's ``elements`` only, on the
     whole mesh's dof numbering (the other nodes carry no stiffness)."""
-    from ..problems.corner import MEMBRANE_ELEMENT
-    name = MEMBRANE_ELEMENT.get(element, element)
-    basis = Basis(base, ElementVector(ELEMENTS[name]()), intorder=INTORDER[name],
-                  elements=np.asarray(elements))
-    return MembraneModel(basis, material)
+    basis = membrane.basis
+    return MembraneModel(Basis(basis.mesh, basis.elem, quadrature=(basis.X, basis.W),
+                               elements=np.asarray(elements)), membrane.material)
 
 
 @dataclass(frozen=True)
@@ -126,15 +123,15 @@ class MixedModel:
 
     def state_of(self, global_model, x_global, x_local) -> np.ndarray:
         """The reduced state y of a global model's state ``x_global`` (x-y axes, its own
-        dof layout: all four corners) outside the region and a local state ``x_local``
+        dof layout: all its pins) outside the region and a local state ``x_local``
         inside it (e.g. an iterate of the two-way coupling)."""
         n = self.outside.field.ndofs
         blocks, end = {}, n
-        for c in global_model.corners:
-            blocks[c.corner] = np.arange(end, c.tip[-1] + 1)
+        for c in global_model.lines:
+            blocks[c.number] = np.arange(end, c.tip[-1] + 1)
             end = c.tip[-1] + 1
-        X = np.concatenate([x_global[:n], *[x_global[blocks[c.corner]]
-                                            for c in self.outside.corners], x_local])
+        X = np.concatenate([x_global[:n], *[x_global[blocks[c.number]]
+                                            for c in self.outside.lines], x_local])
         return self.frame.T @ X[self.reduction.slots]
 
     def gamma_displacement(self, y) -> np.ndarray:
@@ -170,13 +167,13 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     local = local_model(global_result, options) if local is None else local
     problem, boundary = global_result.problem, local.boundary
     region, base = boundary.region, global_result.membrane.mesh
-    held = {c.corner for c in local.parts.corners}
+    held = {c.number for c in local.parts.lines}
     check_vertex_dofs(global_result)
     elements = np.setdiff1d(np.arange(base.nelements), region.elements)
-    membrane = region_membrane(base, problem.material, problem.element, elements)
+    membrane = region_membrane(global_result.model.membrane, elements)
     basis = membrane.basis
     touched = np.unique(base.t[:, elements])
-    others = {c.corner for c in global_result.model.corners} - held
+    others = {c.number for c in global_result.model.lines} - held
     outside = pins_and_cables(membrane, global_pins(global_result, basis, others), problem.pin, problem.cable, problem.cable_length)
     nG, parts = outside.ndofs, local.parts
     n = nG + parts.ndofs
@@ -202,32 +199,14 @@ def mixed_model(global_result, options: LocalOptions = LocalOptions(),
     P = sp.csr_matrix((vals, (rows, cols)), shape=(n, slots.size))
 
     # supports of the global model, on the model that holds each node
-    if isinstance(problem, MembraneProblem):
-        R, supports, fixed, prescribed = _described_supports(
-            global_result, local, touched, column, nG)
-        reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
-        outside = replace(outside, external=outside.external + np.concatenate([
-            outside_loads(global_result, local), np.zeros(nG - membrane.ndofs)]))
-    else:
-        centre, on_diagonal = problem.support_vertices(base)
-
-        def dofs_of(vertex):
-            if vertex in touched:
-                return int(uG[vertex]), int(vG[vertex])
-            local_node = np.flatnonzero(boundary.base_nodes == vertex)
-            return int(nG + d.u[local_node[0]]), int(nG + d.v[local_node[0]])
-        cu, cv = dofs_of(centre)
-        du, dv = dofs_of(on_diagonal)
-        R = rotation_matrix(slots.size, [column[du]], [column[dv]], np.pi / 4)
-        reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
-        supports = {"centre_u": int(column[cu]), "centre_v": int(column[cv]),
-                    "diagonal_across": int(column[dv])}
-        fixed, prescribed = np.array(list(supports.values())), None
+    R, supports, fixed, prescribed = _global_supports(global_result, local, touched, column, nG)
+    reduction = Reduced(_Joined(outside, parts), (P @ R).tocsr(), slots)
+    outside = replace(outside, external=outside.external + np.concatenate([
+        outside_loads(global_result, local), np.zeros(nG - membrane.ndofs)]))
 
     w_zero = nG + np.concatenate([d.w[_w_supports(local)], parts.tip_dofs()[2::3]])
     w_fixed = reduction.index(w_zero)
-    if prescribed is not None:
-        prescribed = np.concatenate([prescribed, np.zeros(w_fixed.size)])
+    prescribed = np.concatenate([prescribed, np.zeros(w_fixed.size)])
     fixed = np.concatenate([fixed, w_fixed])
     external = reduction.reduce(np.concatenate([outside.external, parts.external]))
     mass = np.concatenate([np.zeros(nG), parts.mass()])[slots]
@@ -254,8 +233,8 @@ def _parent_dofs(global_result, local, touched, nG: int):
     return parent
 
 
-def _described_supports(global_result, local, touched, column, nG: int):
-    """The supports of a description's global model on the mixed unknowns: its rotation
+def _global_supports(global_result, local, touched, column, nG: int):
+    """The supports of the global model on the mixed unknowns: its rotation
     (skew supports) and its held and prescribed dofs, each on the model that holds the
     vertex, and the local shell's held u, v off Gamma (edges refined between vertices).
     Returns (rotation, supports by name, fixed, prescribed values at full load)."""
@@ -320,12 +299,9 @@ def outside_loads(global_result, local) -> np.ndarray:
 
 def region_loads(global_result, local) -> np.ndarray:
     """The part of the global membrane's load (membrane dofs, x-y axes) that the local
-    model carries: the whole less :func:`outside_loads`; zero for the paper's square,
-    which is loaded through its pins only."""
+    model carries: the whole less :func:`outside_loads`."""
     gm = global_result.model
     n = gm.membrane.ndofs
-    if not isinstance(global_result.problem, MembraneProblem):
-        return np.zeros(n)
     return (gm.T @ gm.system.external)[:n] - outside_loads(global_result, local)
 
 
@@ -374,7 +350,7 @@ def solve_mixed(model: MixedModel, *, stabilisation=None, increment: float = 0.0
     checkpoint records the local options and ``coupling = "mixed"``."""
     t0 = time.perf_counter()
     stabilisation = Stabilisation() if stabilisation is None else stabilisation
-    x0 = np.concatenate([slightly_taut(model.offset, model.outside.corners),
+    x0 = np.concatenate([slightly_taut(model.offset, model.outside.lines),
                          model.local.parts.initial_state()])
     slots = model.reduction.slots
     y0 = x0[slots]

@@ -5,7 +5,7 @@ For each :class:`PinAndCable` (where the pin runs, where its cable points, the t
 :func:`pins_and_cables` appends the pin's rotations and the cable tip's displacements to
 the field's unknowns, builds the pin on the field's nodes (:class:`~skwrinkle.lines.Beam2D`
 on a membrane, :class:`~skwrinkle.lines.Beam3D` on a shell) and the cable from the pin's
-midpoint (:class:`~skwrinkle.lines.Rod`), and returns them as one :class:`Corner` each in a
+midpoint (:class:`~skwrinkle.lines.Rod`), and returns them as one :class:`PinnedLine` each in a
 :class:`PinnedField`.
 """
 from __future__ import annotations
@@ -21,21 +21,22 @@ from ..lines import (CABLE_LENGTH, Beam2D, Beam3D, CircularSection, LineNodes, R
 
 @dataclass(frozen=True)
 class PinAndCable:
-    """What to hang on a 2-D field at one corner: a pin along ``nodes``, a cable from the
-    pin's midpoint node along ``direction`` (outward unit vector) and a dead load ``load``
-    [N] at the cable's tip, along the cable."""
+    """What to hang on a 2-D field: a pin along ``nodes``, a cable from the pin's midpoint
+    node along ``direction`` (outward unit vector) and a dead load ``load`` [N] at the
+    cable's tip, along the cable. ``number`` is the pin's in its problem (1, 2, ... in the
+    order of ``problem.pins``)."""
 
-    corner: int
+    number: int
     nodes: LineNodes
     direction: np.ndarray
     load: float
 
 
 @dataclass(frozen=True)
-class Corner:
-    """The pin, cable and tip unknowns of one corner in the global dof vector."""
+class PinnedLine:
+    """The pin, cable and tip unknowns of the problem's pin ``number`` in the dof vector."""
 
-    corner: int
+    number: int
     pin: Beam2D | Beam3D
     cable: Rod
     tip: np.ndarray           # (2,) or (3,) dofs of the cable tip: u, v (, w)
@@ -45,10 +46,10 @@ class Corner:
 @dataclass(frozen=True)
 class PinnedField:
     """A 2-D field (membrane or shell) with pins and cables on one dof vector: the
-    field's dofs first, then for each corner its pin rotations and its cable tip."""
+    field's dofs first, then for each pin its rotations and its cable tip."""
 
     field: object
-    corners: tuple            # (Corner, ...)
+    lines: tuple              # (PinnedLine, ...)
     coupled: Coupled
     external: np.ndarray      # the tip loads
 
@@ -57,11 +58,11 @@ class PinnedField:
         return self.coupled.ndofs
 
     def tip_dofs(self) -> np.ndarray:
-        return np.concatenate([c.tip for c in self.corners] or [np.zeros(0, dtype=np.int64)])
+        return np.concatenate([c.tip for c in self.lines] or [np.zeros(0, dtype=np.int64)])
 
     def initial_state(self) -> np.ndarray:
         """Zero, but with the cables slightly taut (:func:`slightly_taut`)."""
-        return slightly_taut(self.ndofs, self.corners)
+        return slightly_taut(self.ndofs, self.lines)
 
 
 def pins_and_cables(field, pins, pin: CircularSection, cable: CircularSection,
@@ -75,7 +76,7 @@ def pins_and_cables(field, pins, pin: CircularSection, cable: CircularSection,
     k = 3 if spatial else 2
     n = field.ndofs
     ndofs = n + sum(p.nodes.u.size for p in pins) + k * len(pins)
-    corners, offset, f = [], n, np.zeros(ndofs)
+    hung, offset, f = [], n, np.zeros(ndofs)
     for p in pins:
         nodes = p.nodes
         theta = extra_dofs(offset, nodes.u.size)
@@ -93,24 +94,24 @@ def pins_and_cables(field, pins, pin: CircularSection, cable: CircularSection,
         rod = Rod(ndofs, cable_points(nodes.points[:, mid], p.direction, cable_length), ends,
                   cable)
         f += tip_load(ndofs, tip[:2], p.load * p.direction)
-        corners.append(Corner(p.corner, beam, rod, tip, p.direction))
-    coupled = Coupled(ndofs, (field, *[c.pin for c in corners], *[c.cable for c in corners]))
-    return PinnedField(field, tuple(corners), coupled, f)
+        hung.append(PinnedLine(p.number, beam, rod, tip, p.direction))
+    coupled = Coupled(ndofs, (field, *[c.pin for c in hung], *[c.cable for c in hung]))
+    return PinnedField(field, tuple(hung), coupled, f)
 
 
-def slightly_taut(ndofs: int, corners, stretch: float = 1e-3) -> np.ndarray:
+def slightly_taut(ndofs: int, lines, stretch: float = 1e-3) -> np.ndarray:
     """A state (ndofs,) that is zero but for every cable tip moved ``stretch`` mm outward:
     a cable at zero tension has no stiffness across it."""
     x = np.zeros(ndofs)
-    for c in corners:
+    for c in lines:
         x[c.tip[:2]] = stretch * c.direction
     return x
 
 
-def line_counts(corners) -> dict:
-    """Beam and rod elements of the pins and cables of ``corners``."""
-    return {"beam_elements": int(sum(c.pin.points.shape[1] - 1 for c in corners)),
-            "rod_elements": len(corners)}
+def line_counts(lines) -> dict:
+    """Beam and rod elements of the pins and cables of ``lines`` (:class:`PinnedLine`)."""
+    return {"beam_elements": int(sum(c.pin.points.shape[1] - 1 for c in lines)),
+            "rod_elements": len(lines)}
 
 
 def outward_normal(points: np.ndarray, inside) -> np.ndarray:

@@ -21,28 +21,22 @@ import numpy as np
 
 from .. import lines, meshes
 from .._compat import renamed_keyword
-from ..assembly import Coupled
-from ..globallocal.pinned import Corner, PinAndCable, line_counts, pins_and_cables, slightly_taut
-from ..materials import (SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning, Wrinkling,
-                         check_number)
-from ..membrane import MembraneModel, MembraneResult, membrane_model
+from ..globallocal.pinned import PinAndCable, PinnedLine, pins_and_cables
+from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning, Wrinkling, check_number
+from ..membrane import MEMBRANE_ELEMENT, MembraneResult, membrane_model
 from ..meshes import quadrant_of
-from ..solvers import LoadPath, NonConvergenceError, System, load_stepping
+from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
+from .global_model import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
 
-__all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "Corner", "GlobalModel",
-           "global_model", "GlobalResult", "quadrant_of", "wrinkled_area_by_corner",
+__all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "GlobalModel", "global_model",
+           "GlobalResult", "CornerResult", "quadrant_of", "wrinkled_area_by_corner",
            "solve_global", "membrane_load_path", "pin_edge", "shell_with_lines"]
 
 #: corners loaded by T2 (the others carry T1)
 T2_CORNERS = (1, 3)
-MEMBRANE_ELEMENT = {"quad": "Q1", "tri": "P1"}
-#: Newton iterations per increment of :func:`solve_global` (the CLI's; 20 fails on thick
-#: membranes, t = 100 mm, where 30 converges)
-MAX_ITER = 30
-#: the fraction of the membrane strained beyond the small-strain limit above which
-#: :func:`solve_global` warns (local peaks at the pins' ends do not count)
-LARGE_STRAIN_AREA = 0.01
+#: the pinned line of one corner, by its old name (now :class:`PinnedLine`)
+Corner = PinnedLine
 #: the parameters of :class:`CornerMembrane` that must be numbers (checked by name first)
 NUMBER_FIELDS = ("thickness", "T1", "T2", "E", "nu", "penalty", "side", "cut_edge", "pin_radius",
                  "pin_E", "pin_nu", "cable_radius", "cable_E", "cable_length")
@@ -146,6 +140,12 @@ class CornerMembrane:
         from .description import Pin
         return tuple(Pin(pin_edge(c), self.load(c)) for c in meshes.CORNERS)
 
+    @property
+    def loads(self) -> tuple:
+        """The membrane's own edge and point loads, as a description has them: none, the
+        square is loaded through its pins only."""
+        return ()
+
     def local_region(self, global_result, options):
         """The default local region of the paper's procedure: the square patch at
         ``options.corner`` holding its wrinkled elements plus ``options.margin``, or of
@@ -206,30 +206,6 @@ class CornerMembrane:
         return asdict(self)
 
 
-@dataclass(frozen=True)
-class GlobalModel:
-    """The global model: membrane + four pins + four cables on one dof vector, its
-    loads and supports. ``system`` is expressed in the rotated frame of the skew
-    support (see :mod:`skwrinkle.supports`); ``T`` maps it back, x = T y."""
-
-    problem: CornerMembrane
-    membrane: MembraneModel
-    corners: tuple
-    coupled: Coupled
-    system: System
-    T: object
-    supports: dict           # name -> dof (in the rotated frame)
-
-    @property
-    def ndofs(self) -> int:
-        return self.coupled.ndofs
-
-    def counts(self) -> dict:
-        mesh = self.membrane.basis.mesh
-        return {"membrane_elements": int(mesh.nelements), "nodes": int(mesh.nvertices),
-                **line_counts(self.corners), "dofs": int(self.ndofs)}
-
-
 def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
     """Assemble the global model of ``problem`` (on ``mesh``, default GMk): the membrane
     with a pin along each cut edge and a cable from its midpoint along the diagonal."""
@@ -250,36 +226,21 @@ def global_model(problem: CornerMembrane, mesh=None) -> GlobalModel:
     system = in_rotated_frame(System(ndofs, pinned.coupled.internal, pinned.external,
                                      list(supports.values()), energy=pinned.coupled.strain_energy,
                                      symmetric=True), T)
-    return GlobalModel(problem, membrane, pinned.corners, pinned.coupled, system, T, supports)
+    return GlobalModel(problem, membrane, pinned.lines, pinned.coupled, system, T, supports)
 
 
 @dataclass(frozen=True)
-class GlobalResult:
-    """The converged global analysis."""
-
-    model: GlobalModel
-    x: np.ndarray                    # dofs in x-y axes (membrane, pin rotations, cable tips)
-    membrane: MembraneResult
-    path: LoadPath
-    reactions: dict                  # support name -> reaction [N]
-    seconds: dict                    # wall time per stage
-
-    @property
-    def problem(self) -> CornerMembrane:
-        return self.model.problem
+class CornerResult(GlobalResult):
+    """The converged global analysis of the square: a
+    :class:`~skwrinkle.problems.global_model.GlobalResult` whose summary reports the
+    wrinkled area and the cable tension by corner."""
 
     def wrinkled_area_by_corner(self) -> dict:
         """Area [mm^2] of wrinkled quadrature points in each corner's quadrant."""
         return wrinkled_area_by_corner(self.membrane, self.problem.side)
 
     def cable_tensions(self) -> dict:
-        return {f"corner{c.corner}": float(c.cable.tension(self.x)[0]) for c in self.model.corners}
-
-    def newton_summary(self) -> dict:
-        """The load stepping's increments (tried and converged) and Newton iterations."""
-        return {"increments": len(self.path.table),
-                "converged_increments": int(self.path.load_factors.size),
-                "iterations": self.path.newton_iterations}
+        return {f"corner{c.number}": float(c.cable.tension(self.x)[0]) for c in self.model.lines}
 
     def summary(self) -> dict:
         """Numbers of the run for ``summary.json``."""
@@ -318,7 +279,7 @@ def wrinkled_area_by_corner(result: MembraneResult, side: float) -> dict:
 
 
 def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=None, solve=None,
-                 gamma_load=None, **stepping) -> GlobalResult:
+                 gamma_load=None, **stepping) -> CornerResult:
     """Global analysis: build the model, step the loads with Newton, collect the result.
 
     Parameters
@@ -340,11 +301,11 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
         Options of :func:`skwrinkle.solvers.load_stepping` (``increment`` defaults to
         1, the full load at once: the wrinkling law keeps no history, so the equilibrium
         does not depend on the path, and the increment is cut back only when Newton
-        fails; ``rtol`` to 1e-8, ``max_iter`` to :data:`MAX_ITER` = 30).
+        fails; ``rtol`` to 1e-8, ``max_iter`` to :data:`~skwrinkle.problems.global_model.MAX_ITER` = 30).
 
     Returns
     -------
-    GlobalResult
+    CornerResult
         The displacements in x-y axes, the membrane's stresses, strains and states, the
         load path, the support reactions and the wall times.
 
@@ -371,7 +332,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     t2 = time.perf_counter()
     reactions = model.system.reactions(path.x)
     names = sorted(model.supports, key=model.supports.get)
-    result = GlobalResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
+    result = CornerResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
                           dict(zip(names, map(float, reactions))), {})
     t3 = time.perf_counter()
     object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1, "postprocess": t3 - t2})
@@ -390,22 +351,6 @@ def with_extra_load(model: GlobalModel, load) -> GlobalModel:
                          f"dof of the global model), got shape {load.shape}")
     system = replace(model.system, external=model.system.external + model.T.T @ load)
     return replace(model, system=system)
-
-
-def membrane_load_path(model, causes, progress=None, solver=None, **stepping):
-    """The load stepping of a global membrane model from its slightly taut state: the full
-    load first (the wrinkling law keeps no history, so the equilibrium does not depend on
-    the path), cut back only when Newton fails. Returns the load path and its final state
-    in x-y axes; a :class:`~skwrinkle.solvers.NonConvergenceError` carries the last
-    converged state in x-y axes and the text ``causes()``."""
-    y0 = model.T.T @ slightly_taut(model.ndofs, model.corners)
-    options = {"increment": 1.0, "rtol": 1e-8, "max_iter": MAX_ITER, **stepping}
-    try:
-        path = load_stepping(model.system, y0, progress=progress, solver=solver, **options)
-    except NonConvergenceError as error:
-        raise NonConvergenceError(f"{error}; {causes()}", model.T @ error.x, error.load_factor,
-                                  error.table) from error
-    return path, model.T @ path.x
 
 
 def nominal_strain(problem: CornerMembrane) -> float:

@@ -2,16 +2,15 @@ r"""The global analysis of a :class:`~skwrinkle.problems.description.MembranePro
 wrinkling membrane with its pins and cables, the loads and supports by name, Newton with
 load stepping (DESIGN.md §4.1, §4.3, §4.5c).
 
-:func:`described_model` assembles the same kind of model as
-:func:`skwrinkle.problems.corner.global_model` (a :class:`DescribedModel` is a
-:class:`~skwrinkle.problems.corner.GlobalModel`), from names instead of corners: the
+:func:`described_model` assembles a :class:`DescribedModel`, a
+:class:`~skwrinkle.problems.global_model.GlobalModel` built from names: the
 membrane on the description's mesh, a pin and cable for each
 :class:`~skwrinkle.problems.description.Pin`
 (:func:`~skwrinkle.globallocal.pinned.pins_and_cables`), the edge and point loads, and the
 supports, skew ones through a rotated frame x = T y (:mod:`skwrinkle.supports`). Before
 anything is solved it checks that the supports and prescribed displacements hold all three
 rigid-body motions. :func:`solve_description` returns a :class:`DescribedResult`, a
-:class:`~skwrinkle.problems.corner.GlobalResult` whose reactions are named after the
+:class:`~skwrinkle.problems.global_model.GlobalResult` whose reactions are named after the
 supports: ``<where>_u``, ``<where>_v`` (summed over a boundary; a node where two held
 edges meet counts in the first), ``<point>_across``.
 """
@@ -28,12 +27,12 @@ from skfem import LinearForm
 from .. import lines
 from .._compat import renamed_keyword
 from ..globallocal.pinned import PinAndCable, outward_normal, pins_and_cables
-from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning
+from ..materials import SMALL_STRAIN_LIMIT, LargeStrainWarning
 from ..meshes import boundary_chain, nearest_vertex
 from ..membrane import boundary_dofs, membrane_model
 from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
-from .corner import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
+from .global_model import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
 from .description import (EdgeTraction, MembraneProblem, PointLoad,
                           SkewSupport, prescribed_values)
 
@@ -42,7 +41,7 @@ __all__ = ["DescribedModel", "described_model", "DescribedResult", "solve_descri
 
 @dataclass(frozen=True)
 class DescribedModel(GlobalModel):
-    """The global model of a description: a :class:`GlobalModel` (``corners`` holds the
+    """The global model of a description: a :class:`GlobalModel` (``lines`` holds the
     pins, numbered 1, 2, ... in the description's order) plus ``groups``, the dofs (in
     the rotated frame) of each named support or prescribed displacement, whose reactions
     are summed."""
@@ -200,52 +199,15 @@ def described_model(problem: MembraneProblem) -> DescribedModel:
     if skew_u:
         system = in_rotated_frame(system, T)
     supports = {n: int(d[0]) for n, d in groups.items() if d.size == 1}
-    return DescribedModel(problem, membrane, pinned.corners, pinned.coupled, system, T,
+    return DescribedModel(problem, membrane, pinned.lines, pinned.coupled, system, T,
                           supports, groups)
 
 
 @dataclass(frozen=True)
 class DescribedResult(GlobalResult):
     """The converged global analysis of a description: a
-    :class:`~skwrinkle.problems.corner.GlobalResult` whose reactions are keyed by the
-    support names and whose summary knows no corners."""
-
-    def wrinkled_area(self) -> float:
-        """Area [mm^2] of the wrinkled quadrature points."""
-        m = self.membrane
-        return float(m.basis.dx[m.state == WRINKLED].sum())
-
-    def wrinkled_area_by_subdomain(self) -> dict:
-        """Wrinkled area [mm^2] in each named subdomain of the mesh (e.g. Gmsh's physical
-        surfaces)."""
-        m = self.membrane
-        wrinkled = np.where(m.state == WRINKLED, m.basis.dx, 0.0).sum(axis=1)
-        return {name: float(wrinkled[np.asarray(elements)].sum())
-                for name, elements in (m.mesh.subdomains or {}).items()}
-
-    def wrinkled_area_by_corner(self) -> dict:
-        raise TypeError("a described membrane has no numbered corners: use wrinkled_area(), "
-                        "wrinkled_area_by_subdomain() or skwrinkle.problems.corner_description."
-                        "wrinkled_area_by_corner(result, side)")
-
-    def cable_tensions(self) -> dict:
-        """Cable tension [N] of each pin, keyed by the pin's boundary."""
-        pins = self.problem.pins
-        return {pins[c.corner - 1].boundary: float(c.cable.tension(self.x)[0])
-                for c in self.model.corners}
-
-    def summary(self) -> dict:
-        """Numbers of the run for ``summary.json``."""
-        return {"parameters": self.problem.as_dict(), "counts": self.model.counts(),
-                "reactions_N": self.reactions,
-                "max_abs_reaction_N": float(max((abs(r) for r in self.reactions.values()),
-                                                default=0.0)),
-                "wrinkled_area_mm2": self.wrinkled_area(),
-                "wrinkled_area_by_subdomain_mm2": self.wrinkled_area_by_subdomain(),
-                "area_by_element_class_mm2": self.membrane.area_by_class(),
-                "cable_tension_N": self.cable_tensions(),
-                "newton": self.newton_summary(),
-                "wall_time_s": self.seconds}
+    :class:`~skwrinkle.problems.global_model.GlobalResult`, its reactions keyed by the
+    support names."""
 
 
 def likely_causes(problem: MembraneProblem) -> str:
