@@ -46,8 +46,10 @@ class Scatter:
         cols = np.broadcast_to(dofs.T[:, None, :], (nel, nloc, nloc)).ravel()
         key = rows.astype(np.int64) * self.ndofs + cols
         unique, position = np.unique(key, return_inverse=True)
-        indptr = np.searchsorted(unique // self.ndofs, np.arange(self.ndofs + 1))
-        indices = (unique % self.ndofs).astype(np.int32 if self.ndofs < 2**31 else np.int64)
+        index_type = np.int32 if max(self.ndofs, unique.size) < 2**31 else np.int64
+        indptr = np.searchsorted(unique // self.ndofs, np.arange(self.ndofs + 1)).astype(index_type)
+        indices = (unique % self.ndofs).astype(index_type)
+        indptr.flags.writeable = indices.flags.writeable = False
         object.__setattr__(self, "_pattern", (position.ravel(), indptr, indices, unique.size))
 
     def matrix(self, Ke: np.ndarray, plus: sp.csr_matrix | None = None) -> sp.csr_matrix:
@@ -59,7 +61,9 @@ class Scatter:
             if plus.nnz != nnz or not np.array_equal(plus.indptr, indptr):
                 raise ValueError("plus must be a matrix made by this scatter (same pattern)")
             data += plus.data
-        return sp.csr_matrix((data, indices, indptr), shape=(self.ndofs, self.ndofs))
+        K = sp.csr_matrix((data, indices, indptr), shape=(self.ndofs, self.ndofs))
+        K.has_canonical_format = True            # unique keys, row by row
+        return K
 
     def vector(self, fe: np.ndarray) -> np.ndarray:
         """Global vector from element vectors fe of shape (nelems, nloc)."""
@@ -91,15 +95,19 @@ class Coupled:
             n = part.ndofs
             fp, Kp = part.internal(x[:n])
             f[:n] += fp
-            matrices.append(_padded(sp.csr_matrix(Kp), self.ndofs))
+            matrices.append(_padded(Kp if isinstance(Kp, sp.csr_matrix) else sp.csr_matrix(Kp),
+                                    self.ndofs))
         # the largest part (the 2-D field) is added once, to the sum of the small ones
         matrices.sort(key=lambda K: K.nnz)
         K = matrices.pop()
         if matrices:
             small = [M.tocoo() for M in matrices]
-            K = K + sp.csr_matrix((np.concatenate([M.data for M in small]),
-                                   (np.concatenate([M.row for M in small]),
-                                    np.concatenate([M.col for M in small]))), shape=K.shape)
+            S = sp.csr_matrix((np.concatenate([M.data for M in small]),
+                               (np.concatenate([M.row for M in small]),
+                                np.concatenate([M.col for M in small]))), shape=K.shape)
+            canonical = K.has_canonical_format and S.has_canonical_format
+            K = K + S
+            K.has_canonical_format = canonical   # canonical terms give a canonical sum
         return f, K
 
     def strain_energy(self, x: np.ndarray) -> float:
@@ -108,12 +116,15 @@ class Coupled:
 
 
 def _padded(K: sp.csr_matrix, n: int) -> sp.csr_matrix:
-    """K (m, m) as the leading block of an (n, n) matrix, without copying its data."""
+    """K (m, m) as the leading block of an (n, n) matrix, without copying its data (and
+    canonical if K is)."""
     m = K.shape[0]
     if m == n:
         return K
     indptr = np.concatenate([K.indptr, np.full(n - m, K.indptr[-1], dtype=K.indptr.dtype)])
-    return sp.csr_matrix((K.data, K.indices, indptr), shape=(n, n))
+    padded = sp.csr_matrix((K.data, K.indices, indptr), shape=(n, n))
+    padded.has_canonical_format = K.has_canonical_format
+    return padded
 
 
 def lumped_mass(basis, translations=None, *, thickness: float = 1.0,

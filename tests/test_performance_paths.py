@@ -13,7 +13,9 @@ from skwrinkle.materials import Elastic
 from skwrinkle import fused
 from skwrinkle.shell import shell_model
 from skwrinkle.solvers import LinearSolver, System, stability
-from skwrinkle.solvers.linear import _Pattern
+from skwrinkle.assembly import Coupled
+from skwrinkle.solvers import linear
+from skwrinkle.solvers.linear import _Pattern, canonical, frozen, same_pattern
 from skwrinkle.solvers.system import plus_on_pattern
 
 
@@ -172,6 +174,61 @@ def test_free_block_and_sums_on_a_fixed_pattern_equal_scipy():
     if A[0, A.shape[0] - 1] == 0:
         summed, none = plus_on_pattern(A, outside)
         assert none is None and (summed != A + outside).nnz == 0
+
+
+def test_the_canonical_flags_tell_the_truth_and_frozen_patterns_are_known_by_memory(monkeypatch):
+    """Scatter, Coupled, the free block and plus_on_pattern mark their matrices canonical
+    only where scipy's own check says so; a view of a frozen index array is the same
+    pattern without reading it, a writeable copy is compared by value; overwrite adds
+    the damping to A's own data."""
+    rng = np.random.default_rng(11)
+    basis = Basis(MeshTri.init_sqsymmetric().refined(2), ElementTriP1())
+    scatter = Scatter(basis.element_dofs, basis.N)
+    R = rng.standard_normal((basis.nelems, 3, 3))
+    K = scatter.matrix(R @ R.transpose(0, 2, 1) + np.eye(3))             # positive definite
+
+    class Part:
+        ndofs = basis.N
+
+        def internal(self, x):
+            return np.zeros(self.ndofs), K
+
+    class Small:
+        ndofs = basis.N + 1
+
+        def internal(self, x):
+            return np.zeros(self.ndofs), sp.csr_matrix(
+                ([2.0, 0.1, 0.1], ([basis.N, 0, 3], [basis.N, 3, 0])), shape=(self.ndofs,) * 2)
+    _, total = Coupled(basis.N + 1, (Part(), Small())).internal(np.zeros(basis.N + 1))
+    system = System(basis.N + 1, lambda x: (x, total), np.zeros(basis.N + 1), fixed=[0, 7])
+    block = system.free_matrix(total)
+    D = sp.diags(rng.uniform(1, 2, block.shape[0])).tocsr()
+    damped, positions = plus_on_pattern(block, D)
+    for M in (K, total, block, damped):
+        fresh = sp.csr_matrix((M.data, M.indices, M.indptr), shape=M.shape)
+        assert M.has_canonical_format and fresh.has_canonical_format   # scipy's own check
+    assert frozen(K.indices) is K.indices                              # read-only already
+    copy = frozen(np.arange(5))
+    assert not copy.flags.writeable
+    writeable = block.indices.copy()
+    assert not frozen(writeable).flags.writeable and frozen(writeable) is not writeable
+    later = system.free_matrix(3.0 * total)
+    calls = []
+    original = np.array_equal
+    monkeypatch.setattr(np, "array_equal", lambda a, b: calls.append(1) or original(a, b))
+    assert same_pattern(later, block.indptr, block.indices) and not calls   # by memory
+    assert same_pattern(later, block.indptr.copy(), writeable) and calls    # by value
+    monkeypatch.undo()
+    data = later.data
+    summed, kept = plus_on_pattern(later, D, positions, overwrite=True)
+    assert kept is positions and np.shares_memory(summed.data, data)
+    assert np.allclose(summed.toarray(), 3.0 * block.toarray() + D.toarray())
+    solver, checked = LinearSolver("scipy"), []
+    monkeypatch.setattr(linear, "canonical", lambda A: checked.append(1) or canonical(A))
+    first = solver.factorise(damped, symmetric=True).solve(np.ones(damped.shape[0]))
+    again = solver.factorise(summed, symmetric=True).solve(np.ones(damped.shape[0]))
+    assert len(checked) == 1                  # the second matrix is on the first's memory
+    assert np.allclose(damped @ first, 1.0) and np.allclose(summed @ again, 1.0)
 
 
 def test_a_declared_symmetric_matrix_is_checked_once_per_pattern(monkeypatch):

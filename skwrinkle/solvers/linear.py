@@ -172,7 +172,7 @@ class LinearSolver:
             return bool(self.symmetric)
         if A.nnz == 0:
             return True
-        A = _canonical(A)
+        A = canonical(A)
         return self._symmetric_values(A, self._pattern_of(A))
 
     def _symmetric_values(self, A: sp.csr_matrix, pattern: "_Pattern") -> bool:
@@ -196,7 +196,8 @@ class LinearSolver:
         A is symmetric by construction (``System.symmetric``): its values are checked
         on the first matrix of each sparsity pattern only, and a ValueError says so if
         they are not; None: the solver's ``symmetric`` setting."""
-        A = _canonical(A)
+        if self._pattern is None or not self._pattern.holds(A):
+            A = canonical(A)
         if A.shape[0] != A.shape[1]:
             raise ValueError(f"A must be square, got shape {A.shape}")
         if A.nnz and not self._pattern_of(A).full_diagonal:
@@ -272,10 +273,12 @@ def as_linear_solver(solver, default: str = "auto", *, functions: str = "keep"):
     return solver if functions == "keep" else LinearSolver(default)
 
 
-def _canonical(A) -> sp.csr_matrix:
+def canonical(A) -> sp.csr_matrix:
     """A as a float CSR matrix with sorted indices and no duplicates; the caller's
-    matrix is never changed, and one already so is not copied."""
-    A = sp.csr_matrix(A, dtype=float)
+    matrix is never changed, and one already so is not copied (nor checked again when
+    it says so: :attr:`~scipy.sparse.csr_matrix.has_canonical_format` is kept)."""
+    if not (isinstance(A, sp.csr_matrix) and A.dtype == np.float64):
+        A = sp.csr_matrix(A, dtype=float)
     if not A.has_canonical_format:
         A = A.copy()
         A.sum_duplicates()
@@ -294,30 +297,56 @@ def _max_abs(a: np.ndarray, b: np.ndarray | None = None, order: np.ndarray | Non
                default=0.0)
 
 
+def frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` itself if it cannot change (read-only, and so is every array it views),
+    else a read-only copy: an index array that a cached pattern may recognise by its
+    memory alone (:func:`same_pattern`)."""
+    base = a
+    while base is not None and not base.flags.writeable:
+        base = base.base
+    if base is None:
+        return a
+    copy = a.copy()
+    copy.flags.writeable = False
+    return copy
+
+
+def _same_memory(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether ``a`` views exactly the memory of the read-only ``b`` (start, dtype, shape,
+    strides): then they are equal without reading either."""
+    return (not b.flags.writeable and a.dtype == b.dtype and a.shape == b.shape
+            and a.strides == b.strides
+            and a.__array_interface__["data"][0] == b.__array_interface__["data"][0])
+
+
 def same_pattern(M: sp.csr_matrix, indptr: np.ndarray, indices: np.ndarray) -> bool:
     """Whether the CSR matrix M has the structure (``indptr``, ``indices``): the same
-    arrays, or equal ones (scipy copies the index arrays of a matrix made from them)."""
+    arrays, views of the same :func:`frozen` ones (scipy views the index arrays of a
+    matrix made from them), or equal ones."""
     return (M.indptr.size == indptr.size and M.indices.size == indices.size
-            and (M.indices is indices or np.array_equal(M.indices, indices))
-            and (M.indptr is indptr or np.array_equal(M.indptr, indptr)))
+            and (M.indices is indices or _same_memory(M.indices, indices)
+                 or np.array_equal(M.indices, indices))
+            and (M.indptr is indptr or _same_memory(M.indptr, indptr)
+                 or np.array_equal(M.indptr, indptr)))
 
 
 class _Pattern:
     """What a factorisation needs of a sparsity pattern (CSR, sorted indices), found once
     per pattern: whether every diagonal entry is stored, the permutation of the stored
     entries that gives the transpose (None if the pattern is not structurally
-    symmetric), and the upper triangle (what PARDISO's symmetric modes read) as a mask
-    with its own indptr and indices."""
+    symmetric), and the upper triangle (what PARDISO's symmetric modes read) as the
+    positions of its entries with its own indptr and indices."""
 
     def __init__(self, indptr: np.ndarray, indices: np.ndarray, n: int):
-        self.indptr, self.indices, self.n = indptr.copy(), indices.copy(), n
+        self.indptr, self.indices, self.n = frozen(indptr), frozen(indices), n
         rows = np.repeat(np.arange(n, dtype=indices.dtype), np.diff(indptr))
         on_diagonal = indices == rows
         self.full_diagonal = bool(np.count_nonzero(on_diagonal) == n)
-        self.upper = indices >= rows
+        upper = indices >= rows
+        self.upper = np.flatnonzero(upper)       # positions: a gather, faster than a mask
         self.upper_indptr = np.zeros(n + 1, dtype=indptr.dtype)
-        np.cumsum(np.bincount(rows[self.upper], minlength=n), out=self.upper_indptr[1:])
-        self.upper_indices = indices[self.upper]
+        np.cumsum(np.bincount(rows[upper], minlength=n), out=self.upper_indptr[1:])
+        self.upper_indices = indices[upper]
         order = np.lexsort((rows, indices))                  # the entries column by column
         symmetric = (np.array_equal(np.bincount(indices, minlength=n), np.diff(indptr))
                      and np.array_equal(rows[order], indices))
@@ -327,6 +356,13 @@ class _Pattern:
 
     def matches(self, A: sp.csr_matrix) -> bool:
         return A.shape == (self.n, self.n) and same_pattern(A, self.indptr, self.indices)
+
+    def holds(self, A) -> bool:
+        """Whether A is a float CSR matrix on this very (canonical) pattern's memory: then
+        it needs no canonical check nor comparison."""
+        return (sp.issparse(A) and A.format == "csr" and A.dtype == np.float64
+                and A.shape == (self.n, self.n) and _same_memory(A.indices, self.indices)
+                and _same_memory(A.indptr, self.indptr))
 
     def upper_triangle(self, A: sp.csr_matrix) -> sp.csr_matrix:
         return sp.csr_matrix((A.data[self.upper], self.upper_indices, self.upper_indptr),

@@ -204,7 +204,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
                                     line_searches=searches)
         A = system.free_matrix(K)
         if viscosity is not None:
-            A, damped_positions = plus_on_pattern(A, damped, damped_positions)
+            A, damped_positions = plus_on_pattern(A, damped, damped_positions, overwrite=True)
         try:
             dx = (solver.solve(A, -r_free, symmetric=True)
                   if system.symmetric and isinstance(solver, LinearSolver) else solver(A, -r_free))

@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
-from .linear import same_pattern
+from .linear import canonical, frozen, same_pattern
 
 
 @dataclass
@@ -92,10 +92,7 @@ class System:
     def free_matrix(self, K) -> sp.csr_matrix:
         """K on the free dofs, ``K[free][:, free]``, by an index into K's data found once
         per sparsity pattern (:class:`FreeBlock`)."""
-        K = sp.csr_matrix(K, dtype=float)
-        if not K.has_canonical_format:
-            K = K.copy()
-            K.sum_duplicates()
+        K = canonical(K)
         block = self._free_block
         if block is None or not block.matches(K):
             block = self._free_block = FreeBlock(K, self.free)
@@ -119,32 +116,36 @@ class FreeBlock:
 
     def __init__(self, K: sp.csr_matrix, free: np.ndarray):
         n = K.shape[0]
-        self.shape, self.indptr, self.indices = K.shape, K.indptr.copy(), K.indices.copy()
+        self.shape, self.indptr, self.indices = K.shape, frozen(K.indptr), frozen(K.indices)
         number = np.full(n, -1, dtype=np.int64)
         number[free] = np.arange(free.size)
         rows = np.repeat(np.arange(n), np.diff(K.indptr))
         keep = (number[rows] >= 0) & (number[K.indices] >= 0)
         self.positions = np.flatnonzero(keep)
         index_type = np.int32 if free.size < 2**31 and self.positions.size < 2**31 else np.int64
-        self.block_indices = number[K.indices[keep]].astype(index_type)
-        self.block_indptr = np.zeros(free.size + 1, dtype=index_type)
-        np.cumsum(np.bincount(number[rows[keep]], minlength=free.size), out=self.block_indptr[1:])
+        block_indptr = np.zeros(free.size + 1, dtype=index_type)
+        np.cumsum(np.bincount(number[rows[keep]], minlength=free.size), out=block_indptr[1:])
+        self.block_indices = frozen(number[K.indices[keep]].astype(index_type))
+        self.block_indptr = frozen(block_indptr)
 
     def matches(self, K: sp.csr_matrix) -> bool:
         return K.shape == self.shape and same_pattern(K, self.indptr, self.indices)
 
     def of(self, K: sp.csr_matrix) -> sp.csr_matrix:
         n = self.block_indptr.size - 1
-        return sp.csr_matrix((K.data[self.positions], self.block_indices, self.block_indptr),
-                             shape=(n, n))
+        block = sp.csr_matrix((K.data[self.positions], self.block_indices, self.block_indptr),
+                              shape=(n, n))
+        block.has_canonical_format = True        # a block of a canonical matrix
+        return block
 
 
-def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
+def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None, overwrite=False):
     """A + D (both CSR with sorted indices and no duplicates) where D's entries lie in
     A's sparsity pattern (the damping in a tangent):
-    a copy of A's data with D's added at their positions, which are returned for the
-    next call on the same patterns (pass them back; None: find them). Where D has an
-    entry outside A's pattern, the sparse sum, and positions None."""
+    A's data (a copy, or A's own with ``overwrite``) with D's added at their positions,
+    which are returned for the next call on the same patterns (pass them back; None:
+    find them). Where D has an entry outside A's pattern, the sparse sum, and positions
+    None."""
     if positions is None or not (same_pattern(A, *positions[0]) and same_pattern(D, *positions[1])):
         n = A.shape[1]
         a_rows = np.repeat(np.arange(A.shape[0], dtype=np.int64), np.diff(A.indptr))
@@ -155,9 +156,11 @@ def plus_on_pattern(A: sp.csr_matrix, D: sp.csr_matrix, positions=None):
         if a_keys.size == 0 or not np.array_equal(a_keys[where], d_keys):
             return (A + D).tocsr(), None
         positions = ((A.indptr, A.indices), (D.indptr, D.indices), where)
-    data = A.data.copy()
+    data = A.data if overwrite else A.data.copy()
     data[positions[2]] += D.data            # canonical D: its keys, so its positions, differ
-    return sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape), positions
+    total = sp.csr_matrix((data, A.indices, A.indptr), shape=A.shape)
+    total.has_canonical_format = True
+    return total, positions
 
 
 def free_damping(damping, system: System, name: str = "damping") -> sp.csr_matrix:
