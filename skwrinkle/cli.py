@@ -484,17 +484,17 @@ def plan(args):
         from .studies.sweep import plan_sweep
         return None, plan_sweep(args.case, args.vary, args.out, args.jobs, args.dask,
                                 args.cache, _progress(args))
-    from .globallocal import LocalOptions
     from .problems.corner import CornerMembrane
-    from .solvers import LinearSolver
     out = checked_out(args.out)
-    if args.command == "demo":
-        problem, options = CornerMembrane(), LocalOptions(density=2, shell=args.shell)
-        return out, lambda: run_local(problem, options, out, _progress(args))
     if args.command == "global":
         problem = _problem(args, args.density)
         check_size(problem, "global", args.density, force=args.force)
         return out, lambda: _global_command(problem, out, _progress(args))
+    from .globallocal import LocalOptions
+    from .solvers import LinearSolver
+    if args.command == "demo":
+        problem, options = CornerMembrane(), LocalOptions(density=2, shell=args.shell)
+        return out, lambda: run_local(problem, options, out, _progress(args))
     try:
         solver = LinearSolver(args.solver)
     except ValueError as err:

@@ -987,3 +987,30 @@ def test_pypardiso_is_told_where_mkl_rt_is(monkeypatch, tmp_path):
     monkeypatch.setenv("PYPARDISO_MKL_RT", "/elsewhere/libmkl_rt.so")
     linear._tell_pypardiso_where_mkl_is()
     assert os.environ["PYPARDISO_MKL_RT"] == "/elsewhere/libmkl_rt.so"
+
+
+def test_each_increment_starts_from_the_last_evaluation_not_a_new_one():
+    """Under loads alone (no prescribed values) an increment's Newton starts where the
+    last converged one ended: its internal force and tangent are not evaluated again,
+    and the path is the same as with every start evaluated; the final internal force
+    gives the reactions without another evaluation."""
+    column, P, system = column_system()
+    calls = []
+
+    def counted(x):
+        calls.append(1)
+        return column.internal(x)
+    counting = dataclasses.replace(system, internal=counted)
+    path = load_stepping(counting, increment=0.1, max_increment=0.1)
+    accepted = sum(1 for r in path.table if r.accepted)
+    assert len(calls) == 1 + path.newton_iterations + len(path.table) - accepted
+    res = newton(system, path.x, 1.0)
+    assert np.array_equal(res.x, path.x) and np.array_equal(path.internal_force,
+                                                            system.internal(path.x)[0])
+    fresh = newton(system, np.zeros(2), 0.1)
+    reused = newton(counting, fresh.x, 0.2, known=(fresh.x, fresh.internal_force, fresh.tangent))
+    calls.clear()
+    again = newton(counting, fresh.x, 0.2)
+    assert np.array_equal(reused.x, again.x) and len(calls) == len(again.residuals)
+    assert np.array_equal(system.reactions(path.x, internal_force=path.internal_force),
+                          system.reactions(path.x))

@@ -24,43 +24,49 @@ one module per step, in the order they run:
    :mod:`~skwrinkle.globallocal.conventional`: CMk, the whole membrane as a shell, with
    the same solver and imperfection statistics.
 """
-from ..postprocess import EDGE_BAND
-from .boundary import (LBCS, TRANSFERS, LocalBoundary, boundary_displacements, local_boundary,
-                       transfer_matrix, w_supports)
-from .coupling import (CouplingError, CouplingOptions, CouplingResult, CouplingStep,
-                       MembraneLocal, ShellLocal, iterative_coupling, print_coupling_progress)
-from .conventional import ConventionalModel, conventional_model, solve_conventional
-from .local import (GlobalLocalResult, LocalModel, LocalOptions, ShellParts, ShellResult,
-                    global_local, imperfect_shell, local_model, local_region, shell_with_pins, solve_local, solve_shell, with_gamma_displacements)
-from .mixed import MixedModel, MixedResult, mixed_model, solve_mixed
-from .pinned import (PinAndCable, PinnedField, PinnedLine, line_counts, outward_normal,
-                     pins_and_cables, slightly_taut)
-from .named import edge_and_point_loads, held_edges, pins_on
-from .region import LocalRegion, region_from_polygon, wrinkle_section, wrinkled_regions
+import importlib
 
-__all__ = ["EDGE_BAND", "LBCS", "TRANSFERS", "LocalBoundary", "boundary_displacements",
-           "local_boundary", "transfer_matrix", "w_supports", "ConventionalModel", "conventional_model",
-           "solve_conventional", "GlobalLocalResult", "LocalModel", "LocalOptions", "ShellParts",
-           "ShellResult", "global_local", "imperfect_shell", "local_model", "shell_with_lines",
-           "solve_local", "solve_shell", "with_gamma_displacements", "PinnedLine", "PinAndCable",
-           "PinnedField", "line_counts", "outward_normal", "pins_and_cables", "slightly_taut",
-           "LocalRegion", "corner_patch", "region_from_polygon", "region_from_wrinkles",
-           "CouplingError", "CouplingOptions", "CouplingResult", "CouplingStep", "MembraneLocal",
-           "ShellLocal", "iterative_coupling", "print_coupling_progress", "MixedModel",
-           "MixedResult", "mixed_model", "solve_mixed", "local_region", "shell_with_pins",
-           "edge_and_point_loads", "held_edges", "pins_on", "wrinkle_section", "wrinkled_regions"]
+#: where each name lives; a module is imported when one of its names is first used, so
+#: that the global analysis (which needs only :mod:`~skwrinkle.globallocal.pinned`) does
+#: not import the local, coupled and conventional models
+_MODULES = {
+    "boundary": ("LBCS", "TRANSFERS", "LocalBoundary", "boundary_displacements",
+                 "local_boundary", "transfer_matrix", "w_supports"),
+    "coupling": ("CouplingError", "CouplingOptions", "CouplingResult", "CouplingStep",
+                 "MembraneLocal", "ShellLocal", "iterative_coupling", "print_coupling_progress"),
+    "conventional": ("ConventionalModel", "conventional_model", "solve_conventional"),
+    "local": ("GlobalLocalResult", "LocalModel", "LocalOptions", "ShellParts", "ShellResult",
+              "global_local", "imperfect_shell", "local_model", "local_region",
+              "shell_with_pins", "solve_local", "solve_shell", "with_gamma_displacements"),
+    "mixed": ("MixedModel", "MixedResult", "mixed_model", "solve_mixed"),
+    "pinned": ("PinAndCable", "PinnedField", "PinnedLine", "line_counts", "outward_normal",
+               "pins_and_cables", "slightly_taut"),
+    "named": ("edge_and_point_loads", "held_edges", "pins_on"),
+    "region": ("LocalRegion", "region_from_polygon", "wrinkle_section", "wrinkled_regions"),
+}
+_HOME = {name: module for module, names in _MODULES.items() for name in names}
+#: old names: the paper's square's patches and pinned shell, and PinnedLine as Corner
+_MOVED = {"region_from_wrinkles": ("..problems.corner_region", "region_from_wrinkles"),
+          "corner_patch": ("..problems.corner_region", "corner_patch"),
+          "shell_with_lines": ("..problems.corner", "shell_with_lines"),
+          "Corner": (".pinned", "PinnedLine"),
+          "EDGE_BAND": ("..postprocess", "EDGE_BAND")}
+
+__all__ = [*_HOME, "EDGE_BAND", "shell_with_lines", "corner_patch", "region_from_wrinkles"]
 
 
 def __getattr__(name):
-    """The paper's square's patches (:mod:`skwrinkle.problems.corner_region`) and pinned
-    shell (:func:`skwrinkle.problems.corner.shell_with_lines`), and
-    :class:`~skwrinkle.globallocal.pinned.PinnedLine` by their old names."""
-    if name == "Corner":
-        return PinnedLine
-    if name in ("region_from_wrinkles", "corner_patch"):
-        from ..problems import corner_region
-        return getattr(corner_region, name)
-    if name == "shell_with_lines":
-        from ..problems.corner import shell_with_lines
-        return shell_with_lines
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    """A name of the procedure's modules, imported on first use, or an old name."""
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+    elif name in _MOVED:
+        module, attribute = _MOVED[name]
+        value = getattr(importlib.import_module(module, __name__), attribute)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *__all__})

@@ -330,7 +330,7 @@ def solve_global(problem: CornerMembrane, mesh=None, progress=None, *, solver=No
     path, x = membrane_load_path(model, lambda: likely_causes(problem), progress, solver,
                                  **stepping)
     t2 = time.perf_counter()
-    reactions = model.system.reactions(path.x)
+    reactions = model.system.reactions(path.x, internal_force=path.internal_force)
     names = sorted(model.supports, key=model.supports.get)
     result = CornerResult(model, x, model.membrane.result(x[:model.membrane.ndofs]), path,
                           dict(zip(names, map(float, reactions))), {})

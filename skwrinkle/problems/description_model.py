@@ -257,7 +257,7 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
     path, x = membrane_load_path(model, lambda: likely_causes(problem), progress, solver,
                                  **stepping)
     t2 = time.perf_counter()
-    forces = model.system.reactions(path.x)
+    forces = model.system.reactions(path.x, internal_force=path.internal_force)
     fixed = model.system.fixed
     reactions, counted = {}, set()
     for name, dofs in model.groups.items():           # a shared dof counts in its first group

@@ -75,6 +75,7 @@ class LoadPath:
     solver_stats: SolverStats | None = None
     seconds: float = 0.0
     metadata: dict = field(default_factory=dict)
+    internal_force: np.ndarray | None = None    # f_int(x) of the final state
 
     @property
     def newton_iterations(self) -> int:

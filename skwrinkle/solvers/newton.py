@@ -46,6 +46,7 @@ class NewtonResult:
     residuals: list       # residual norm (free dofs) before each update
     reason: str = ""
     internal_force: np.ndarray | None = None    # f_int(x) of the converged x
+    tangent: object = None                      # K(x) of the converged x (newton's)
     negative_pivots: int | None = None          # of the last tangent factorised
     stalled: int = 0                            # final iterations spent at the floor
     line_searches: int = 0                      # updates the line search shortened
@@ -90,7 +91,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
            viscosity: np.ndarray | None = None,
            reference: np.ndarray | None = None, floor_rtol: float = 1e-6,
            min_iter: int = 0, line_search: bool = False, rate_check: int = 0,
-           solve=None) -> NewtonResult:
+           known=None, solve=None) -> NewtonResult:
     r"""Newton's method at a fixed load factor: :math:`K_T \Delta x = -r` on the free
     dofs until the residual meets the tolerance. Does not raise: the result says
     whether it converged.
@@ -139,6 +140,10 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         (ABAQUS's logarithmic rate check after :math:`I_R = 8` iterations). A wandering
         Newton then costs k iterations instead of ``max_iter``; quadratic convergence
         only lowers :math:`\rho`. 0: off.
+    known : tuple, optional
+        ``(x_k, f, K)`` with ``(f, K) = system.internal(x_k)`` (e.g. the converged state
+        of the last increment, ``NewtonResult.tangent``): used instead of evaluating
+        them again when the start, its fixed dofs set, is exactly ``x_k``.
     solve
         The old name of ``solver``.
 
@@ -164,14 +169,15 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         reference_free = np.asarray(reference, dtype=float)[free]
     residuals, searches, damped_positions = [], 0, None
 
-    def evaluate(x):
-        f, K = system.internal(x)
+    def evaluate(x, internal=None):
+        f, K = system.internal(x) if internal is None else internal
         r = f - lam * system.external
         r_free = r[free] if viscosity is None else r[free] + damped @ (x[free] - reference_free)
         return f, K, r, r_free
 
+    same = known is not None and np.array_equal(known[0], x)
     try:
-        current = evaluate(x)
+        current = evaluate(x, known[1:] if same else None)
     except FloatingPointError as err:
         return NewtonResult(x, False, residuals, str(err))
     for _ in range(max_iter + 1):
@@ -185,7 +191,7 @@ def newton(system: System, x: np.ndarray, lam: float = 1.0, *, rtol: float = 1e-
         if met or stalled:
             negative = getattr(solver, "inertia", None) if len(residuals) > 1 else None
             reason = floor_note(norm, scale, rtol) if stalled else ""
-            return NewtonResult(x, True, residuals, reason, internal_force=f,
+            return NewtonResult(x, True, residuals, reason, internal_force=f, tangent=K,
                                 negative_pivots=negative,
                                 stalled=STALL_ITERATIONS if stalled else 0,
                                 line_searches=searches)

@@ -45,6 +45,7 @@ class Run:
         length = 0.0 if stabilisation is None else stabilisation.gradient_length
         self.damping = (system.mass if length == 0 else
                         (sp.diags(system.mass) + length**2 * system.gradient).tocsr())
+        self.known = None        # (x, f, K) at the state: Newton's start, not evaluated again
 
     def start(self, x0, resume):
         """The state at load factor 0 from x0 (None: zeros), or that of the checkpoint
@@ -57,7 +58,8 @@ class Run:
             x = np.zeros(system.ndofs) if x0 is None else np.array(x0, dtype=float)
             if x.shape != (system.ndofs,):
                 raise ValueError(f"x0 must have shape ({system.ndofs},), got {x.shape}")
-            f, _ = system.internal(x)
+            f, K = system.internal(x)
+            self.known = (x.copy(), f, K)
             s = self.settings
             self.state = RunState(x, np.asarray(f, dtype=float), 0.0,
                                   min(s["increment"], s["max_increment"]))
@@ -111,6 +113,7 @@ class Run:
         state = self.state
         state.strain_energy, state.external_work, state.stabilisation_energy = energies
         state.x, state.f, state.lam = res.x, np.asarray(res.internal_force, dtype=float), lam
+        self.known = None if res.tangent is None else (res.x, res.internal_force, res.tangent)
         for key, value in zip(HISTORY, (lam, *energies, c)):
             state.history[key].append(value)
         if self.keep_states:
@@ -138,6 +141,7 @@ class Run:
             res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
                          max_iter=self.settings["max_iter"], solver=self.solver,
                          viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
+                         known=self.known,
                          line_search=options is not None and options.line_search,
                          rate_check=0 if options is None else options.newton_rate_check)
         energies = (energies_after(self.system, self.state, res.x, res.internal_force, lam,
@@ -162,7 +166,7 @@ class Run:
         return LoadPath(state.x, np.array(state.history["load_factors"]), state.rows,
                         state.states, *(np.array(state.history[k]) for k in HISTORY[1:]),
                         state.stability, getattr(self.solver, "stats", None),
-                        time.perf_counter() - self.started, self.metadata)
+                        time.perf_counter() - self.started, self.metadata, state.f)
 
     def _trust_region_progress(self, lam, every: int = 50):
         """With a progress table, a line every ``every`` updates of a long trust-region

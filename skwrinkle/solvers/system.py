@@ -98,9 +98,10 @@ class System:
             block = self._free_block = FreeBlock(K, self.free)
         return block.of(K)
 
-    def reactions(self, x: np.ndarray, lam: float = 1.0) -> np.ndarray:
-        """Support reactions f_int - lam f_ext at the fixed dofs."""
-        f, _ = self.internal(x)
+    def reactions(self, x: np.ndarray, lam: float = 1.0, internal_force=None) -> np.ndarray:
+        """Support reactions f_int - lam f_ext at the fixed dofs (``internal_force``:
+        f_int(x) when known, e.g. ``LoadPath.internal_force``)."""
+        f = self.internal(x)[0] if internal_force is None else internal_force
         return (f - lam * self.external)[self.fixed]
 
     def residual_norm(self, x: np.ndarray, lam: float = 1.0) -> float:
