@@ -45,7 +45,9 @@ class Run:
         length = 0.0 if stabilisation is None else stabilisation.gradient_length
         self.damping = (system.mass if length == 0 else
                         (sp.diags(system.mass) + length**2 * system.gradient).tocsr())
-        self.known = None        # (x, f, K) at the state: Newton's start, not evaluated again
+        # (x, f, K) at the state, Newton's next start when no prescribed value moves it
+        self.known = None
+        self.keeps_known = not np.any(system.prescribed)
 
     def start(self, x0, resume):
         """The state at load factor 0 from x0 (None: zeros), or that of the checkpoint
@@ -59,7 +61,7 @@ class Run:
             if x.shape != (system.ndofs,):
                 raise ValueError(f"x0 must have shape ({system.ndofs},), got {x.shape}")
             f, K = system.internal(x)
-            self.known = (x.copy(), f, K)
+            self.known = (x.copy(), f, K) if self.keeps_known else None
             s = self.settings
             self.state = RunState(x, np.asarray(f, dtype=float), 0.0,
                                   min(s["increment"], s["max_increment"]))
@@ -113,7 +115,8 @@ class Run:
         state = self.state
         state.strain_energy, state.external_work, state.stabilisation_energy = energies
         state.x, state.f, state.lam = res.x, np.asarray(res.internal_force, dtype=float), lam
-        self.known = None if res.tangent is None else (res.x, res.internal_force, res.tangent)
+        self.known = ((res.x, res.internal_force, res.tangent)
+                      if self.keeps_known and res.tangent is not None else None)
         for key, value in zip(HISTORY, (lam, *energies, c)):
             state.history[key].append(value)
         if self.keep_states:
