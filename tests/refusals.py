@@ -35,13 +35,18 @@ def message_of(row: Refusal) -> str:
 
 
 def markdown_table(rows) -> str:
-    """The README table: one section per category, a row per refused input."""
+    """The README table: one section per category, a row per refused input (the rows'
+    temporary folders and files written as ``…``, so that the table is the same at every
+    run)."""
+    import re
+    import tempfile
+    temporary = re.escape(tempfile.gettempdir()) + r"/(?:tmp|skwrinkle-[a-z]+-)[A-Za-z0-9_]+"
     lines, category = [], None
     for row in sorted(rows, key=lambda r: r.category):
         if row.category != category:
             category = row.category
             lines += ["", f"**{category}**", "", "| input | refused with |", "|---|---|"]
-        text = message_of(row).replace("|", "\\|")
+        text = re.sub(temporary, "…", message_of(row)).replace("|", "\\|")
         lines.append(f"| {row.what} | `{row.error.__name__}`: {text} |")
     return "\n".join(lines[1:])
 
