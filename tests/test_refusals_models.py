@@ -230,11 +230,21 @@ def test_a_small_shift_of_a_vertex_is_no_tangle():
 
 
 def test_absurd_loads_warn_naming_the_largest_strain():
+    """Both global analyses warn alike, at the line that called them; the square's
+    message names its loads."""
+    from skwrinkle.problems.corner_description import corner_description
+    from skwrinkle.problems.description_model import solve_description
+    absurd = CornerMembrane.small_wrinkling(T1=2.7e4, T2=3.6e4)
     with pytest.warns(LargeStrainWarning, match=r"strains [0-9.]+ % of the membrane beyond "
-                      r"0.1, by up to [0-9.]+ \(at x = .* mm\): the material law is small-strain"):
-        result = solve_global(CornerMembrane.small_wrinkling(T1=2.7e4, T2=3.6e4))
+                      r"0.1, by up to [0-9.]+ \(at x = .* mm\): the material law is small-strain"
+                      r".*\(T1 = 27000 N, T2 = 36000 N on t = 0.02 mm: loads too large\?\)") as seen:
+        result = solve_global(absurd)
     strain, _ = result.membrane.largest_strain()
     assert strain > 0.1 and result.membrane.area_strained_beyond(0.1) > 0.01
+    with pytest.warns(LargeStrainWarning, match=r"the material law is small-strain, these "
+                      r"numbers are outside its range \(loads too large\?\)") as described:
+        solve_description(corner_description(absurd))
+    assert [w.filename for w in seen] == [w.filename for w in described] == [__file__]
 
 
 def test_ordinary_loads_do_not_warn():

@@ -14,7 +14,6 @@ corotational beams and the cables as Green-strain rods, Newton with load steppin
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -22,12 +21,13 @@ import numpy as np
 from .. import lines, meshes
 from .._compat import renamed_keyword
 from ..globallocal.pinned import PinAndCable, PinnedLine, pins_and_cables
-from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning, Wrinkling, check_number
+from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, Wrinkling, check_number
 from ..membrane import MEMBRANE_ELEMENT, MembraneResult, membrane_model
 from ..meshes import quadrant_of
 from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
-from .global_model import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
+from .global_model import GlobalModel, GlobalResult, membrane_load_path
+from .global_model import warn_large_strain as _warn_large_strain
 
 __all__ = ["T2_CORNERS", "MEMBRANE_ELEMENT", "CornerMembrane", "GlobalModel", "global_model",
            "GlobalResult", "CornerResult", "quadrant_of", "wrinkled_area_by_corner",
@@ -381,18 +381,9 @@ def likely_causes(problem: CornerMembrane) -> str:
 
 
 def warn_large_strain(result: GlobalResult) -> None:
-    """A :class:`~skwrinkle.materials.LargeStrainWarning` if the global solution strains
-    more than :data:`LARGE_STRAIN_AREA` of the membrane beyond
-    :data:`~skwrinkle.materials.SMALL_STRAIN_LIMIT` (the peaks at the ends of the pins
-    alone exceed it on fine meshes of the paper's membrane: 0.11 on GM3, over 1e-5 of
-    the area)."""
-    membrane = result.membrane
-    fraction = membrane.area_strained_beyond(SMALL_STRAIN_LIMIT)
-    if fraction > LARGE_STRAIN_AREA:
-        strain, (x, y) = membrane.largest_strain()
-        p = result.problem
-        warnings.warn(f"the global solution strains {100 * fraction:.3g} % of the membrane "
-                      f"beyond {SMALL_STRAIN_LIMIT:g}, by up to {strain:.3g} (at x = {x:.4g}, "
-                      f"y = {y:.4g} mm): the material law is small-strain, these numbers are "
-                      f"outside its range (T1 = {p.T1:g} N, T2 = {p.T2:g} N on t = "
-                      f"{p.thickness:g} mm: loads too large?)", LargeStrainWarning, stacklevel=3)
+    """:func:`skwrinkle.problems.global_model.warn_large_strain` naming the square's loads
+    (the peaks at the ends of the pins alone exceed the limit on fine meshes of the
+    paper's membrane: 0.11 on GM3, over 1e-5 of the area)."""
+    p = result.problem
+    _warn_large_strain(result, f"T1 = {p.T1:g} N, T2 = {p.T2:g} N on t = {p.thickness:g} mm",
+                       stacklevel=4)

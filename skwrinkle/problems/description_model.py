@@ -17,7 +17,6 @@ edges meet counts in the first), ``<point>_across``.
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,12 +26,12 @@ from skfem import LinearForm
 from .. import lines
 from .._compat import renamed_keyword
 from ..globallocal.pinned import PinAndCable, outward_normal, pins_and_cables
-from ..materials import SMALL_STRAIN_LIMIT, LargeStrainWarning
+from ..materials import SMALL_STRAIN_LIMIT
 from ..meshes import boundary_chain, nearest_vertex
 from ..membrane import boundary_dofs, membrane_model
 from ..solvers import System
 from ..supports import in_rotated_frame, rotation_matrix
-from .global_model import LARGE_STRAIN_AREA, GlobalModel, GlobalResult, membrane_load_path
+from .global_model import GlobalModel, GlobalResult, membrane_load_path, warn_large_strain
 from .description import (EdgeTraction, MembraneProblem, PointLoad,
                           SkewSupport, prescribed_values)
 
@@ -269,16 +268,5 @@ def solve_description(problem: MembraneProblem, progress=None, *, solver=None, s
     t3 = time.perf_counter()
     object.__setattr__(result, "seconds", {"build": t1 - t0, "solve": t2 - t1,
                                            "postprocess": t3 - t2})
-    _warn_large_strain(result)
+    warn_large_strain(result)
     return result
-
-
-def _warn_large_strain(result: DescribedResult) -> None:
-    membrane = result.membrane
-    fraction = membrane.area_strained_beyond(SMALL_STRAIN_LIMIT)
-    if fraction > LARGE_STRAIN_AREA:
-        strain, (x, y) = membrane.largest_strain()
-        warnings.warn(f"the global solution strains {100 * fraction:.3g} % of the membrane "
-                      f"beyond {SMALL_STRAIN_LIMIT:g}, by up to {strain:.3g} (at x = {x:.4g}, "
-                      f"y = {y:.4g} mm): the material law is small-strain, these numbers are "
-                      "outside its range (loads too large?)", LargeStrainWarning, stacklevel=3)

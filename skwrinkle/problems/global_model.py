@@ -8,18 +8,19 @@ rest of the procedure (region, boundary, local, coupling) reads only what is her
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..assembly import Coupled
 from ..globallocal.pinned import line_counts, slightly_taut
-from ..materials import WRINKLED
+from ..materials import SMALL_STRAIN_LIMIT, WRINKLED, LargeStrainWarning
 from ..membrane import MembraneModel, MembraneResult
 from ..solvers import LoadPath, NonConvergenceError, System, load_stepping
 
-__all__ = ["GlobalModel", "GlobalResult", "membrane_load_path", "MAX_ITER",
-           "LARGE_STRAIN_AREA"]
+__all__ = ["GlobalModel", "GlobalResult", "membrane_load_path", "warn_large_strain",
+           "MAX_ITER", "LARGE_STRAIN_AREA"]
 
 #: Newton iterations per increment of a global analysis (20 fails on thick membranes of
 #: the paper's square, t = 100 mm, where 30 converges)
@@ -124,3 +125,19 @@ class GlobalResult:
                 "cable_tension_N": self.cable_tensions(),
                 "newton": self.newton_summary(),
                 "wall_time_s": self.seconds}
+
+
+def warn_large_strain(result: GlobalResult, loads: str = "", stacklevel: int = 3) -> None:
+    """A :class:`~skwrinkle.materials.LargeStrainWarning` if the global solution strains
+    more than :data:`LARGE_STRAIN_AREA` of the membrane beyond
+    :data:`~skwrinkle.materials.SMALL_STRAIN_LIMIT`; ``loads`` names the problem's loads
+    in the message, ``stacklevel`` points the warning at the caller of the analysis."""
+    membrane = result.membrane
+    fraction = membrane.area_strained_beyond(SMALL_STRAIN_LIMIT)
+    if fraction > LARGE_STRAIN_AREA:
+        strain, (x, y) = membrane.largest_strain()
+        warnings.warn(f"the global solution strains {100 * fraction:.3g} % of the membrane "
+                      f"beyond {SMALL_STRAIN_LIMIT:g}, by up to {strain:.3g} (at x = {x:.4g}, "
+                      f"y = {y:.4g} mm): the material law is small-strain, these numbers are "
+                      f"outside its range ({loads + ': ' if loads else ''}loads too large?)",
+                      LargeStrainWarning, stacklevel=stacklevel)
