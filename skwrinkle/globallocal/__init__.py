@@ -45,7 +45,8 @@ _MODULES = {
     "region": ("LocalRegion", "region_from_polygon", "wrinkle_section", "wrinkled_regions"),
 }
 _HOME = {name: module for module, names in _MODULES.items() for name in names}
-#: old names: the paper's square's patches and pinned shell, and PinnedLine as Corner
+#: names from elsewhere: the paper's square's patches and pinned shell (their old
+#: paths), PinnedLine by its old name Corner, and the edge band of the post-processing
 _MOVED = {"region_from_wrinkles": ("..problems.corner_region", "region_from_wrinkles"),
           "corner_patch": ("..problems.corner_region", "corner_patch"),
           "shell_with_lines": ("..problems.corner", "shell_with_lines"),

@@ -243,15 +243,12 @@ class CornerResult(GlobalResult):
         return {f"corner{c.number}": float(c.cable.tension(self.x)[0]) for c in self.model.lines}
 
     def summary(self) -> dict:
-        """Numbers of the run for ``summary.json``."""
-        return {"parameters": self.problem.as_dict(), "counts": self.model.counts(),
-                "reactions_N": self.reactions,
-                "max_abs_reaction_N": float(max(abs(r) for r in self.reactions.values())),
-                "wrinkled_area_mm2": self.wrinkled_area_by_corner(),
-                "area_by_element_class_mm2": self.membrane.area_by_class(),
-                "cable_tension_N": self.cable_tensions(),
-                "newton": self.newton_summary(),
-                "wall_time_s": self.seconds}
+        """Numbers of the run for ``summary.json``: the wrinkled area by corner, in the
+        place of the whole and the subdomains'."""
+        summary = super().summary()
+        summary["wrinkled_area_mm2"] = self.wrinkled_area_by_corner()
+        del summary["wrinkled_area_by_subdomain_mm2"]
+        return summary
 
 
 def shell_with_lines(mesh, material, corners, loads, pin, cable, cable_length: float,
