@@ -304,6 +304,32 @@ def test_negative_pivots_count_the_negative_eigenvalues():
     assert LinearSolver("scipy").factorise(A).negative_pivots == negative
 
 
+def test_superlu_orders_a_symmetric_pattern_once():
+    """SuperLU orders the first matrix of a symmetric pattern (one analysis) and
+    factorises the later ones on it in that order: solutions equal to those of a fresh
+    factorisation to round-off, for one and several right-hand sides, and the negative
+    pivots still counting the negative eigenvalues."""
+    rng = np.random.default_rng(5)
+    first = _random_symmetric(400, 0.01, rng, shift=6.0)
+    solver = LinearSolver("scipy", symmetric=True)
+    assert solver.factorise(first).negative_pivots == 0
+    for shift in (0.0, -8.5):
+        A = first.copy()
+        A.data = A.data * rng.uniform(0.9, 1.1, A.nnz)
+        A = canonical(((A + A.T) / 2 + sp.diags(np.full(400, shift))).tocsr())
+        assert same_pattern(A, first.indptr, first.indices)
+        ordered, fresh = solver.factorise(A), LinearSolver("scipy", symmetric=True).factorise(A)
+        b = rng.normal(size=(400, 3))
+        for rhs in (b, b[:, 0]):
+            x, expected = ordered.solve(rhs), fresh.solve(rhs)
+            assert x.shape == rhs.shape
+            assert np.abs(x - expected).max() < 1e-10 * np.abs(expected).max()
+        negative = np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0)
+        assert ordered.negative_pivots == fresh.negative_pivots == negative
+    assert 0 < negative < 400
+    assert (solver.stats.analyses, solver.stats.factorisations) == (1, 3)
+
+
 # ---------------------------------------------------------------------------- assembly
 
 def test_fixed_pattern_assembly_equals_scikit_fem():

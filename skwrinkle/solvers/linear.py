@@ -40,9 +40,9 @@ def available_linear_solvers() -> list[str]:
 @dataclass(frozen=True)
 class SolverStats:
     """What a :class:`LinearSolver` did: counts and wall-clock seconds of the symbolic
-    analyses (ordering), numerical factorisations and solves. SuperLU orders and
-    factorises in one call: its analyses are counted, their time is in
-    ``factor_seconds``."""
+    analyses (ordering), numerical factorisations and solves. SuperLU orders a
+    symmetric pattern at its first factorisation (and an unsymmetric matrix at each):
+    those are its analyses, their time is in ``factor_seconds``."""
 
     analyses: int = 0
     factorisations: int = 0
@@ -352,6 +352,7 @@ class _Pattern:
                      and np.array_equal(rows[order], indices))
         self.transpose = order if symmetric else None
         self.symmetric_checked = False      # the values of a declared-symmetric matrix
+        self.superlu_order = None           # _SymmetricOrder, after a first factorisation
         self.id = _Pattern.count = getattr(_Pattern, "count", 0) + 1
 
     def matches(self, A: sp.csr_matrix) -> bool:
@@ -396,22 +397,63 @@ def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
 SUPERLU_OPTIONS = {"relax": 1, "panel_size": 10}
 
 
+class _SymmetricOrder:
+    """The minimum-degree order SuperLU finds for the first matrix of a symmetric
+    pattern, kept for every matrix on it: each is permuted by a gather of its data and
+    factorised in its natural order, which skips the ordering (about a tenth of a
+    factorisation of a shell tangent) with the same fill. The first matrix too is
+    factorised so (it is factorised twice): a solver started anew on the pattern, as a
+    resumed run's is, then repeats every factorisation bit for bit."""
+
+    def __init__(self, pattern: "_Pattern", perm_c: np.ndarray):
+        self.p = np.argsort(perm_c)                  # B = A[p][:, p]
+        n, nnz = pattern.n, pattern.indices.size
+        numbered = sp.csr_matrix((np.arange(1, nnz + 1, dtype=float), pattern.indices,
+                                  pattern.indptr), shape=(n, n))
+        B = numbered[self.p][:, self.p]
+        B.sort_indices()
+        self.gather = B.data.astype(np.int64) - 1
+        self.indptr, self.indices = frozen(B.indptr), frozen(B.indices)
+
+    def factorise(self, A: sp.csr_matrix):
+        B = sp.csc_matrix((A.data[self.gather], self.indices, self.indptr), shape=A.shape)
+        lu = spla.splu(B, permc_spec="NATURAL", diag_pivot_thresh=0.001,
+                       options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
+        p = self.p
+
+        def solve(b):
+            x = np.empty_like(b, dtype=float)
+            x[p] = lu.solve(np.ascontiguousarray(b[p]))
+            return x
+        return lu, solve
+
+
 class _ScipyBackend:
     name = "scipy"
 
     def factorise(self, owner: LinearSolver, A: sp.csr_matrix, symmetric: bool, pattern=None):
         t0 = time.perf_counter()
+        order = getattr(pattern, "superlu_order", None) if symmetric else None
+        analysed = order is None
         try:
-            if symmetric:
+            if symmetric and order is None:
                 # the CSR arrays of A read as CSC are A^T, which is A: no conversion
                 At = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
                 lu = spla.splu(At, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.001,
                                options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
-            else:
+                solve = lu.solve
+                if pattern is not None and pattern.transpose is not None:
+                    order = pattern.superlu_order = _SymmetricOrder(pattern, lu.perm_c)
+                    del lu, solve
+            if order is not None:
+                lu, solve = order.factorise(A)
+            elif not symmetric:
                 lu = spla.splu(A.tocsc())
+                solve = lu.solve
         except RuntimeError as err:                         # "Factor is exactly singular"
             raise np.linalg.LinAlgError(f"scipy SuperLU: {err}") from err
-        owner._count(analyses=1, factorisations=1, symmetric_factorisations=int(symmetric),
+        owner._count(analyses=int(analysed), factorisations=1,
+                     symmetric_factorisations=int(symmetric),
                      factor_seconds=time.perf_counter() - t0)
 
         def negative_pivots():
@@ -422,7 +464,7 @@ class _ScipyBackend:
                 return int(np.count_nonzero(np.linalg.eigvalsh(A.toarray()) < 0))
             return -1
 
-        return Factorisation(owner, A.shape[0], symmetric, lu.solve,
+        return Factorisation(owner, A.shape[0], symmetric, solve,
                              negative_pivots if symmetric else None)
 
 
