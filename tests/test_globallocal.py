@@ -113,8 +113,11 @@ def test_global_local_matches_conventional_at_equal_density(pair):
 
 def test_with_the_conventional_u_v_on_gamma_the_local_model_matches_it_closer(pair):
     """The gap above is mostly the global membrane's u, v on Gamma: LM2 driven by CM2's
-    u, v there (Gamma's nodes are CM2 nodes) comes closer to CM2 (as LM5 does to CM5
-    at the paper's scale: +0.8 % against +12.8 %, figures/README.md)."""
+    u, v there (Gamma's nodes are CM2 nodes) has CM2's pattern (correlation over 0.99)
+    and comes closer to CM2's height more than 5 mm from the membrane's edges (as LM5
+    does to CM5 at the paper's scale: +0.8 % against +12.8 %, figures/README.md). The
+    swapped model's largest |w| lies on Gamma, where LBC1 leaves w free off Gamma_T and
+    CM2's shell goes on past it: that one is not compared."""
     model, local, conventional = pair
     gamma = model.boundary.chain
     distance, index = cKDTree(conventional.shell.mesh.p.T).query(model.shell.mesh.p[:, gamma].T)
@@ -127,11 +130,15 @@ def test_with_the_conventional_u_v_on_gamma_the_local_model_matches_it_closer(pa
     untouched = ~np.isin(system.fixed, np.concatenate([d.u[gamma], d.v[gamma]]))
     assert np.array_equal(system.prescribed[untouched], model.system.prescribed[untouched])
     swapped = solve_local(swapped_model)
-    w_conv = np.abs(at_local_vertices(conventional, model.shell.mesh)).max()
-    before = relative(np.abs(local.w).max(), w_conv)
-    after = relative(np.abs(swapped.w).max(), w_conv)
-    print(f"LM2 against CM2, max |w| off by {before:.1%} with the global u, v on Gamma, "
-          f"{after:.1%} with CM2's")
+    mesh = model.shell.mesh
+    w_conv = at_local_vertices(conventional, mesh)
+    away = np.min(SMALL.side - mesh.p, axis=0) > 5.0
+    before = relative(np.abs(local.w[away]).max(), np.abs(w_conv[away]).max())
+    after = relative(np.abs(swapped.w[away]).max(), np.abs(w_conv[away]).max())
+    correlation = abs(swapped.w @ w_conv) / np.linalg.norm(swapped.w) / np.linalg.norm(w_conv)
+    print(f"LM2 against CM2 more than 5 mm from the edges, max |w| off by {before:.1%} with "
+          f"the global u, v on Gamma, {after:.1%} with CM2's (correlation {correlation:.4f})")
+    assert correlation > 0.99
     assert abs(after) < 0.5 * abs(before)
     with pytest.raises(ValueError, match=r"uv must have shape \(2, "):
         with_gamma_displacements(model, uv[:, :-1])

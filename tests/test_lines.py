@@ -35,10 +35,12 @@ def slots(n, names):
 def solve(ndofs, internal, external, fixed, prescribed=None, stepping=False, x0=None):
     """Newton (or load stepping) to a residual of 1e-9 of the load: above the round-off
     floor of a pin (EA/h ~ 1e5 N/mm times the solve's error), and, with quadratic
-    convergence, the iterate is then already at round-off."""
+    convergence from zero, the iterate is then already at round-off. Load stepping
+    starts its increments from the tangent predictor, near enough that a residual just
+    under 1e-9 ends them: it runs to 1e-12, or to its floor (``floor_rtol``)."""
     system = System(ndofs, internal, external, fixed, prescribed)
     if stepping:
-        return load_stepping(system, x0, increment=0.25, rtol=1e-9, max_iter=30).x, system
+        return load_stepping(system, x0, increment=0.25, rtol=1e-12, max_iter=30).x, system
     res = newton(system, np.zeros(ndofs) if x0 is None else x0, rtol=1e-9)
     assert res.converged, res.reason
     return res.x, system

@@ -36,12 +36,15 @@ def homogeneous_dofs(basis, F):
 
 
 def solve_with_boundary_from(model, F):
-    """Solve with every boundary dof prescribed from u = (F - I) X; start from zero."""
+    """Solve with every boundary dof prescribed from u = (F - I) X; start from zero.
+    Exactness is checked at round-off, so Newton runs to a residual of 1e-12 of the force
+    scale: the default 1e-8 bounds the residual, and a wrinkled state, soft across its
+    wrinkles, can meet it with stresses off by more than 1e-8."""
     b = model.basis
     D = b.get_dofs().all()
     exact = homogeneous_dofs(b, F)
     system = System(model.ndofs, model.internal, np.zeros(model.ndofs), D, exact[D])
-    return load_stepping(system, increment=0.5), exact
+    return load_stepping(system, increment=0.5, rtol=1e-12), exact
 
 
 @pytest.mark.parametrize("element", ["P1", "P2", "Q1"])

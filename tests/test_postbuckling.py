@@ -179,6 +179,10 @@ def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
 
 
 def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
+    """Damping with M* + l^2 G instead of M* ends on the same buckled plate: the two
+    deflections agree to 1e-4 of the largest. Newton polishing both to their round-off
+    floor leaves them 1.8e-5 apart (the plate's softest direction takes up the floor of
+    the residual), so a tighter bound would test which start each release had."""
     plate, strict = imperfect
     T = plate.tied.T
     system = dataclasses.replace(plate.system,
@@ -186,7 +190,7 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
     path = load_stepping(system, stabilisation=Stabilisation(gradient_length=10.0),
                          solver=LinearSolver("scipy"), **STEPPING)
     assert path.stable and path.table[-1].note == "static"
-    assert relative_difference(plate, strict.x, path.x) < 1e-5
+    assert relative_difference(plate, strict.x, path.x) < 1e-4
     with pytest.raises(ValueError, match="gradient_length > 0 needs system.gradient"):
         load_stepping(plate.system, stabilisation=Stabilisation(gradient_length=10.0))
 

@@ -989,11 +989,52 @@ def test_pypardiso_is_told_where_mkl_rt_is(monkeypatch, tmp_path):
     assert os.environ["PYPARDISO_MKL_RT"] == "/elsewhere/libmkl_rt.so"
 
 
+def hardening_chain(n=9, hardening=4.0):
+    """Springs k_i (delta + h delta^3) between n nodes on a line, k_i from 1 to 3 N/mm,
+    node 0 held and node n - 1 pulled to 1 mm at load factor 1 (a prescribed value)."""
+    k = np.linspace(1.0, 3.0, n - 1)
+
+    def internal(x):
+        d = np.diff(x)
+        tension, stiffness = k * (d + hardening * d**3), k * (1 + 3 * hardening * d**2)
+        f = np.zeros(n)
+        f[:-1] -= tension
+        f[1:] += tension
+        diagonal = np.r_[stiffness, 0.0] + np.r_[0.0, stiffness]
+        K = sp.diags([-stiffness, diagonal, -stiffness], [-1, 0, 1], format="csr")
+        return f, K
+    system = System(n, internal, np.zeros(n), [0, n - 1], [0.0, 1.0], symmetric=True)
+    return system, k, hardening
+
+
+def test_the_tangent_predictor_saves_factorisations_not_accuracy():
+    """The hardening chain pulled at its end in ten increments: started from the
+    tangent predictor, the increments need fewer factorisations than started from the
+    state with only the end moved, and reach the same states to the tolerance (the
+    springs' equilibrium does not depend on the path): one tension T through the chain,
+    with the spring lengths summing to the end's motion."""
+    system, k, h = hardening_chain()
+    settings = dict(increment=0.1, max_increment=0.1, rtol=1e-12, keep_states=True)
+    plain = load_stepping(system, predictor=False, solver="scipy", **settings)
+    predicted = load_stepping(system, solver="scipy", **settings)
+    assert all(row.accepted for row in plain.table + predicted.table)
+    assert predicted.solver_stats.factorisations < plain.solver_stats.factorisations
+    assert predicted.newton_iterations < plain.newton_iterations
+    for x_plain, x_predicted, lam in zip(plain.states, predicted.states, predicted.load_factors):
+        assert np.abs(x_predicted - x_plain).max() < 1e-11
+        d = np.diff(x_predicted)
+        tension = k * (d + h * d**3)
+        assert np.ptp(tension) < 1e-10 and d.sum() == pytest.approx(lam, abs=1e-14)
+    with pytest.raises(ValueError, match="predictor must be True or False"):
+        load_stepping(system, predictor="yes")
+
+
 def test_each_increment_starts_from_the_last_evaluation_not_a_new_one():
-    """Under loads alone (no prescribed values) an increment's Newton starts where the
-    last converged one ended: its internal force and tangent are not evaluated again,
-    and the path is the same as with every start evaluated; the final internal force
-    gives the reactions without another evaluation."""
+    """Under loads alone (no prescribed values) and without the predictor, an
+    increment's Newton starts where the last converged one ended: its internal force
+    and tangent are not evaluated again, and the path is the same as with every start
+    evaluated; the final internal force gives the reactions without another evaluation.
+    A predicted start is evaluated once, in place of the first update's evaluation."""
     column, P, system = column_system()
     calls = []
 
@@ -1001,9 +1042,13 @@ def test_each_increment_starts_from_the_last_evaluation_not_a_new_one():
         calls.append(1)
         return column.internal(x)
     counting = dataclasses.replace(system, internal=counted)
-    path = load_stepping(counting, increment=0.1, max_increment=0.1)
+    path = load_stepping(counting, increment=0.1, max_increment=0.1, predictor=False)
     accepted = sum(1 for r in path.table if r.accepted)
     assert len(calls) == 1 + path.newton_iterations + len(path.table) - accepted
+    calls.clear()
+    predicted = load_stepping(counting, increment=0.1, max_increment=0.1)
+    assert all(row.accepted for row in predicted.table)     # each but the first predicted
+    assert len(calls) == 1 + predicted.newton_iterations + len(predicted.table) - 1
     res = newton(system, path.x, 1.0)
     assert np.array_equal(res.x, path.x) and np.array_equal(path.internal_force,
                                                             system.internal(path.x)[0])

@@ -85,6 +85,12 @@ class Factorisation:
         return x
 
     @property
+    def is_current(self) -> bool:
+        """Whether this is still its solver's last factorisation (PARDISO keeps one set
+        of factors: a later factorise() replaces them)."""
+        return self._solver._last is self
+
+    @property
     def negative_pivots(self) -> int | None:
         if self._negative is None and self._inertia is not None:
             self._negative = self._inertia()
@@ -226,6 +232,11 @@ class LinearSolver:
         return self.factorise(A, symmetric).solve(b)
 
     __call__ = solve
+
+    @property
+    def last_factorisation(self) -> Factorisation | None:
+        """The last :meth:`factorise` (None before the first)."""
+        return self._last
 
     @property
     def inertia(self) -> int | None:

@@ -48,6 +48,9 @@ class Run:
         # (x, f, K) at the state, Newton's next start when no prescribed value moves it
         self.known = None
         self.keeps_known = not np.any(system.prescribed)
+        # (factorisation, K) of the last accepted increment, for the tangent predictor
+        self.predictor = None
+        self._factorised = (None, None)      # the last attempt's result, its factorisation
 
     def start(self, x0, resume):
         """The state at load factor 0 from x0 (None: zeros), or that of the checkpoint
@@ -117,6 +120,11 @@ class Run:
         state.x, state.f, state.lam = res.x, np.asarray(res.internal_force, dtype=float), lam
         self.known = ((res.x, res.internal_force, res.tangent)
                       if self.keeps_known and res.tangent is not None else None)
+        result, factorisation = self._factorised
+        self.predictor = ((factorisation, res.tangent)
+                          if self.settings.get("predictor") and result is res
+                          and factorisation is not None and res.tangent is not None
+                          and not state.trust_region else None)
         for key, value in zip(HISTORY, (lam, *energies, c)):
             state.history[key].append(value)
         if self.keep_states:
@@ -135,21 +143,51 @@ class Run:
         viscosity = None if c == 0 else (c / dtau) * self.damping
         options = self.stabilisation
         t0 = time.perf_counter()
+        factorisations = self._factorisations()
         if self.state.trust_region or shift is not None:
             res = trust_region_newton(self.system, self.state.x, lam, damping=self.damping,
                                       shift=shift or 0.0, rtol=self.settings["rtol"],
                                       solver=self.solver,
                                       progress=self._trust_region_progress(lam))
         else:
-            res = newton(self.system, self.state.x, lam, rtol=self.settings["rtol"],
+            start, predicted = self.predicted_start(lam)
+            res = newton(self.system, start, lam, rtol=self.settings["rtol"],
                          max_iter=self.settings["max_iter"], solver=self.solver,
-                         viscosity=viscosity, reference=self.state.x, min_iter=min_iter,
-                         known=self.known,
+                         viscosity=viscosity, reference=self.state.x,
+                         min_iter=max(min_iter, int(predicted)), known=self.known,
                          line_search=options is not None and options.line_search,
                          rate_check=0 if options is None else options.newton_rate_check)
+        self._factorised = (res, self.solver.last_factorisation
+                            if self._factorisations() > factorisations else None)
         energies = (energies_after(self.system, self.state, res.x, res.internal_force, lam,
                                    viscosity) if res.converged else (np.nan,) * 3)
         return res, energies, time.perf_counter() - t0
+
+    def _factorisations(self) -> int:
+        return self.solver.stats.factorisations if isinstance(self.solver, LinearSolver) else 0
+
+    def predicted_start(self, lam) -> tuple[np.ndarray, bool]:
+        r"""Newton's start at load factor lam, and whether it was predicted: the state
+        moved along its tangent when the last accepted increment's factorisation is
+        still at hand, else the state itself. With the prescribed motion
+        :math:`\Delta x_D = (\lambda - \lambda_n)\bar x_D` and A that last damped tangent,
+
+        .. math::  A\,\Delta x_f = -\left[f_{int}(x_n) - \lambda f_{ext}
+                   + K_T(x_n)\,\Delta x_D\right]_f ,
+
+        the residual linearised at :math:`x_n` (its viscous force vanishes there). A start
+        moved only at its fixed dofs strains the row of elements along them alone; the
+        predictor spreads that motion over the whole region for the price of a solve,
+        not a factorisation."""
+        state, system = self.state, self.system
+        if self.predictor is None or lam == state.lam or not self.predictor[0].is_current:
+            return state.x, False
+        factorisation, K = self.predictor
+        x = state.x.copy()
+        x[system.fixed] = lam * system.prescribed
+        r = state.f - lam * system.external + K @ (x - state.x)
+        x[system.free] -= factorisation.solve(r[system.free])
+        return x, True
 
     def can_minimise(self) -> bool:
         """Whether the trust-region fallback may run: asked for, with the energy and a

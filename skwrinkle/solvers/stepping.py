@@ -32,7 +32,8 @@ from .system import System, quadratic_form
 def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: float = 0.25,
                   min_increment: float = 1e-4, max_increment: float = 1.0,
                   target: float = 1.0, rtol: float = 1e-8, max_iter: int = 20,
-                  easy_iterations: int = 5, solver=None, keep_states: bool = False,
+                  easy_iterations: int = 5, predictor: bool = True, solver=None,
+                  keep_states: bool = False,
                   progress: Callable[[Increment], None] | None = None,
                   stabilisation: Stabilisation | None = None,
                   check_stability: bool | None = None, stability_count: int = 6,
@@ -63,6 +64,13 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
         Newton's relative tolerance and iterations per step.
     easy_iterations : int
         Steps that need at most this many iterations let the increment grow.
+    predictor : bool
+        Start each increment that follows an accepted one from the tangent predictor
+        (:meth:`~skwrinkle.solvers.run.Run.predicted_start`: a solve with that
+        increment's last factorisation) instead of the state with only its prescribed
+        values moved; also from the first accepted increment after every
+        ``checkpoint_every``-th, as a resumed run does, so that resuming stays bit for bit.
+        False: from the state with its prescribed values moved.
     solver : LinearSolver, str, callable or None
         A :class:`~skwrinkle.solvers.linear.LinearSolver`, a solver name or a function
         ``solve(A, b)``; None: ``LinearSolver("auto")``. Only a LinearSolver reports
@@ -126,6 +134,8 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
                         ("stability_count", stability_count)):
         if not (isinstance(value, (int, np.integer)) and value >= 1):
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    if not isinstance(predictor, (bool, np.bool_)):
+        raise ValueError(f"predictor must be True or False, got {predictor!r}")
     if not stability_tolerance >= 0:
         raise ValueError(f"stability_tolerance must be >= 0, got {stability_tolerance}")
     if not isinstance(stability_eigenvalues, (bool, np.bool_)):
@@ -161,7 +171,8 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
     run = Run(system, as_linear_solver(solver), stabilisation, progress, keep_states, checkpoint,
               metadata, dict(increment=increment, min_increment=min_increment,
                              max_increment=max_increment, target=target, rtol=rtol,
-                             max_iter=int(max_iter), easy_iterations=easy_iterations))
+                             max_iter=int(max_iter), easy_iterations=easy_iterations,
+                             predictor=bool(predictor)))
     run.start(x0, resume)
     load_increments(run, target, checkpoint_every)
     if run.state.stage == "loading":
@@ -272,6 +283,7 @@ def load_increments(run, target: float, checkpoint_every: int) -> None:
         fallback = None
         if state.accepted % checkpoint_every == 0:
             run.save()
+            run.predictor = None                    # as a run resumed from here starts
 
 
 def _initial_damping(stabilisation, damping, state, x, energies, dtau) -> float:
