@@ -151,6 +151,8 @@ class Run:
                                       progress=self._trust_region_progress(lam))
         else:
             start, predicted = self.predicted_start(lam)
+            # its factors may go before Newton factorises
+            self.predictor, self._factorised = None, (None, None)
             res = newton(self.system, start, lam, rtol=self.settings["rtol"],
                          max_iter=self.settings["max_iter"], solver=self.solver,
                          viscosity=viscosity, reference=self.state.x,
