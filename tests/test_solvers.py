@@ -2,6 +2,7 @@
 stepping on small systems with closed forms (snap-through truss, buckling column),
 stability check, reproducibility, checkpoints, errors."""
 import dataclasses
+import json
 import os
 
 import numpy as np
@@ -711,6 +712,31 @@ def test_checkpoint_and_resume_reach_the_uninterrupted_state_bit_for_bit(tmp_pat
     again = load_stepping(system, resume=target, **settings)          # a finished run
     assert np.array_equal(again.x, full.x) and again.stable == full.stable
     assert sorted(p.name for p in tmp_path.iterdir()) == ["full.npz", "run.npz"]   # no temp files
+
+
+def test_a_checkpoint_from_before_the_predictor_resumes_with_the_old_start(tmp_path):
+    """A checkpoint whose settings do not record ``predictor`` was written with the old
+    start: resumed, the run goes on with it, bit for bit as an uninterrupted run with
+    predictor=False (and not as one with the predictor, whose path differs)."""
+    settings = dict(stabilisation=Stabilisation(), checkpoint_every=2, **STEPPING)
+    _, _, system = column_system(phi0=1e-4, phi=0.5)
+    old = load_stepping(system, predictor=False, **settings)
+    new = load_stepping(system, **settings)
+    assert numbers(old.table) != numbers(new.table)
+
+    def stop_after_four(row):
+        if row.step > 4:
+            raise Interrupt
+    target = tmp_path / "run.npz"
+    with pytest.raises(Interrupt):
+        load_stepping(system, predictor=False, checkpoint=target, progress=stop_after_four,
+                      **settings)
+    meta, arrays = read_checkpoint(target)
+    del meta["settings"]["predictor"]
+    with open(target, "wb") as fh:
+        np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
+    resumed = load_stepping(system, resume=target, **settings)
+    assert np.array_equal(resumed.x, old.x) and numbers(resumed.table) == numbers(old.table)
 
 
 def softening_spring():

@@ -20,7 +20,8 @@ import warnings
 import numpy as np
 import scipy.sparse as sp
 
-from .checkpoint import HISTORY, RunState, load_checkpoint, save_checkpoint
+from .checkpoint import (HISTORY, CheckpointError, RunState, load_checkpoint, read_checkpoint,
+                         save_checkpoint)
 from .linear import LinearSolver
 from .loadpath import Increment, LoadPath
 from .newton import NonConvergenceError, newton
@@ -57,8 +58,11 @@ class Run:
         ``resume``, refused if it was written with other settings, metadata or system."""
         system = self.system
         if resume is not None:
-            self.state = load_checkpoint(resume, system, self.checkpoint_settings(),
-                                         self.metadata)
+            settings = self.checkpoint_settings()
+            if "predictor" not in _recorded_settings(resume):
+                self.settings["predictor"] = False    # written before it: the old start
+                del settings["predictor"]
+            self.state = load_checkpoint(resume, system, settings, self.metadata)
         else:
             x = np.zeros(system.ndofs) if x0 is None else np.array(x0, dtype=float)
             if x.shape != (system.ndofs,):
@@ -224,6 +228,15 @@ class Run:
                       f"{sigma:.2e}, residual {residual:.1e} of the force scale, potential "
                       f"{potential:.8e}, {time.perf_counter() - t0:.0f} s", flush=True)
         return report
+
+
+def _recorded_settings(path) -> dict:
+    """The load-stepping settings a checkpoint records ({} if it cannot be read:
+    :func:`~skwrinkle.solvers.checkpoint.load_checkpoint` then says why)."""
+    try:
+        return read_checkpoint(path)[0].get("settings", {})
+    except CheckpointError:
+        return {}
 
 
 def _external_forces(system: System, f: np.ndarray, lam: float) -> np.ndarray:

@@ -68,9 +68,9 @@ def load_stepping(system: System, x0: np.ndarray | None = None, *, increment: fl
         Start each increment that follows an accepted one from the tangent predictor
         (:meth:`~skwrinkle.solvers.run.Run.predicted_start`: a solve with that
         increment's last factorisation) instead of the state with only its prescribed
-        values moved; also from the first accepted increment after every
-        ``checkpoint_every``-th, as a resumed run does, so that resuming stays bit for bit.
-        False: from the state with its prescribed values moved.
+        values moved; not after every ``checkpoint_every``-th accepted increment, where a
+        resumed run starts, so that resuming stays bit for bit. False: the old start,
+        which a run resumed from a checkpoint written before this setting keeps.
     solver : LinearSolver, str, callable or None
         A :class:`~skwrinkle.solvers.linear.LinearSolver`, a solver name or a function
         ``solve(A, b)``; None: ``LinearSolver("auto")``. Only a LinearSolver reports
