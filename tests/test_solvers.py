@@ -1060,7 +1060,8 @@ def test_each_increment_starts_from_the_last_evaluation_not_a_new_one():
     increment's Newton starts where the last converged one ended: its internal force
     and tangent are not evaluated again, and the path is the same as with every start
     evaluated; the final internal force gives the reactions without another evaluation.
-    A predicted start is evaluated once, in place of the first update's evaluation."""
+    A predicted start is not that state: it is evaluated, one evaluation more per
+    predicted increment (for a factorisation less)."""
     column, P, system = column_system()
     calls = []
 
