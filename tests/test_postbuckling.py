@@ -179,10 +179,10 @@ def test_gradient_damping_bounds_the_growth_rate_of_a_compressed_thin_plate():
 
 
 def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
-    """Damping with M* + l^2 G instead of M* ends on the same buckled plate: the two
-    deflections agree to 1e-4 of the largest. Newton polishing both to their round-off
-    floor leaves them 1.8e-5 apart (the plate's softest direction takes up the floor of
-    the residual), so a tighter bound would test which start each release had."""
+    """Damping with M* + l^2 G instead of M* ends on the same buckled plate, up to the
+    side it buckles to: on the same side the same equilibrium (deflections within 1e-5
+    of the largest), on the other the mirror image, which the random imperfection of
+    height w0 breaks by O(w0/W) (within w0/W; measured 1.8e-5 against 6.9e-5)."""
     plate, strict = imperfect
     T = plate.tied.T
     system = dataclasses.replace(plate.system,
@@ -190,7 +190,12 @@ def test_gradient_damping_reaches_the_same_buckled_plate(imperfect):
     path = load_stepping(system, stabilisation=Stabilisation(gradient_length=10.0),
                          solver=LinearSolver("scipy"), **STEPPING)
     assert path.stable and path.table[-1].note == "static"
-    assert relative_difference(plate, strict.x, path.x) < 1e-4
+    w_strict, w = (plate.full(y)[plate.model.dofs.w] for y in (strict.x, path.x))
+    same_side = w_strict @ w > 0
+    bound = 1e-5 if same_side else IMPERFECTION * THICKNESS / np.abs(w_strict).max()
+    difference = relative_difference(plate, strict.x, path.x)
+    print(f"{'same' if same_side else 'other'} side, {difference:.3g} apart (bound {bound:.3g})")
+    assert difference < bound
     with pytest.raises(ValueError, match="gradient_length > 0 needs system.gradient"):
         load_stepping(plate.system, stabilisation=Stabilisation(gradient_length=10.0))
 
