@@ -408,6 +408,15 @@ def _with_full_diagonal(A: sp.csr_matrix) -> sp.csr_matrix:
 SUPERLU_OPTIONS = {"relax": 1, "panel_size": 10}
 
 
+def _symmetric_lu(A, permc_spec: str):
+    """SuperLU in symmetric mode (diagonal pivots preferred) of a symmetric A; the CSR
+    arrays of A read as CSC are A^T, which is A: no conversion."""
+    if A.format == "csr":
+        A = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+    return spla.splu(A, permc_spec=permc_spec, diag_pivot_thresh=0.001,
+                     options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
+
+
 class _SymmetricOrder:
     """The minimum-degree order SuperLU finds for the first matrix of a symmetric
     pattern, kept for every matrix on it: each is permuted by a gather of its data and
@@ -416,8 +425,8 @@ class _SymmetricOrder:
     factorised so (it is factorised twice): a solver started anew on the pattern, as a
     resumed run's is, then repeats every factorisation bit for bit."""
 
-    def __init__(self, pattern: "_Pattern", perm_c: np.ndarray):
-        self.p = np.argsort(perm_c)                  # B = A[p][:, p]
+    def __init__(self, pattern: "_Pattern", A: sp.csr_matrix):
+        self.p = np.argsort(_symmetric_lu(A, "MMD_AT_PLUS_A").perm_c)      # B = A[p][:, p]
         n, nnz = pattern.n, pattern.indices.size
         numbered = sp.csr_matrix((np.arange(1, nnz + 1, dtype=float), pattern.indices,
                                   pattern.indptr), shape=(n, n))
@@ -428,8 +437,7 @@ class _SymmetricOrder:
 
     def factorise(self, A: sp.csr_matrix):
         B = sp.csc_matrix((A.data[self.gather], self.indices, self.indptr), shape=A.shape)
-        lu = spla.splu(B, permc_spec="NATURAL", diag_pivot_thresh=0.001,
-                       options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
+        lu = _symmetric_lu(B, "NATURAL")
         p = self.p
 
         def solve(b):
@@ -447,19 +455,13 @@ class _ScipyBackend:
         order = getattr(pattern, "superlu_order", None) if symmetric else None
         analysed = order is None
         try:
-            if symmetric and order is None:
-                # the CSR arrays of A read as CSC are A^T, which is A: no conversion
-                At = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
-                lu = spla.splu(At, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.001,
-                               options={"SymmetricMode": True}, **SUPERLU_OPTIONS)
-                solve = lu.solve
-                if pattern is not None and pattern.transpose is not None:
-                    order = pattern.superlu_order = _SymmetricOrder(pattern, lu.perm_c)
-                    del lu, solve
+            if (symmetric and order is None and pattern is not None
+                    and pattern.transpose is not None):
+                order = pattern.superlu_order = _SymmetricOrder(pattern, A)
             if order is not None:
                 lu, solve = order.factorise(A)
-            elif not symmetric:
-                lu = spla.splu(A.tocsc())
+            else:                # unsymmetric, or without a structurally symmetric pattern
+                lu = _symmetric_lu(A, "MMD_AT_PLUS_A") if symmetric else spla.splu(A.tocsc())
                 solve = lu.solve
         except RuntimeError as err:                         # "Factor is exactly singular"
             raise np.linalg.LinAlgError(f"scipy SuperLU: {err}") from err
